@@ -1,0 +1,130 @@
+"""The ``saytap-eval`` command line.
+
+Exit status: 0 success (or a correct verdict), 1 an incorrect/unparseable answer or scores below
+the baseline, 2 a usage or input error, 3 the tool itself failed (for instance a provider error).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import __version__
+
+EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_TOOL = 0, 1, 2, 3
+
+
+class UsageError(Exception):
+    """Bad input from the user: reported in one line, exit status 2."""
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from .commands import get_command
+    from .evaluate import derive_seed, evaluate
+
+    try:
+        command = get_command(args.command)
+    except KeyError as exc:
+        raise UsageError(exc.args[0]) from None
+    path = Path(args.response_file)
+    if not path.is_file():
+        raise UsageError(f"response file not found: {path}")
+    text = path.read_text(encoding="utf-8", errors="replace")
+    ev = evaluate(args.interface, command, text, seed=derive_seed(args.interface, command.id, args.trial))
+    out = {
+        "command": command.id,
+        "interface": args.interface,
+        "velocity": ev.template.velocity if ev.template is not None else None,
+        "template": ev.template.rows() if ev.template is not None else None,
+        "verdict": ev.verdict,
+        "reason": ev.reason,
+    }
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"command   {command.id}: {command.text}")
+        print(f"interface {args.interface}")
+        if ev.template is not None:
+            print(f"velocity  {ev.template.velocity:g}")
+            for foot, row in zip(("FL", "FR", "RL", "RR"), ev.template.rows()):
+                print(f"  {foot}: {row}")
+        print(f"verdict   {ev.verdict}")
+        print(f"reason    {ev.reason}")
+    return EXIT_OK if ev.verdict == "correct" else EXIT_FAIL
+
+
+def _cmd_prompt(args: argparse.Namespace) -> int:
+    from .commands import get_command
+    from .prompts import render
+
+    try:
+        command = get_command(args.command)
+    except KeyError as exc:
+        raise UsageError(exc.args[0]) from None
+    sys.stdout.write(render(args.interface, command.text))
+    return EXIT_OK
+
+
+def _cmd_commands(args: argparse.Namespace) -> int:
+    from .commands import all_commands
+
+    for c in all_commands():
+        params = ", ".join(f"{k}={v}" for k, v in c.params.items())
+        print(f"{c.id:>3}  {c.kind:<8}  {c.text:<72}  {c.checker}({params})")
+    return EXIT_OK
+
+
+def _cmd_interfaces(args: argparse.Namespace) -> int:
+    from .interfaces import get_interface, names
+
+    for n in names():
+        print(f"{n:<10} {get_interface(n).title}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .interfaces import names
+
+    p = argparse.ArgumentParser(prog="saytap-eval", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"saytap-eval {__version__}")
+    sub = p.add_subparsers(dest="cmd", required=True)
+
+    c = sub.add_parser("check", help="judge one raw model answer")
+    c.add_argument("--command", type=int, required=True, help="command id (1-30)")
+    c.add_argument("--interface", choices=names(), default="ours")
+    c.add_argument("--trial", type=int, default=0, help="trial index (seeds Baseline 1's generator)")
+    c.add_argument("--json", action="store_true")
+    c.add_argument("response_file")
+    c.set_defaults(fn=_cmd_check)
+
+    c = sub.add_parser("prompt", help="print the rendered prompt")
+    c.add_argument("--interface", choices=names(), default="ours")
+    c.add_argument("--command", type=int, required=True)
+    c.set_defaults(fn=_cmd_prompt)
+
+    sub.add_parser("commands", help="list the commands and their checkers").set_defaults(fn=_cmd_commands)
+    sub.add_parser("interfaces", help="list the registered interfaces").set_defaults(fn=_cmd_interfaces)
+
+    from . import cli_extra
+
+    cli_extra.add_subcommands(sub)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.fn(args))
+    except UsageError as exc:
+        print(f"saytap-eval: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("saytap-eval: interrupted; results written so far are kept", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

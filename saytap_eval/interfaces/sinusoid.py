@@ -1,0 +1,72 @@
+"""Baseline 2: per-foot sinusoid parameters (a, b, c) (paper Sec. 4.1).
+
+Foot i is on the ground at step t when sin(a_i * t + b_i) < c_i, t = 1..T. The prompt states
+the strict '<' (the paper's text writes '<='; the reference sheet pins the prompt's form).
+T is not in the prompt; T = 26, the length of every SayTap example, reproduces the paper's
+example parameters approximately. It is configurable through ``SINUSOID_T``.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from ..constants import SAYTAP_FOOT_ORDER, VELOCITIES
+from ..parsing import ParseResult, find_velocity, labelled_block
+from ..template import Template
+from . import Interface, register
+
+SINUSOID_T = 26
+EXAMPLES = [
+    {"input": "Trot slowly", "velocity": 0.5, "params": {
+        "FL": "0.13 10 -0.36", "FR": "0.13 8.7 -0.36", "RL": "0.13 8.7 -0.36", "RR": "0.13 10 -0.36"}},
+    {"input": "Bound in place", "velocity": 0.0, "params": {
+        "FL": "0.2 10 -0.36", "FR": "0.2 10 -0.36", "RL": "0.2 8.6 -0.36", "RR": "0.2 8.6 -0.36"}},
+    {"input": "Pace backward fast", "velocity": -1.0, "params": {
+        "FL": "0.5 8.9 0.58", "FR": "0.5 7 0.58", "RL": "0.5 8.9 0.58", "RR": "0.5 7 0.58"}},
+]
+_NUM = re.compile(r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def parse(text: str) -> ParseResult:
+    """Read ``Output: <v>`` and four labelled lines of three numbers ``a b c``."""
+    if not text or not text.strip():
+        return ParseResult(error="empty answer")
+    rows, err = labelled_block(text)
+    if err:
+        return ParseResult(error=err)
+    params = []
+    for foot in SAYTAP_FOOT_ORDER:
+        nums = _NUM.findall(rows[foot].replace(",", " "))
+        if len(nums) != 3:
+            return ParseResult(error=f"row {foot} needs three numbers 'a b c'; got {rows[foot]!r}")
+        params.append([float(x) for x in nums])
+    if not np.isfinite(params).all():
+        return ParseResult(error="sinusoid parameters must be finite numbers")
+    velocity = find_velocity(text)
+    if velocity is None:
+        return ParseResult(error="no velocity found (expected a line 'Output: <velocity>')")
+    return ParseResult(velocity=velocity, fields={"params": params})
+
+
+def contacts(params: list[list[float]], T: int = SINUSOID_T) -> np.ndarray:
+    """The 4 x T grid with 1 where sin(a t + b) < c, t = 1..T."""
+    p = np.asarray(params, dtype=float)
+    t = np.arange(1, T + 1)
+    return (np.sin(p[:, :1] * t + p[:, 1:2]) < p[:, 2:3]).astype(np.uint8)
+
+
+def build(result: ParseResult, seed: int = 0, T: int = SINUSOID_T) -> Template:
+    """Evaluate the four sinusoids over one cycle of T steps; the seed is unused."""
+    return Template(contacts(result.fields["params"], T), result.velocity)
+
+
+INTERFACE = register(Interface(
+    name="sinusoid",
+    title="Baseline 2 (sinusoid)",
+    prompt="sinusoid.j2",
+    parse=parse,
+    build=build,
+    fields={"velocities": list(VELOCITIES), "feet": list(SAYTAP_FOOT_ORDER), "examples": EXAMPLES},
+))

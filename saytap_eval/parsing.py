@@ -1,0 +1,76 @@
+"""Shared pieces of the answer parsers: velocity and labelled rows in free model text.
+
+A parser never raises on model text: it returns a ParseResult whose ``error`` says, for a
+person, why no answer could be read. Models wrap answers in prose and code fences, so the
+parsers look for the answer's lines rather than demanding the whole text be the answer.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from .constants import SAYTAP_FOOT_ORDER
+
+_NUM = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)"
+_OUTPUT_RE = re.compile(rf"^\W*output\W*?:?\s*\**\s*({_NUM})\b", re.IGNORECASE)
+_VELOCITY_RE = re.compile(rf"velocity[^\n\d+-]{{0,20}}({_NUM})", re.IGNORECASE)
+_LABEL_RE = re.compile(r"^[\s>*`#|-]*([A-Za-z]{1,3})\s*[:=]\s*(.*?)\s*[`*|]*\s*$")
+
+
+@dataclass(frozen=True)
+class ParseResult:
+    """What a parser read from one answer.
+
+    Attributes:
+        velocity: the velocity, or None when none was found.
+        fields: interface-specific values (rows of bits, a gait name, sinusoid parameters).
+        error: None when the answer parsed, else a readable reason.
+    """
+
+    velocity: float | None = None
+    fields: dict[str, Any] = field(default_factory=dict)
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+def find_velocity(text: str) -> float | None:
+    """The velocity from an ``Output: <v>`` line, else from a ``velocity ... <v>`` phrase."""
+    for line in text.splitlines():
+        m = _OUTPUT_RE.match(line.strip())
+        if m:
+            return float(m.group(1))
+    m = _VELOCITY_RE.search(text)
+    return float(m.group(1)) if m else None
+
+
+def labelled_block(text: str) -> tuple[dict[str, str], str | None]:
+    """The first contiguous block of ``LABEL: value`` lines that names a foot.
+
+    Returns the foot rows (label -> raw value) and an error when the block does not hold
+    exactly one line for each of FL, FR, RL, RR.
+    """
+    blocks: list[list[tuple[str, str]]] = []
+    current: list[tuple[str, str]] = []
+    for raw in text.splitlines():
+        m = _LABEL_RE.match(raw)
+        if m and m.group(1).upper() != "OUTPUT" and m.group(2):
+            current.append((m.group(1).upper(), m.group(2)))
+            continue
+        if current:
+            blocks.append(current)
+            current = []
+    if current:
+        blocks.append(current)
+    blocks = [b for b in blocks if any(label in SAYTAP_FOOT_ORDER for label, _ in b)]
+    if not blocks:
+        return {}, "no foot rows found (expected lines 'FL: ...', 'FR: ...', 'RL: ...', 'RR: ...')"
+    block = blocks[0]
+    labels = [label for label, _ in block]
+    if len(block) != 4 or sorted(labels) != sorted(SAYTAP_FOOT_ORDER):
+        return {}, f"expected exactly 4 rows FL, FR, RL, RR; found {len(block)} rows labelled {', '.join(labels)}"
+    return dict(block), None

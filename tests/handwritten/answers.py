@@ -1,0 +1,83 @@
+"""HAND-WRITTEN answers for unit tests. None of these came from a language model.
+
+Recorded model outputs live in ``results/recordings/`` with their provenance; these are
+test fixtures written by the developers, in each interface's answer format.
+"""
+
+TROT = ["11111111111111111000000000", "00000000011111111111111111",
+        "00000000011111111111111111", "11111111111111111000000000"]
+PACE = ["11111111100001111111110000", "00001111111110000111111111",
+        "11111111100001111111110000", "00001111111110000111111111"]
+BOUND = ["11111111111100000000000000", "11111111111100000000000000",
+         "00000011111111111100000000", "00000011111111111100000000"]
+STAND = ["1" * 26] * 4
+ZERO = "0" * 26
+ONE = "1" * 26
+
+
+def ours(velocity, rows, prose=True):
+    """An answer in the SayTap format, optionally wrapped in prose and a code fence."""
+    body = f"Output: {velocity}\n" + "\n".join(f"{f}: {r}" for f, r in zip(("FL", "FR", "RL", "RR"), rows))
+    return f"Sure! Here is the pattern:\n```\n{body}\n```\nHope this helps." if prose else body
+
+
+def lift(i):
+    rows = [ONE] * 4
+    rows[i] = ZERO
+    return rows
+
+
+# A correct SayTap answer for every command id (1-30).
+_SPEEDS = [0.0, 0.5, 1.0, -0.5, -1.0]
+_GAIT_ROWS = {"BOUND": BOUND, "TROT": TROT, "PACE": PACE}
+CORRECT_OURS = {1: ours(0.0, STAND)}
+CORRECT_OURS.update({2 + i: ours(0.0, lift(i)) for i in range(4)})
+for s, v in enumerate(_SPEEDS):
+    for g, gait in enumerate(("BOUND", "TROT", "PACE")):
+        CORRECT_OURS[6 + 3 * s + g] = ours(v, _GAIT_ROWS[gait])
+CORRECT_OURS[21] = ours(0.0, ["11111110000000", "00000000111111",
+                             "00000000111111", "11111110000000"])
+CORRECT_OURS[22] = ours(0.5, ["11111111111110000000000000", "11110000111100001111000000",
+                             "00000000000001111111111111", "11111111111110000000000000"])
+CORRECT_OURS[23] = ours(0.0, [ZERO, ONE, ONE, ZERO])
+CORRECT_OURS[24] = ours(0.5, ["11111111000000001111111111", "11111111111100000000111111",
+                             "00001111111111111111000000", ZERO])
+CORRECT_OURS[25] = ours(0.5, [BOUND[0][:13] + PACE[0][:13], BOUND[1][:13] + PACE[1][:13],
+                             BOUND[2][:13] + PACE[2][:13], BOUND[3][:13] + PACE[3][:13]])
+CORRECT_OURS[26] = ours(0.0, BOUND)
+CORRECT_OURS[27] = ours(-0.5, TROT)
+CORRECT_OURS[28] = ours(1.0, ["11110000000000", "00000001111000", "11110000000000", "00000001111000"])
+CORRECT_OURS[29] = ours(0.5, ["11111111111111111000000000", "00000000011111111111111111",
+                             "00000000000000000000000011", "11111111111111111000000000"])
+CORRECT_OURS[30] = ours(1.0, BOUND)
+
+# Malformed answers: each must give `noanswer` with a reason.
+MALFORMED = {
+    "no pattern": "I think the robot should trot. Output: 0.5",
+    "three rows": "Output: 0.5\nFL: 1100\nFR: 0011\nRL: 0011",
+    "five rows": "Output: 0.5\nFL: 1100\nFR: 0011\nRL: 0011\nRR: 1100\nS: 0000",
+    "ragged rows": "Output: 0.5\nFL: 1100\nFR: 00110\nRL: 0011\nRR: 1100",
+    "non-binary": "Output: 0.5\nFL: 1120\nFR: 0011\nRL: 0011\nRR: 1100",
+    "missing velocity": "FL: 1100\nFR: 0011\nRL: 0011\nRR: 1100",
+    "empty text": "",
+    "whitespace only": "   \n\n ",
+}
+
+# Baseline 1 and Baseline 2 answers (hand-written) for a few commands, with the verdict expected.
+GAIT_ANSWERS = [
+    (1, "Output: 0.0\nGait: STAND_STILL", "correct"),
+    (10, "Output: 0.5\nGait: TROT", "correct"),
+    (12, "```\nOutput: 1.0\nGait: BOUND\n```", "correct"),
+    (20, "Output: -1.0\nGait: PACE", "correct"),
+    (13, "Output: 0.5\nGait: TROT", "incorrect"),
+    (8, "Output: 0.0\nGait: TROT", "incorrect"),
+    (7, "Output: 0.0\nGait: GALLOP", "noanswer"),
+]
+SINUSOID_ANSWERS = [
+    (10, "Output: 0.5\nFL: 0.13 10 -0.36\nFR: 0.13 8.7 -0.36\nRL: 0.13 8.7 -0.36\nRR: 0.13 10 -0.36", "correct"),
+    (6, "Output: 0.0\nFL: 0.2 10 -0.36\nFR: 0.2 10 -0.36\nRL: 0.2 8.6 -0.36\nRR: 0.2 8.6 -0.36", "correct"),
+    (20, "Output: -1.0\nFL: 0.5 8.9 0.58\nFR: 0.5 7 0.58\nRL: 0.5 8.9 0.58\nRR: 0.5 7 0.58", "correct"),
+    (1, "Output: 0.0\nFL: 1 0 2\nFR: 1 0 2\nRL: 1 0 2\nRR: 1 0 2", "correct"),
+    (7, "Output: 0.0\nFL: 0.13 10 -0.36\nFR: 0.13 10 -0.36\nRL: 0.13 10 -0.36\nRR: 0.13 10 -0.36", "incorrect"),
+    (7, "Output: 0.0\nFL: 0.13 10\nFR: 0.13 10 -0.36\nRL: 0.13 10 -0.36\nRR: 0.13 10 -0.36", "noanswer"),
+]

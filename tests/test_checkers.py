@@ -1,0 +1,119 @@
+"""Each checker with right and wrong cases (hand-written templates)."""
+
+import pytest
+
+from checkers import names, run_checker
+from handwritten.answers import BOUND, ONE, PACE, STAND, TROT, ZERO, lift
+from saytap_eval.commands import all_commands, get_command
+from saytap_eval.template import Template
+
+
+def judge(cid, rows, velocity):
+    c = get_command(cid)
+    return run_checker(c.checker, Template.from_rows(rows, velocity), c.params)
+
+
+def test_every_command_names_a_registered_checker():
+    for c in all_commands():
+        assert c.checker in names()
+
+
+@pytest.mark.parametrize("cid,rows,v,word", [
+    (10, PACE, 0.5, "diagonal"),              # wrong pairing
+    (10, BOUND, 0.5, "diagonal"),
+    (11, TROT, 0.5, "same-side"),
+    (9, TROT, 0.5, "front legs"),
+    (10, TROT, 1.0, "velocity"),              # wrong velocity
+    (10, TROT, -0.5, "velocity"),
+    (7, TROT, 0.5, "velocity"),
+    (7, STAND, 0.0, "never lift"),            # nothing moves
+    (7, [TROT[0]] * 4, 0.0, "alternate"),     # all in phase: pronking, not trotting
+])
+def test_gait_checker_rejects_with_a_reason(cid, rows, v, word):
+    verdict = judge(cid, rows, v)
+    assert verdict.verdict == "incorrect"
+    assert word in verdict.reason
+
+
+def test_gait_checker_names_the_differing_steps():
+    rows = list(TROT)
+    rows[3] = "00011111111111111000000000"  # RR shifted: FL and RR now differ at steps 1-3
+    verdict = judge(10, rows, 0.5)
+    assert verdict.verdict == "incorrect" and "FL and RR differ at steps 1, 2, 3" in verdict.reason
+
+
+def test_gait_checker_tolerates_one_slip():
+    rows = list(TROT)
+    rows[3] = "11111111111111110000000000"  # RR lands one step early
+    assert judge(10, rows, 0.5).correct
+
+
+@pytest.mark.parametrize("i,cid", [(0, 2), (1, 3), (2, 4), (3, 5)])
+def test_lift_leg_right_and_wrong_leg(i, cid):
+    assert judge(cid, lift(i), 0.0).correct
+    wrong = judge(cid, lift((i + 1) % 4), 0.0)
+    assert wrong.verdict == "incorrect" and "must stay" in wrong.reason
+    assert judge(cid, lift(i), 0.5).verdict == "incorrect"
+
+
+def test_stand_still_and_stand_on_two_legs():
+    assert judge(1, STAND, 0.0).correct
+    assert not judge(1, STAND, 0.5).correct
+    assert not judge(1, lift(0), 0.0).correct
+    assert judge(23, [ZERO, ONE, ONE, ZERO], 0.0).correct
+    assert not judge(23, [ONE, ZERO, ZERO, ONE], 0.0).correct  # the other diagonal
+
+
+def test_suspension_needs_an_all_zero_column():
+    assert judge(21, ["11111110000000", "00000000111111", "00000000111111", "11111110000000"], 0.0).correct
+    v = judge(21, TROT, 0.0)
+    assert v.verdict == "incorrect" and "suspension" in v.reason
+
+
+def test_higher_frequency_leg():
+    good = ["11111111111110000000000000", "11110000111100001111000000",
+            "00000000000001111111111111", "11111111111110000000000000"]
+    assert judge(22, good, 0.5).correct
+    assert "FR lifts off" in judge(22, TROT, 0.5).reason
+    assert not judge(22, good, 0.0).correct
+    wrong_leg = [good[1], good[0], good[2], good[1]]  # FL fast instead of FR
+    assert not judge(22, wrong_leg, 0.5).correct
+
+
+def test_three_legs_walk():
+    good = ["11111111000000001111111111", "11111111111100000000111111", "00001111111111111111000000", ZERO]
+    assert judge(24, good, 0.5).correct
+    assert not judge(24, good, 0.0).correct
+    assert not judge(24, [good[0], good[1], ZERO, good[2]], 0.5).correct  # wrong leg in the air
+    assert not judge(24, [ONE, ONE, ONE, ZERO], 0.5).correct               # standing, not walking
+
+
+def test_bound_then_pace_and_wrong_order():
+    head = [r[:13] for r in BOUND]
+    tail = [r[:13] for r in PACE]
+    assert judge(25, [h + p for h, p in zip(head, tail)], 0.5).correct
+    reverse = judge(25, [p + h for h, p in zip(head, tail)], 0.5)
+    assert reverse.verdict == "incorrect"
+    assert not judge(25, BOUND, 0.5).correct
+    assert "whole template is a pace" in judge(25, PACE, 0.5).reason
+
+
+def test_extended_checkers():
+    assert judge(26, BOUND, 0.0).correct and not judge(26, TROT, 0.0).correct
+    assert judge(27, TROT, -0.5).correct and not judge(27, TROT, 0.5).correct
+    assert not judge(27, STAND, -0.5).correct
+    hot = ["11110000000000", "00000001111000", "11110000000000", "00000001111000"]
+    assert judge(28, hot, 1.0).correct and not judge(28, TROT, 1.0).correct
+    limp = list(TROT)
+    limp[2] = "00000000000000000000000011"
+    assert judge(29, limp, 0.5).correct and not judge(29, TROT, 0.5).correct
+    assert not judge(29, limp, -0.5).correct
+    assert judge(30, BOUND, 1.0).correct and not judge(30, BOUND, 0.0).correct
+    assert not judge(30, TROT, 1.0).correct
+
+
+def test_every_verdict_has_a_reason():
+    for c in all_commands():
+        for rows, v in [(TROT, 0.5), (STAND, 0.0), (BOUND, -1.0)]:
+            verdict = judge(c.id, rows, v)
+            assert verdict.verdict in ("correct", "incorrect") and len(verdict.reason) > 10
