@@ -1,0 +1,17 @@
+"""Closed loop: execute accepted templates in the simulator with the shipped controller."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .paths import policy_dir
+
+
+def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print) -> list[dict]:
+    """Add simulation results to each accepted trial (needs the shipped policy and mujoco)."""
+    if not (policy_dir() / "policy.pt").exists():
+        say("closed loop skipped: no trained controller in policy/ yet")
+        return records
+    from .sim.batch_eval import simulate_records
+
+    return simulate_records(records, out, seconds, say=say)

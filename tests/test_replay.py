@@ -1,0 +1,58 @@
+"""Recording and replay: keyed by request hash + trial, no network, loud misses, no errors recorded."""
+
+import socket
+from dataclasses import replace
+
+import pytest
+
+from fakes import FakeProvider
+from saytap_eval.harness.config import default_config
+from saytap_eval.harness.providers import ChatRequest, Completion, FatalProviderError
+from saytap_eval.harness.recordings import RecordingWriter, ReplayProvider
+from saytap_eval.harness.run import sample_all
+
+CFG = replace(default_config(), interfaces=("ours", "gait"), commands=(1, 10, 26), trials=5, simulate=False)
+
+
+@pytest.fixture
+def no_network(monkeypatch):
+    def refuse(*a, **k):
+        raise AssertionError("replay opened a network connection")
+    monkeypatch.setattr(socket, "socket", refuse)
+    monkeypatch.setattr(socket, "create_connection", refuse)
+
+
+def test_record_then_replay_reproduces_the_run(tmp_path, no_network):
+    rec = RecordingWriter(tmp_path / "rec", {"model": "fake-model", "provider": "fake"})
+    live = sample_all(CFG, tmp_path / "live", FakeProvider(), recorder=rec)
+    rec.close()
+    replay = ReplayProvider(folder=tmp_path / "rec")
+    assert len(replay) == 30
+    again = sample_all(CFG, tmp_path / "replay", replay)
+    key = lambda r: (r["interface"], r["command"], r["trial"])  # noqa: E731
+    assert [(key(r), r["raw_text"], r["verdict"]) for r in sorted(live, key=key)] == \
+           [(key(r), r["raw_text"], r["verdict"]) for r in sorted(again, key=key)]
+
+
+def test_missing_recording_names_the_key_and_how_to_record(tmp_path):
+    rec = RecordingWriter(tmp_path / "rec", {"model": "fake-model"})
+    rec.close()
+    replay = ReplayProvider(folder=tmp_path / "rec")
+    req = ChatRequest("m", "Input: x", 0.5, 256, 1, 4)
+    with pytest.raises(FatalProviderError) as exc:
+        replay.complete(req)
+    assert req.key() in str(exc.value) and "--record" in str(exc.value)
+
+
+def test_trial_index_is_part_of_the_key():
+    a = ChatRequest("m", "p", 0.5, 256, seed=1, trial=0)
+    b = ChatRequest("m", "p", 0.5, 256, seed=1, trial=1)
+    assert a.key() != b.key()
+
+
+def test_empty_answers_are_never_recorded(tmp_path):
+    rec = RecordingWriter(tmp_path / "rec", {"model": "m"})
+    rec.write(ChatRequest("m", "p", 0.5, 256, 1, 0), Completion(text="  "), {})
+    rec.write(ChatRequest("m", "p", 0.5, 256, 1, 1), Completion(text="Output: 0"), {})
+    rec.close()
+    assert len(ReplayProvider(folder=tmp_path / "rec")) == 1
