@@ -1,0 +1,210 @@
+"""A batch of N simulated A1 robots on the CPU, stepped with ``mujoco.rollout`` (paper Sec. 3.2).
+
+Each 50 Hz control step runs 4 physics steps of 0.005 s with position servos (PD, kp 20, kd 0.5)
+holding targets = default pose + 0.25 * action. Joint and foot order inside the simulator and
+the policy is Menagerie's (FR, FL, RR, RL); templates arrive in SayTap order and are converted
+once, in ``set_templates``/``_resample``; realized contacts leave through ``contacts_saytap``.
+
+Observation (65, the paper's): base angular velocity * 0.25, gravity in the base frame, command
+(vx * 2, 0, 0), joint positions minus default, joint velocities * 0.05, last action, and the
+desired contacts of steps t+1..t+5 taken cyclically (5 steps x 4 feet). The critic also gets
+the base linear velocity * 2 (68 values).
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+
+from ..constants import GAITS, MENAGERIE_FOOT_ORDER, SAYTAP_FOOT_ORDER, VELOCITIES, WINDOW, saytap_to_menagerie
+from ..generator import generate
+from ..template import Template
+from . import rewards
+from .config import DEFAULT_POSE, SimConfig
+from .model import load_model
+
+MAX_T = 200
+DT = 0.02
+NOISE = np.concatenate([np.full(3, 0.25), np.full(3, 1.0), np.zeros(3), np.full(12, 1.0), np.full(12, 0.05),
+                        np.zeros(32)])  # App. D table ranges per observation entry (command, action, contacts: none)
+
+
+def quat_rotate_inv(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotate world vectors v (N, 3) into the frames of unit quaternions q (N, 4; w, x, y, z)."""
+    w, xyz = q[:, :1], q[:, 1:]
+    t = 2.0 * np.cross(xyz, v)
+    return v - w * t + np.cross(xyz, t)
+
+
+class A1Env:
+    """N robots. ``step(actions)`` returns (obs, critic_obs, reward, done, info) and resets finished robots."""
+
+    def __init__(self, cfg: SimConfig, fixed_templates: list[Template] | None = None):
+        import mujoco
+        from mujoco import rollout
+
+        self.cfg = cfg
+        self.N = cfg.num_envs
+        self.rng = np.random.default_rng(cfg.seed)
+        self.model = load_model(cfg.joint_damping)
+        self._mujoco = mujoco
+        self._pool = rollout.Rollout(nthread=cfg.nthread)
+        self._datas = [mujoco.MjData(self.model) for _ in range(max(1, cfg.nthread))]
+        self._gain_models = self._make_gain_models()
+        self.nstate = mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        self.nq, self.nv = self.model.nq, self.model.nv
+        self.default = np.array(DEFAULT_POSE)
+        d = mujoco.MjData(self.model)
+        d.qpos[2] = cfg.init_height
+        d.qpos[3] = 1.0
+        d.qpos[7:] = self.default
+        self._home = np.empty(self.nstate)
+        mujoco.mj_getState(self.model, d, self._home, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        assert np.allclose(self._home[1:1 + self.nq], d.qpos), "unexpected FULLPHYSICS state layout"
+        self.state = np.tile(self._home, (self.N, 1))
+        self.models = [self._gain_models[0]] * self.N
+        self.pattern = np.zeros((self.N, 4, MAX_T), dtype=np.uint8)  # Menagerie foot order
+        self.T = np.ones(self.N, dtype=int)
+        self.phase = np.zeros(self.N, dtype=int)
+        self.gait = np.zeros(self.N, dtype=int)
+        self.cmd_vx = np.zeros(self.N)
+        self.last_action = np.zeros((self.N, 12))
+        self.episode_len = np.zeros(self.N, dtype=int)
+        self.since_resample = np.zeros(self.N, dtype=int)
+        self.contact = np.zeros((self.N, 4), dtype=bool)
+        self.fixed = fixed_templates
+        self.reset(np.arange(self.N))
+
+    # -- set-up -------------------------------------------------------------------------------
+    def _make_gain_models(self) -> list:
+        """Copies of the model with distinct (kp, kd); one copy when not randomising."""
+        if not self.cfg.randomize:
+            return [self._with_gains(self.model, self.cfg.kp, self.cfg.kd)]
+        b = max(1, self.cfg.gain_buckets)
+        kps = self.cfg.kp + np.linspace(*self.cfg.kp_range, b)
+        kds = self.cfg.kd + np.linspace(*self.cfg.kd_range, b)
+        return [self._with_gains(copy.copy(self.model), kp, kd) for kp in kps for kd in kds]
+
+    @staticmethod
+    def _with_gains(m, kp: float, kd: float):
+        m.actuator_gainprm[:, 0] = kp
+        m.actuator_biasprm[:, 1] = -kp
+        m.actuator_biasprm[:, 2] = -kd
+        return m
+
+    def set_templates(self, templates: list[Template]) -> None:
+        """Fix one template per robot (SayTap rows) for evaluation; velocities come with them."""
+        assert len(templates) == self.N
+        self.fixed = templates
+        for i, t in enumerate(templates):
+            self._assign(i, t, GAITS.index("TROT"))
+
+    def _assign(self, i: int, t: Template, gait: int) -> None:
+        rows = saytap_to_menagerie(t.pattern)  # the one SayTap -> Menagerie conversion of templates
+        self.pattern[i, :, : t.T] = rows
+        self.T[i] = t.T
+        self.phase[i] = 0
+        self.gait[i] = gait
+        self.cmd_vx[i] = t.velocity
+        self.since_resample[i] = 0
+
+    def _resample(self, idx: np.ndarray) -> None:
+        """New gait and velocity for robots idx, keeping the five gaits balanced (App. C.2)."""
+        if self.fixed is not None:
+            for i in idx:
+                self._assign(int(i), self.fixed[int(i)], GAITS.index("TROT"))
+            return
+        others = np.setdiff1d(np.arange(self.N), idx)
+        counts = np.bincount(self.gait[others], minlength=len(GAITS)).astype(float)
+        for i in self.rng.permutation(idx):
+            least = np.flatnonzero(counts == counts.min())
+            g = int(self.rng.choice(least))
+            counts[g] += 1
+            name = GAITS[g]
+            v = 0.0 if name.startswith("STAND") else float(self.rng.choice(VELOCITIES))
+            self._assign(int(i), generate(name, self.rng, v), g)
+
+    def reset(self, idx: np.ndarray) -> None:
+        if len(idx) == 0:
+            return
+        st = np.tile(self._home, (len(idx), 1))
+        st[:, 1 + 7: 1 + self.nq] += self.rng.uniform(-0.05, 0.05, (len(idx), 12))
+        st[:, 1 + self.nq: 1 + self.nq + 6] = self.rng.uniform(-0.1, 0.1, (len(idx), 6))
+        self.state[idx] = st
+        self.last_action[idx] = 0.0
+        self.episode_len[idx] = 0
+        self.contact[idx] = False
+        if self.cfg.randomize:
+            picks = self.rng.integers(0, len(self._gain_models), len(idx))
+            for i, p in zip(idx, picks):
+                self.models[int(i)] = self._gain_models[int(p)]
+        self._resample(idx)
+
+    # -- observation --------------------------------------------------------------------------
+    def _kinematics(self):
+        qpos = self.state[:, 1:1 + self.nq]
+        qvel = self.state[:, 1 + self.nq:1 + self.nq + self.nv]
+        quat = qpos[:, 3:7]
+        v_base = quat_rotate_inv(quat, qvel[:, 0:3])
+        w_base = qvel[:, 3:6]  # free-joint angular velocity is already in the body frame
+        g_base = quat_rotate_inv(quat, np.tile([0.0, 0.0, -1.0], (self.N, 1)))
+        return qpos, qvel, v_base, w_base, g_base
+
+    def desired_window(self) -> np.ndarray:
+        """(N, 5, 4) desired contacts of steps t+1..t+5, cyclic, Menagerie foot order."""
+        idx = (self.phase[:, None] + np.arange(1, WINDOW + 1)[None, :]) % self.T[:, None]
+        return np.take_along_axis(self.pattern, idx[:, None, :], axis=2).transpose(0, 2, 1)
+
+    def observe(self) -> tuple[np.ndarray, np.ndarray]:
+        qpos, qvel, v_base, w_base, g_base = self._kinematics()
+        cmd = np.stack([self.cmd_vx * 2.0, np.zeros(self.N), np.zeros(self.N)], axis=1)
+        obs = np.concatenate([w_base * 0.25, g_base, cmd, qpos[:, 7:] - self.default, qvel[:, 6:] * 0.05,
+                              self.last_action, self.desired_window().reshape(self.N, 20)], axis=1)
+        critic = np.concatenate([obs, v_base * 2.0], axis=1)
+        if self.cfg.noise_level > 0:
+            obs = obs + self.rng.uniform(-1, 1, obs.shape) * NOISE * self.cfg.noise_level
+        return obs.astype(np.float32), critic.astype(np.float32)
+
+    # -- stepping -----------------------------------------------------------------------------
+    def step(self, actions: np.ndarray):
+        cfg = self.cfg
+        actions = np.clip(np.asarray(actions, dtype=float), -100.0, 100.0)
+        targets = self.default + cfg.action_scale * actions
+        control = np.repeat(targets[:, None, :], cfg.substeps, axis=1)
+        states = np.empty((self.N, cfg.substeps, self.nstate))
+        sens = np.empty((self.N, cfg.substeps, self.model.nsensordata))
+        self._pool.rollout(self.models, self._datas, self.state, control, nstep=cfg.substeps,
+                           state=states, sensordata=sens)
+        self.state = states[:, -1].copy()
+        foot = sens[:, -1, 0:4]
+        self.contact = foot > cfg.contact_threshold
+        collisions = (sens[:, :, 4:12].max(axis=1) > cfg.collision_threshold).sum(axis=1)
+        self.phase += 1
+        self.episode_len += 1
+        self.since_resample += 1
+        desired = self.pattern[np.arange(self.N), :, self.phase % self.T]  # (N, 4): contact wanted now
+        qpos, qvel, v_base, w_base, _ = self._kinematics()
+        is_bound = self.gait == GAITS.index("BOUND")
+        t = rewards.terms(v_base, w_base, self.cmd_vx, self.contact, desired, actions, self.last_action, collisions, is_bound)
+        reward = rewards.total(t, DT, cfg.yaw_weight, cfg.only_positive_rewards)
+        self.last_action = actions
+        unstable = ~np.isfinite(self.state).all(axis=1) | (np.abs(qvel) > 1e3).any(axis=1)
+        fell = (qpos[:, 2] < cfg.min_height) | unstable
+        timeout = self.episode_len >= cfg.episode_steps
+        done = fell | timeout
+        info = {"terms": t, "contact": self.contact.copy(), "desired": desired.copy(), "v_base": v_base,
+                "fell": fell.copy(), "timeout": timeout & ~fell, "unstable": unstable.copy()}
+        reward = np.where(unstable, 0.0, reward)
+        done_idx = np.flatnonzero(done)
+        self.reset(done_idx)
+        resample = np.flatnonzero((self.since_resample >= cfg.resample_steps) & ~done)
+        if len(resample):
+            self._resample(resample)
+        obs, critic = self.observe()
+        return obs, critic, reward.astype(np.float32), done, info
+
+    def contacts_saytap(self) -> np.ndarray:
+        """Realized contacts (N, 4) converted back to SayTap order FL, FR, RL, RR."""
+        out = self.contact[:, [MENAGERIE_FOOT_ORDER.index(f) for f in SAYTAP_FOOT_ORDER]]
+        return out

@@ -1,0 +1,149 @@
+"""PPO training of the contact-pattern controller with rsl-rl-lib 5.x (paper App. C).
+
+PPO settings are legged_gym's (lr 1e-3 adaptive with desired KL 0.01, 5 epochs, 4 mini-batches,
+24 steps per env, gamma 0.99, lambda 0.95, clip 0.2, entropy 0.01, value coef 1, grad norm 1,
+init std 1). torch's threads are set explicitly: with torch's default 2 threads a PPO update
+slowed 15-50x here whenever the other core was busy.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import platform
+import time
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import numpy as np
+
+from .config import SimConfig, default_config
+from .env import A1Env
+from .policy import HIDDEN
+
+PPO = {"class_name": "PPO", "num_learning_epochs": 5, "num_mini_batches": 4, "clip_param": 0.2, "gamma": 0.99,
+       "lam": 0.95, "value_loss_coef": 1.0, "entropy_coef": 0.01, "learning_rate": 1e-3, "max_grad_norm": 1.0,
+       "use_clipped_value_loss": True, "schedule": "adaptive", "desired_kl": 0.01}
+
+
+def runner_config() -> dict:
+    """The flat rsl_rl 5.x runner config; actor and critic are MLPModels (the actor with the double pass)."""
+    dist = {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"}
+    return {
+        "num_steps_per_env": 24, "save_interval": 10**9, "check_for_nan": True,
+        "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
+        "algorithm": dict(PPO),
+        "actor": {"class_name": "saytap_eval.sim.rsl_models:DoublePassMLPModel", "hidden_dims": list(HIDDEN),
+                  "activation": "elu", "obs_normalization": False, "distribution_cfg": dist},
+        "critic": {"class_name": "MLPModel", "hidden_dims": list(HIDDEN), "activation": "elu", "obs_normalization": False},
+    }
+
+
+def make_vec_env(cfg: SimConfig):
+    import torch
+    from rsl_rl.env import VecEnv
+    from tensordict import TensorDict
+
+    class A1VecEnv(VecEnv):
+        """rsl_rl's VecEnv over A1Env; resets finished robots inside ``step``."""
+
+        def __init__(self):
+            self.env = A1Env(cfg)
+            self.num_envs, self.num_actions = cfg.num_envs, 12
+            self.max_episode_length = cfg.episode_steps
+            self.episode_length_buf = torch.zeros(cfg.num_envs, dtype=torch.long)
+            self.device, self.cfg = "cpu", asdict(cfg)
+            self.stats = {"reward": 0.0, "contact": 0.0, "lin_vel": 0.0, "falls": 0, "steps": 0, "ep_len": []}
+            self._obs = self._pack(*self.env.observe())
+
+        def _pack(self, obs, critic):
+            return TensorDict({"policy": torch.from_numpy(obs), "critic": torch.from_numpy(critic)}, batch_size=[self.num_envs])
+
+        def get_observations(self):
+            return self._obs
+
+        def step(self, actions):
+            lens = self.env.episode_len.copy()
+            obs, critic, rew, done, info = self.env.step(actions.detach().cpu().numpy())
+            self._obs = self._pack(obs, critic)
+            self.episode_length_buf = torch.from_numpy(self.env.episode_len.astype(np.int64))
+            s = self.stats
+            s["reward"] += float(rew.sum()); s["steps"] += len(rew)
+            s["contact"] += float((1 - info["terms"]["contact"]).sum()); s["lin_vel"] += float(info["terms"]["lin_vel"].sum())
+            s["falls"] += int(info["fell"].sum())
+            s["ep_len"] += (lens[done] + 1).tolist()
+            extras = {"time_outs": torch.from_numpy(info["timeout"]),
+                      "log": {"/contact_agreement": float((1 - info["terms"]["contact"]).mean())}}
+            return self._obs, torch.from_numpy(rew), torch.from_numpy(done.astype(np.int64)), extras
+
+        def pop_stats(self) -> dict:
+            s, n = self.stats, max(1, self.stats["steps"])
+            out = {"step_reward": s["reward"] / n, "contact_agreement": s["contact"] / n, "lin_vel_reward": s["lin_vel"] / n,
+                   "falls": s["falls"], "mean_episode_len": float(np.mean(s["ep_len"])) if s["ep_len"] else float("nan")}
+            self.stats = {"reward": 0.0, "contact": 0.0, "lin_vel": 0.0, "falls": 0, "steps": 0, "ep_len": []}
+            return out
+
+    return A1VecEnv()
+
+
+def export_policy(runner, path: Path, meta: dict) -> None:
+    """Ship only the actor MLP's weights (plus metadata); ``MLPPolicy`` rebuilds it without rsl_rl."""
+    import torch
+
+    actor = runner.alg.get_policy()
+    torch.save({"mlp": {k: v.detach().cpu() for k, v in actor.mlp.state_dict().items()}, "hidden": list(HIDDEN),
+                "meta": meta}, path)
+
+
+def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch_threads: int = 1,
+          checkpoint_every: int = 25, sim: SimConfig | None = None, say=print) -> dict:
+    """Train (or continue) a controller in ``out``; returns the final metrics row."""
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    import torch
+    from rsl_rl.runners import OnPolicyRunner
+
+    torch.set_num_threads(torch_threads)
+    out.mkdir(parents=True, exist_ok=True)
+    sim = replace(sim or default_config(), num_envs=num_envs)
+    torch.manual_seed(sim.seed)
+    venv = make_vec_env(sim)
+    runner = OnPolicyRunner(venv, runner_config(), log_dir=None, device="cpu")
+    ckpt, progress = out / "checkpoint.pt", out / "progress.csv"
+    done_iters, wall_before = 0, 0.0
+    if resume and ckpt.exists():
+        infos = runner.load(str(ckpt)) or {}
+        done_iters, wall_before = int(infos.get("iterations", 0)), float(infos.get("wall_s", 0.0))
+        say(f"resumed from {ckpt} at iteration {done_iters}")
+    elif progress.exists():
+        progress.unlink()
+    start = time.time()
+    row: dict = {}
+    fields = ["iteration", "env_steps", "wall_s", "step_reward", "contact_agreement", "lin_vel_reward", "falls",
+              "mean_episode_len", "action_std", "iter_s"]
+    while done_iters < iterations:
+        chunk = min(checkpoint_every, iterations - done_iters)
+        for _ in range(chunk):
+            t0 = time.time()
+            runner.learn(num_learning_iterations=1)
+            done_iters += 1
+            row = dict(iteration=done_iters, env_steps=done_iters * 24 * num_envs,
+                       wall_s=round(wall_before + time.time() - start, 1), **venv.pop_stats(),
+                       action_std=float(runner.alg.get_policy().output_std.mean()), iter_s=round(time.time() - t0, 2))
+            new = not progress.exists()
+            with open(progress, "a", newline="") as fh:
+                w = csv.DictWriter(fh, fieldnames=fields)
+                if new:
+                    w.writeheader()
+                w.writerow({k: (round(v, 4) if isinstance(v, float) else v) for k, v in row.items()})
+            say(f"it {done_iters}/{iterations}  reward/step {row['step_reward']:.4f}  contact {row['contact_agreement']:.3f}  "
+                f"vel {row['lin_vel_reward']:.3f}  ep_len {row['mean_episode_len']:.0f}  std {row['action_std']:.2f}  "
+                f"{row['iter_s']:.1f}s/it")
+        infos = {"iterations": done_iters, "wall_s": wall_before + time.time() - start}
+        runner.save(str(ckpt), infos=infos)
+        meta = {"iterations": done_iters, "env_steps": done_iters * 24 * num_envs, "num_envs": num_envs,
+                "wall_s": round(infos["wall_s"], 1), "machine": f"{platform.machine()}, {os.cpu_count()} cores",
+                "torch_threads": torch_threads, "config": asdict(sim), "ppo": PPO}
+        export_policy(runner, out / "policy.pt", meta)
+        (out / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+    return row

@@ -1,0 +1,74 @@
+"""The batched environment: shapes, no NaN under random actions, determinism, foot order, resets."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from saytap_eval.constants import GAITS  # noqa: E402
+from saytap_eval.sim.config import default_config, eval_config  # noqa: E402
+from saytap_eval.sim.env import A1Env  # noqa: E402
+from saytap_eval.template import Template  # noqa: E402
+
+
+def test_reset_and_step_shapes():
+    env = A1Env(replace(default_config(), num_envs=8))
+    obs, critic = env.observe()
+    assert obs.shape == (8, 65) and critic.shape == (8, 68)
+    obs, critic, rew, done, info = env.step(np.zeros((8, 12)))
+    assert obs.shape == (8, 65) and rew.shape == (8,) and done.shape == (8,)
+    assert info["contact"].shape == (8, 4)
+
+
+def test_no_nan_under_random_actions():
+    env = A1Env(replace(default_config(), num_envs=16, seed=3))
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        obs, critic, rew, done, info = env.step(rng.normal(0, 3, (16, 12)))
+        assert np.isfinite(obs).all() and np.isfinite(rew).all()
+
+
+def test_same_seed_same_trajectory():
+    def run():
+        env = A1Env(replace(default_config(), num_envs=6, seed=11))
+        rng = np.random.default_rng(5)
+        out = []
+        for _ in range(30):
+            obs, _, rew, _, _ = env.step(rng.normal(0, 1, (6, 12)))
+            out.append(obs.copy())
+        return np.array(out)
+    np.testing.assert_array_equal(run(), run())
+
+
+def test_desired_window_follows_the_template_in_menagerie_order():
+    # FL alone on the ground: in Menagerie order (FR, FL, RR, RL) that is slot 1.
+    t = Template.from_rows(["11111", "00000", "00000", "00000"], 0.0)
+    env = A1Env(eval_config(num_envs=1), fixed_templates=[t])
+    w = env.desired_window()[0]  # (5 steps, 4 feet)
+    assert (w[:, 1] == 1).all() and w[:, [0, 2, 3]].sum() == 0
+    obs, _ = env.observe()
+    np.testing.assert_array_equal(obs[0, 45:65].reshape(5, 4), w)
+
+
+def test_contacts_come_back_in_saytap_order():
+    env = A1Env(eval_config(num_envs=1))
+    env.contact[:] = np.array([[True, False, False, False]])  # FR in Menagerie order
+    assert env.contacts_saytap()[0].tolist() == [False, True, False, False]  # FR is SayTap's second row
+
+
+def test_gaits_stay_balanced():
+    env = A1Env(replace(default_config(), num_envs=50, seed=1))
+    counts = np.bincount(env.gait, minlength=len(GAITS))
+    assert counts.max() - counts.min() <= 1
+
+
+def test_standing_robot_reports_four_contacts_and_low_trunk_ends_episode():
+    env = A1Env(eval_config(num_envs=2))
+    for _ in range(25):
+        _, _, _, done, info = env.step(np.zeros((2, 12)))
+    assert info["contact"].all()
+    env.state[0, 3] = 0.1  # trunk z (state index 0 is time)
+    _, _, _, done, info = env.step(np.zeros((2, 12)))
+    assert done[0] and info["fell"][0] and not info["fell"][1]

@@ -1,0 +1,51 @@
+"""Reward terms on hand-made states (paper App. B)."""
+
+import numpy as np
+
+from saytap_eval.sim import rewards
+
+
+def make(**kw):
+    base = dict(v_base=np.zeros((2, 3)), w_base=np.zeros((2, 3)), cmd_vx=np.zeros(2), contact=np.ones((2, 4), bool),
+                desired=np.ones((2, 4), bool), action=np.zeros((2, 12)), last_action=np.zeros((2, 12)),
+                collisions=np.zeros(2), is_bound=np.zeros(2, bool))
+    base.update(kw)
+    return rewards.terms(**base)
+
+
+def test_perfect_state_gets_full_tracking_and_no_penalty():
+    t = make()
+    assert np.allclose(t["lin_vel"], 1) and np.allclose(t["yaw_rate"], 1)
+    for k in ("contact", "action_rate", "roll_pitch_rate", "vertical_vel", "collision", "hip"):
+        assert np.allclose(t[k], 0), k
+
+
+def test_velocity_error_and_lateral_velocity_reduce_tracking():
+    t = make(v_base=np.array([[0.0, 0, 0], [0.5, 0.5, 0]]), cmd_vx=np.array([0.5, 0.5]))
+    assert np.isclose(t["lin_vel"][0], np.exp(-1.0)) and np.isclose(t["lin_vel"][1], np.exp(-1.0))
+
+
+def test_contact_mismatch_is_the_mean_over_feet():
+    contact = np.array([[1, 1, 1, 1], [0, 0, 1, 1]], bool)
+    assert np.allclose(make(contact=contact)["contact"], [0, 0.5])
+
+
+def test_bound_is_exempt_from_base_stability_terms():
+    w = np.array([[1.0, 1.0, 0], [1.0, 1.0, 0]])
+    v = np.array([[0, 0, 1.0], [0, 0, 1.0]])
+    t = make(w_base=w, v_base=v, is_bound=np.array([False, True]))
+    assert t["roll_pitch_rate"].tolist() == [2.0, 0.0] and t["vertical_vel"].tolist() == [1.0, 0.0]
+
+
+def test_hip_and_action_rate_and_collisions():
+    a = np.zeros((2, 12)); a[1, [0, 3, 6, 9]] = 0.5; a[1, 1] = 2.0
+    t = make(action=a, collisions=np.array([0, 3]))
+    assert np.allclose(t["hip"], [0, 2.0]) and np.allclose(t["action_rate"], [0, 5.0]) and t["collision"][1] == 3
+
+
+def test_total_uses_weights_dt_and_positive_clip():
+    t = make(contact=np.zeros((2, 4), bool))
+    r = rewards.total(t, 0.02, yaw_weight=0.5, only_positive=False)
+    assert np.allclose(r, (1 + 0.5 - 1) * 0.02)
+    t = make(contact=np.zeros((2, 4), bool), collisions=np.array([5, 5]))
+    assert (rewards.total(t, 0.02, 0.5, True) == 0).all()
