@@ -1,4 +1,4 @@
-"""Closed loop: execute accepted templates in the simulator with the shipped controller."""
+"""Closed loop: execute a run's templates in the simulator with the shipped controller."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from .paths import policy_dir
 
 
 def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print) -> list[dict]:
-    """Add simulation results to each accepted trial (needs the shipped policy and mujoco)."""
+    """Add simulation results to each valid trial (needs the shipped policy and mujoco)."""
     if not (policy_dir() / "policy.pt").exists():
-        say("closed loop skipped: no trained controller in policy/ yet")
+        say("closed loop skipped: no trained controller in policy/")
         return records
     from .sim.batch_eval import simulate_records
 

@@ -36,8 +36,37 @@ def scores_frame(records: list[dict]) -> pd.DataFrame:
     for r in records:
         rows.append({"interface": r["interface"], "command": r["command"], "trial": r["trial"],
                      "kind": get_command(r["command"]).kind, "status": r["status"], "verdict": r.get("verdict"),
-                     "correct": r.get("verdict") == "correct", "noanswer": r.get("verdict") == "noanswer"})
-    return pd.DataFrame(rows, columns=["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer"])
+                     "correct": r.get("verdict") == "correct", "noanswer": r.get("verdict") == "noanswer",
+                     **_sim_columns(r.get("sim"))})
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+SIM_COLUMNS = ["sim_status", "fell", "contact_agreement", "contact_FL", "contact_FR", "contact_RL", "contact_RR",
+               "mean_vx", "vx_error"]
+COLUMNS = ["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer"] + SIM_COLUMNS
+
+
+def _sim_columns(sim: dict | None) -> dict:
+    if not sim:
+        return {}
+    per = sim["contact_agreement_per_foot"]
+    return {"sim_status": sim["status"], "fell": sim["fell"], "contact_agreement": sim["contact_agreement"],
+            **{f"contact_{f}": per[f] for f in ("FL", "FR", "RL", "RR")}, "mean_vx": sim["mean_vx"],
+            "vx_error": sim["vx_error"]}
+
+
+def closed_loop(df: pd.DataFrame) -> dict | None:
+    """Closed-loop figures over accepted (correct) trials and over every executed trial."""
+    ran = df[df["sim_status"].notna()]
+    if ran.empty:
+        return None
+
+    def stats(d: pd.DataFrame) -> dict:
+        return {"executed": int(len(d)), "contact_agreement": _num(float(d["contact_agreement"].mean()) if len(d) else math.nan),
+                "vx_error": _num(float(d["vx_error"].astype(float).mean()) if len(d) else math.nan),
+                "falls": int(d["fell"].astype(bool).sum())}
+
+    return {"accepted": stats(ran[ran["correct"]]), "all": stats(ran)}
 
 
 def per_command(df: pd.DataFrame) -> pd.DataFrame:
@@ -61,6 +90,13 @@ def summarize(df: pd.DataFrame) -> dict:
             str(int(c)): {"accuracy": _num(float(g["correct"].mean())), "noanswer_rate": _num(float(g["noanswer"].mean())),
                           "trials": int(len(g))}
             for c, g in scored.groupby("command")}
+        cl = closed_loop(scored)
+        if cl is not None:
+            entry["closed_loop"] = cl
+            for c, g in scored.groupby("command"):
+                sub = closed_loop(g)
+                if sub is not None:
+                    entry["per_command"][str(int(c))]["closed_loop"] = sub["all"]
         out["interfaces"][iface] = entry
     return out
 
@@ -71,11 +107,20 @@ def _num(x: float) -> float | None:
 
 def format_table(summary: dict) -> str:
     """The summary as a plain-text table for the terminal."""
-    lines = [f"{'interface':<10} {'basic acc':>9} {'95% CI':>15} {'noanswer':>8} {'extended':>8} {'errors':>6}"]
+    lines = [f"{'interface':<10} {'basic acc':>9} {'95% CI':>15} {'noanswer':>8} {'extended':>8} {'errors':>6}"
+             f" {'sim contact':>11} {'vx err':>6} {'falls':>7}"]
     for iface, e in summary["interfaces"].items():
         b, x = e["basic"], e["extended"]
         ci = "-" if b["ci95"][0] is None else f"[{b['ci95'][0]:.3f}, {b['ci95'][1]:.3f}]"
         fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
         lines.append(f"{iface:<10} {fmt(b['accuracy']):>9} {ci:>15} {fmt(b['noanswer_rate']):>8} "
-                     f"{fmt(x['accuracy']):>8} {e['errors']:>6}")
+                     f"{fmt(x['accuracy']):>8} {e['errors']:>6}" + _closed_loop_cells(e.get("closed_loop")))
     return "\n".join(lines)
+
+
+def _closed_loop_cells(cl: dict | None) -> str:
+    if not cl:
+        return f" {'-':>11} {'-':>6} {'-':>7}"
+    a = cl["all"]
+    fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
+    return f" {fmt(a['contact_agreement']):>11} {fmt(a['vx_error']):>6} {str(a['falls']) + '/' + str(a['executed']):>7}"

@@ -1,0 +1,122 @@
+"""The report's PNGs (matplotlib, Agg): accuracy like the paper's Fig. 5, template rasters, Fig. 6 views."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .. import paper
+from ..commands import all_commands
+from ..constants import CONTROL_HZ, SAYTAP_FOOT_ORDER
+from .load import RunData
+
+COLORS = {"ours": "#2b6cb0", "gait": "#dd6b20", "sinusoid": "#38a169"}
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def accuracy_figure(runs: list[RunData], path: Path) -> None:
+    """Overall accuracy per interface with 95% intervals, then one panel per command; paper's GPT-4 beside."""
+    plt = _plt()
+    cmds = all_commands()
+    fig, axes = plt.subplots(6, 6, figsize=(15, 13))
+    axes = axes.ravel()
+    bars = [(run, iface) for run in runs for iface in run.summary["interfaces"]]
+    width = 0.8 / (len(bars) + 1)
+
+    def panel(ax, title, ours_vals, errs, paper_vals):
+        for j, ((run, iface), v) in enumerate(zip(bars, ours_vals)):
+            yerr = None if errs is None or errs[j] is None else np.array([[v - errs[j][0]], [errs[j][1] - v]])
+            ax.bar(j * width, 0 if v is None else v, width, color=COLORS.get(iface, "gray"), yerr=yerr, capsize=2)
+        ifaces = list(dict.fromkeys(i for _, i in bars))
+        for j, iface in enumerate(ifaces):
+            pv = paper_vals.get(iface)
+            if pv is not None:
+                x = (len(bars) + j * 0.6) * width
+                ax.bar(x, pv, width * 0.6, color="white", edgecolor=COLORS.get(iface, "gray"), hatch="///")
+        ax.set_ylim(0, 1.05)
+        ax.set_xticks([])
+        ax.set_title(title, fontsize=7)
+        ax.tick_params(labelsize=6)
+
+    vals, errs = [], []
+    for run, iface in bars:
+        b = run.summary["interfaces"][iface]["basic"]
+        vals.append(b["accuracy"])
+        errs.append(b["ci95"] if b["ci95"][0] is not None else None)
+    panel(axes[0], "overall (commands 1-25)", vals, errs, paper.OVERALL)
+    for k, c in enumerate(cmds, start=1):
+        v = [run.summary["interfaces"][i]["per_command"].get(str(c.id), {}).get("accuracy") for run, i in bars]
+        pv = {i: paper.PER_COMMAND[i].get(c.id) for i in paper.PER_COMMAND} if c.kind == "basic" else {}
+        panel(axes[k], f"{c.id}. {c.text[:34]}", v, None, pv)
+    for ax in axes[len(cmds) + 1:]:
+        ax.axis("off")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=COLORS.get(i, "gray")) for _, i in bars]
+    labels = [f"{run.label}: {i}" for run, i in bars]
+    handles += [plt.Rectangle((0, 0), 1, 1, facecolor="white", edgecolor="k", hatch="///")]
+    labels += ["paper (GPT-4), same interface colour"]
+    fig.legend(handles, labels, loc="lower right", fontsize=8, ncol=1)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def template_raster(records: list[dict], path: Path, title: str) -> None:
+    """Every answer's template as a small raster: rows FL, FR, RL, RR, time across; gray = no template."""
+    plt = _plt()
+    by_cmd: dict[int, dict[int, list[str] | None]] = {}
+    for r in records:
+        by_cmd.setdefault(r["command"], {})[r["trial"]] = r.get("template")
+    cmds = sorted(by_cmd)
+    trials = max((max(v) for v in by_cmd.values()), default=0) + 1
+    width = max([len(t[0]) for v in by_cmd.values() for t in v.values() if t] + [26])
+    cell_w, cell_h = width + 3, 6
+    img = np.full((len(cmds) * cell_h, trials * cell_w), 0.85)
+    for a, cid in enumerate(cmds):
+        for tr in range(trials):
+            t = by_cmd[cid].get(tr)
+            y, x = a * cell_h, tr * cell_w
+            img[y:y + 4, x:x + width] = 0.6
+            if t:
+                arr = np.array([[int(ch) for ch in row] for row in t], dtype=float)
+                img[y:y + 4, x:x + arr.shape[1]] = 1.0 - arr  # 1 (on the ground) drawn black
+    fig, ax = plt.subplots(figsize=(min(18, 2 + trials * cell_w / 12), 1 + len(cmds) * 0.32))
+    ax.imshow(img, cmap="gray", vmin=0, vmax=1, aspect="auto", interpolation="nearest")
+    ax.set_yticks([a * cell_h + 1.5 for a in range(len(cmds))], [str(c) for c in cmds], fontsize=7)
+    ax.set_xticks([tr * cell_w + width / 2 for tr in range(trials)], [f"trial {tr}" for tr in range(trials)], fontsize=7)
+    ax.set_ylabel("command id (rows FL, FR, RL, RR)")
+    ax.set_title(title + "   (black = foot on the ground)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def sim_view(series: tuple, command_vx: float, path: Path, title: str) -> None:
+    """Figure 6's view: forward velocity against the command, desired and realized patterns."""
+    plt = _plt()
+    vx, desired, realized = series
+    n = int(np.isfinite(vx).sum())
+    t = np.arange(n) / CONTROL_HZ
+    fig, ax = plt.subplots(3, 1, figsize=(7, 4.2), sharex=True, gridspec_kw={"height_ratios": [1.4, 1, 1]})
+    ax[0].plot(t, vx[:n], lw=1.1)
+    ax[0].axhline(command_vx, color="k", ls="--", lw=1)
+    ax[0].set_ylabel("$v_x$ (m/s)", fontsize=8)
+    ax[0].set_title(title, fontsize=9)
+    end = n / CONTROL_HZ if n else 1.0
+    for a, grid, name in ((ax[1], desired, "desired"), (ax[2], realized, "realized")):
+        a.imshow(grid[:, :n], aspect="auto", cmap="Greys", vmin=0, vmax=1, interpolation="nearest",
+                 extent=[0, end, 3.5, -0.5])
+        a.set_yticks(range(4), SAYTAP_FOOT_ORDER, fontsize=7)
+        a.set_ylabel(name, fontsize=8)
+    ax[2].set_xlabel("time (s)", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

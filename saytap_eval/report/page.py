@@ -1,0 +1,95 @@
+"""Assemble the report page: jinja2 with autoescape (model text is untrusted), PNGs beside it, no
+external scripts, fonts or styles."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import jinja2
+
+from .. import __version__, paper
+from ..commands import all_commands, get_command
+from ..paths import reports_dir
+from . import figures
+from .load import RunData, load_run
+
+SIM_EXAMPLES = (10, 6, 20)  # the prompt's three examples as commands: trot slowly, bound in place, pace backward fast
+_TEMPLATE = Path(__file__).with_name("report.html.j2")
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", text).strip("-")[:60] or "run"
+
+
+def _closed_loop_rows(run: RunData) -> list[dict]:
+    rows = []
+    for iface, e in run.summary["interfaces"].items():
+        for cid, pc in sorted(e["per_command"].items(), key=lambda kv: int(kv[0])):
+            cl = pc.get("closed_loop")
+            if cl:
+                rows.append({"interface": iface, "command": int(cid), "text": get_command(int(cid)).text, **cl})
+    return rows
+
+
+def _sim_views(run: RunData, out: Path, tag: str) -> list[dict]:
+    views = []
+    if not run.series:
+        return views
+    for iface in run.summary["interfaces"]:
+        for cid in SIM_EXAMPLES:
+            cands = [r for r in run.records if r["interface"] == iface and r["command"] == cid and r.get("verdict") == "correct"
+                     and f"{iface}:{cid}:{r['trial']}" in run.series]
+            cands = cands or [r for r in run.records if r["interface"] == iface and r["command"] == cid
+                              and f"{iface}:{cid}:{r['trial']}" in run.series]
+            if not cands:
+                continue
+            r = cands[0]
+            name = f"sim_{tag}_{iface}_{cid}_{r['trial']}.png"
+            sim = r.get("sim_row", {})
+            title = (f"{iface}, \"{get_command(cid).text}\" (trial {r['trial']}, {r['verdict']}): contact "
+                     f"{sim.get('contact_agreement', float('nan')):.2f}, status {sim.get('sim_status', '?')}")
+            figures.sim_view(run.series[f"{iface}:{cid}:{r['trial']}"], r["velocity"], out / name, title)
+            views.append({"png": name, "title": title})
+    return views
+
+
+def write_report(run_dirs: list[Path], out: Path | None = None) -> Path:
+    """Write ``index.html`` and its PNGs for one or more run folders; returns the page's path."""
+    runs = [load_run(Path(p)) for p in run_dirs]
+    out = Path(out) if out else reports_dir() / _slug("+".join(Path(p).name for p in run_dirs))
+    out.mkdir(parents=True, exist_ok=True)
+    figures.accuracy_figure(runs, out / "accuracy.png")
+    sections = []
+    for k, run in enumerate(runs):
+        tag = f"r{k}"
+        rasters = []
+        for iface in run.summary["interfaces"]:
+            name = f"templates_{tag}_{iface}.png"
+            figures.template_raster([r for r in run.records if r["interface"] == iface], out / name,
+                                    f"{run.label}, interface {iface}")
+            rasters.append({"interface": iface, "png": name})
+        wrong = [r for r in run.records if r.get("verdict") in ("incorrect", "noanswer") or r.get("status") == "error"]
+        sections.append({"run": run, "rasters": rasters, "wrong": wrong, "sim_views": _sim_views(run, out, tag),
+                         "closed_loop": _closed_loop_rows(run), "provenance": _provenance(run)})
+    env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
+    html = env.from_string(_TEMPLATE.read_text()).render(
+        sections=sections, paper=paper, commands=all_commands(), version=__version__, get_command=get_command)
+    page = out / "index.html"
+    page.write_text(html, encoding="utf-8")
+    return page
+
+
+def _provenance(run: RunData) -> dict:
+    cfg = run.config
+    ident = cfg.get("identity", {})
+    prov = cfg.get("provider", {})
+    versions = sorted({r.get("prompt_version") for r in run.records if r.get("prompt_version")})
+    ctrl = next((r.get("controller") for r in run.records if r.get("controller")), None)
+    return {"model": prov.get("model") or ident.get("model"), "provider": prov.get("provider"),
+            "sampling": "replayed from recordings" if prov.get("provider") == "replay" else "sampled live",
+            "recorded_with": {k: v for k, v in prov.items() if k not in ("provider",)},
+            "date": cfg.get("started"), "temperature": ident.get("temperature"), "trials": ident.get("trials"),
+            "max_tokens": ident.get("max_tokens"), "prompt_versions": ", ".join(versions),
+            "toolkit_version": cfg.get("toolkit_version"), "controller": ctrl or "not executed",
+            "run_folder": str(run.path)}

@@ -1,0 +1,42 @@
+"""Closed loop for a whole run: every valid template of the run, executed at once (one robot each).
+
+Every answer that parsed into a valid template is executed, right or wrong: that is what a robot
+would do with it. The summary reports closed-loop figures over the accepted (checker-correct)
+trials and over all executed ones. Time series go to ``sim_series.npz`` for the report.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..template import Template
+
+
+def simulate_records(records: list[dict], out: Path, seconds: float, say=print, policy=None, seed: int = 0) -> list[dict]:
+    from .evaluate import simulate
+    from .policy import MLPPolicy
+
+    policy = policy or MLPPolicy()
+    todo = [i for i, r in enumerate(records) if r.get("status") == "ok" and r.get("template")]
+    say(f"closed loop: executing {len(todo)} templates for {seconds:g} s each with {policy.describe().get('policy')}")
+    templates = [Template.from_rows(records[i]["template"], records[i]["velocity"]) for i in todo]
+    results = simulate(templates, policy, seconds=seconds, seed=seed) if templates else []
+    steps = int(round(seconds * 50))
+    vx = np.full((len(todo), steps), np.nan, dtype=np.float32)
+    desired = np.zeros((len(todo), 4, steps), dtype=np.uint8)
+    realized = np.zeros((len(todo), 4, steps), dtype=np.uint8)
+    keys = []
+    out_records = [dict(r) for r in records]
+    for j, (i, res) in enumerate(zip(todo, results)):
+        out_records[i]["sim"] = res.as_dict()
+        vx[j, : res.steps] = res.vx
+        desired[j, :, : res.steps] = res.desired
+        realized[j, :, : res.steps] = res.realized
+        keys.append(f"{records[i]['interface']}:{records[i]['command']}:{records[i]['trial']}")
+    np.savez_compressed(out / "sim_series.npz", keys=np.array(keys), vx=vx, desired=desired, realized=realized)
+    meta = policy.describe()
+    for r in out_records:
+        r["controller"] = {k: meta.get(k) for k in ("policy", "iterations", "env_steps")}
+    return out_records
