@@ -1,0 +1,60 @@
+"""CI regression: replay the shipped recordings through the whole `run` pipeline, network blocked,
+and compare the summary with the stored baseline. Drift in a prompt, parser or checker fails here."""
+
+import json
+import socket
+from pathlib import Path
+
+import pytest
+
+from saytap_eval.cli import main
+from saytap_eval.harness.cli import RERECORD_HINT
+from saytap_eval.harness.outputs import compare_baseline
+from saytap_eval.harness.recordings import available
+
+BASELINE = Path(__file__).parent / "baselines" / "replay_summary.json"
+
+
+@pytest.fixture
+def no_network(monkeypatch):
+    def refuse(self, *a, **k):
+        raise AssertionError("the replay run tried to open a network connection")
+    monkeypatch.setattr(socket.socket, "connect", refuse)
+    monkeypatch.setattr(socket.socket, "connect_ex", refuse)
+
+
+def test_shipped_recordings_cover_the_whole_experiment():
+    names = available()
+    assert names, "no recordings shipped in results/recordings/"
+    folder = Path(__file__).parents[1] / "results" / "recordings" / names[0]
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["provider"] == "local" and len(manifest["gguf_sha256"]) == 64 and manifest["temperature"] == 0.5
+    lines = [json.loads(x) for x in (folder / "answers.jsonl").read_text().splitlines()]
+    keys = {(r["interface"], r["command"], r["trial"]) for r in lines}
+    assert len(keys) == 3 * 30 * 5
+    assert len({r["seed"] for r in lines}) == len(lines)  # five trials = five distinct requests
+
+
+def test_replay_matches_the_baseline(tmp_path, no_network, capsys):
+    out = tmp_path / "run"
+    code = main(["run", "--interface", "all", "--no-sim", "--no-report", "--quiet", "--out", str(out),
+                 "--baseline", str(BASELINE)])
+    summary = json.loads((out / "summary.json").read_text())
+    fell, moved = compare_baseline(summary, json.loads(BASELINE.read_text()))
+    assert not fell and not moved, "replayed scores drifted from tests/baselines/replay_summary.json:\n" + \
+        "\n".join(fell + moved) + "\n" + RERECORD_HINT
+    assert code == 0
+
+
+def test_ci_exit_status_tells_fell_from_failed(tmp_path, no_network):
+    base = json.loads(BASELINE.read_text())
+    for e in base["interfaces"].values():
+        e["basic"]["accuracy"] = 1.0
+        for pc in e["per_command"].values():
+            pc["accuracy"] = 1.0
+    higher = tmp_path / "higher.json"
+    higher.write_text(json.dumps(base))
+    assert main(["run", "--interface", "ours", "--no-sim", "--no-report", "--quiet", "--out", str(tmp_path / "a"),
+                 "--baseline", str(higher)]) == 1  # scores fell below the baseline
+    assert main(["run", "--interface", "ours", "--no-sim", "--no-report", "--quiet", "--out", str(tmp_path / "b"),
+                 "--temperature", "0.7"]) == 3  # the tool failed: nothing recorded for that request
