@@ -12,8 +12,10 @@ from saytap_eval.constants import SAYTAP_FOOT_ORDER
 
 IN_PHASE = 0.9
 """Two feet move together when their rows agree at >= 90% of the steps (one slip in ~10)."""
-OUT_OF_PHASE = 0.75
-"""Two feet (or pairs) move apart when their rows agree at <= 75% of the steps."""
+OUT_OF_PHASE = 0.8
+"""Two feet (or pairs) move apart when their rows agree at <= 80% of the steps (differ at >= 20%).
+
+Lower than IN_PHASE on purpose: 80-90% is "nearly together" (a pronk with a one-step slip), which is neither."""
 _EPS = 1e-6
 
 

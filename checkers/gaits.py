@@ -7,7 +7,7 @@ Rules (paper Sec. 3.1 gait definitions, reference sheet section 2):
 - every foot steps (its row both lifts and lands);
 - velocity: in place 0, slowly +-0.5, fast +-1.0, forward > 0, backward < 0.
 "Together" allows a slip at <= 10% of the steps; "out of phase" needs the rows to differ at
->= 25% of the steps (see checkers/_rows.py). Rows are compared over the whole cycle.
+>= 20% of the steps (see checkers/_rows.py), which rejects a pronk (all four feet together). Rows are compared over the whole cycle.
 """
 
 from __future__ import annotations
