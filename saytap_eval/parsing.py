@@ -74,3 +74,37 @@ def labelled_block(text: str) -> tuple[dict[str, str], str | None]:
     if len(block) != 4 or sorted(labels) != sorted(SAYTAP_FOOT_ORDER):
         return {}, f"expected exactly 4 rows FL, FR, RL, RR; found {len(block)} rows labelled {', '.join(labels)}"
     return dict(block), None
+
+
+def parse_labelled(text: str, key: str, read_row, check=None) -> ParseResult:
+    """The shape every row-per-foot format shares: four labelled rows, then the velocity.
+
+    Args:
+        text: the raw answer.
+        key: the field name the four values are stored under.
+        read_row: (foot, raw value) -> (value, error or None).
+        check: optional list of values -> error or None (e.g. rows of unequal length).
+    """
+    if not text or not text.strip():
+        return ParseResult(error="empty answer")
+    rows, err = labelled_block(text)
+    if err:
+        return ParseResult(error=err)
+    values = []
+    for foot in SAYTAP_FOOT_ORDER:
+        value, err = read_row(foot, rows[foot])
+        if err:
+            return ParseResult(error=err)
+        values.append(value)
+    err = check(values) if check else None
+    if err:
+        return ParseResult(error=err)
+    return with_velocity(text, {key: values})
+
+
+def with_velocity(text: str, fields: dict[str, Any]) -> ParseResult:
+    """Attach the answer's velocity to parsed fields, or say that it is missing."""
+    velocity = find_velocity(text)
+    if velocity is None:
+        return ParseResult(error="no velocity found (expected a line 'Output: <velocity>')")
+    return ParseResult(velocity=velocity, fields=fields)

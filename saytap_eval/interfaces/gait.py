@@ -10,7 +10,7 @@ import re
 
 from ..constants import GAITS, VELOCITIES
 from ..generator import generate_seeded
-from ..parsing import ParseResult, find_velocity
+from ..parsing import ParseResult, with_velocity
 from ..template import Template
 from . import Interface, register
 
@@ -35,10 +35,7 @@ def parse(text: str) -> ParseResult:
             break
     if not m:
         return ParseResult(error=f"no gait type found (expected one of {', '.join(GAITS)})")
-    velocity = find_velocity(text)
-    if velocity is None:
-        return ParseResult(error="no velocity found (expected a line 'Output: <velocity>')")
-    return ParseResult(velocity=velocity, fields={"gait": m.group(1).upper()})
+    return with_velocity(text, {"gait": m.group(1).upper()})
 
 
 def build(result: ParseResult, seed: int = 0) -> Template:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..constants import SAYTAP_FOOT_ORDER, VELOCITIES
-from ..parsing import ParseResult, find_velocity, labelled_block
+from ..parsing import ParseResult, parse_labelled
 from ..template import Template
 from . import Interface, register
 
@@ -21,27 +21,22 @@ EXAMPLES = [
 ]
 
 
+def _read_row(foot: str, raw: str) -> tuple[str, str | None]:
+    bits = raw.replace(" ", "")
+    bad = sorted(set(bits) - {"0", "1"})
+    if bad:
+        return bits, f"row {foot} holds characters other than 0/1: {''.join(bad)!r}"
+    return bits, None
+
+
+def _same_length(rows: list[str]) -> str | None:
+    lengths = {f: len(b) for f, b in zip(SAYTAP_FOOT_ORDER, rows)}
+    return None if len(set(lengths.values())) == 1 else f"rows have unequal lengths: {lengths}"
+
+
 def parse(text: str) -> ParseResult:
     """Read ``Output: <v>`` and four labelled rows of bits; spaces inside a row are ignored."""
-    if not text or not text.strip():
-        return ParseResult(error="empty answer")
-    rows, err = labelled_block(text)
-    if err:
-        return ParseResult(error=err)
-    clean: dict[str, str] = {}
-    for foot in SAYTAP_FOOT_ORDER:
-        bits = rows[foot].replace(" ", "")
-        bad = sorted(set(bits) - {"0", "1"})
-        if bad:
-            return ParseResult(error=f"row {foot} holds characters other than 0/1: {''.join(bad)!r}")
-        clean[foot] = bits
-    lengths = {f: len(b) for f, b in clean.items()}
-    if len(set(lengths.values())) != 1:
-        return ParseResult(error=f"rows have unequal lengths: {lengths}")
-    velocity = find_velocity(text)
-    if velocity is None:
-        return ParseResult(error="no velocity found (expected a line 'Output: <velocity>')")
-    return ParseResult(velocity=velocity, fields={"rows": [clean[f] for f in SAYTAP_FOOT_ORDER]})
+    return parse_labelled(text, "rows", _read_row, _same_length)
 
 
 def build(result: ParseResult, seed: int = 0) -> Template:

@@ -13,7 +13,7 @@ import re
 import numpy as np
 
 from ..constants import SAYTAP_FOOT_ORDER, VELOCITIES
-from ..parsing import ParseResult, find_velocity, labelled_block
+from ..parsing import ParseResult, parse_labelled
 from ..template import Template
 from . import Interface, register
 
@@ -29,25 +29,19 @@ EXAMPLES = [
 _NUM = re.compile(r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?")
 
 
+def _read_row(foot: str, raw: str) -> tuple[list[float], str | None]:
+    nums = _NUM.findall(raw.replace(",", " "))
+    if len(nums) != 3:
+        return [], f"row {foot} needs three numbers 'a b c'; got {raw!r}"
+    values = [float(x) for x in nums]
+    if not np.isfinite(values).all():
+        return values, f"row {foot}: sinusoid parameters must be finite numbers"
+    return values, None
+
+
 def parse(text: str) -> ParseResult:
     """Read ``Output: <v>`` and four labelled lines of three numbers ``a b c``."""
-    if not text or not text.strip():
-        return ParseResult(error="empty answer")
-    rows, err = labelled_block(text)
-    if err:
-        return ParseResult(error=err)
-    params = []
-    for foot in SAYTAP_FOOT_ORDER:
-        nums = _NUM.findall(rows[foot].replace(",", " "))
-        if len(nums) != 3:
-            return ParseResult(error=f"row {foot} needs three numbers 'a b c'; got {rows[foot]!r}")
-        params.append([float(x) for x in nums])
-    if not np.isfinite(params).all():
-        return ParseResult(error="sinusoid parameters must be finite numbers")
-    velocity = find_velocity(text)
-    if velocity is None:
-        return ParseResult(error="no velocity found (expected a line 'Output: <velocity>')")
-    return ParseResult(velocity=velocity, fields={"params": params})
+    return parse_labelled(text, "params", _read_row)
 
 
 def contacts(params: list[list[float]], T: int = SINUSOID_T) -> np.ndarray:
