@@ -32,6 +32,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     p.add_argument("--torch-threads", type=int, default=1)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--max-minutes", type=float, default=None, help="stop at the first checkpoint past this wall time")
+    p.add_argument("--checkpoint-every", type=int, default=25)
     p.set_defaults(fn=cmd_train)
 
     p = sub.add_parser("bench-controller", help="contact agreement, velocity error and falls per gait")
@@ -107,7 +109,9 @@ def cmd_train(args: argparse.Namespace) -> int:
     if args.envs < 1 or args.iterations < 1:
         raise UsageError("--envs and --iterations must be at least 1")
     train(Path(args.out), args.envs, args.iterations, resume=args.resume, torch_threads=args.torch_threads,
-          sim=replace(default_config(), seed=args.seed))
+          say=lambda msg: print(msg, flush=True),
+          sim=replace(default_config(), seed=args.seed), max_minutes=args.max_minutes,
+          checkpoint_every=args.checkpoint_every)
     return EXIT_OK
 
 

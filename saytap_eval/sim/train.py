@@ -97,8 +97,11 @@ def export_policy(runner, path: Path, meta: dict) -> None:
 
 
 def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch_threads: int = 1,
-          checkpoint_every: int = 25, sim: SimConfig | None = None, say=print) -> dict:
-    """Train (or continue) a controller in ``out``; returns the final metrics row."""
+          checkpoint_every: int = 25, sim: SimConfig | None = None, say=print, max_minutes: float | None = None) -> dict:
+    """Train (or continue) a controller in ``out``; returns the final metrics row.
+
+    Stops after ``iterations`` in total, or at the first checkpoint past ``max_minutes`` of wall time.
+    """
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
     from rsl_rl.runners import OnPolicyRunner
@@ -146,4 +149,7 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
                 "torch_threads": torch_threads, "config": asdict(sim), "ppo": PPO}
         export_policy(runner, out / "policy.pt", meta)
         (out / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+        if max_minutes is not None and time.time() - start > max_minutes * 60:
+            say(f"stopping at iteration {done_iters}: wall-time budget of {max_minutes:g} min reached")
+            break
     return row
