@@ -1,0 +1,51 @@
+"""The local provider's process handling, against a fake llama_cpp.server (tests/fake_llama)."""
+
+import hashlib
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from saytap_eval.harness.local import LocalProvider
+from saytap_eval.harness.providers import ChatRequest, FatalProviderError
+
+FAKE = str(Path(__file__).parent / "fake_llama")
+
+
+@pytest.fixture
+def fake_llama(monkeypatch):
+    monkeypatch.syspath_prepend(FAKE)
+    monkeypatch.setenv("PYTHONPATH", FAKE + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    sys.modules.pop("llama_cpp", None)
+    yield
+    sys.modules.pop("llama_cpp", None)
+
+
+def test_starts_answers_with_distinct_seeds_and_stops(tmp_path, fake_llama):
+    gguf = tmp_path / "tiny.gguf"
+    gguf.write_bytes(b"GGUF fake weights")
+    with LocalProvider(gguf, startup_timeout_s=30) as p:
+        pid = p._proc.pid
+        a = p.complete(ChatRequest("m", "Input: Stand still", 0.5, 32, seed=1, trial=0))
+        b = p.complete(ChatRequest("m", "Input: Stand still", 0.5, 32, seed=2, trial=1))
+        assert "seed 1" in a.text and "seed 2" in b.text
+        desc = p.describe()
+        assert desc["gguf_sha256"] == hashlib.sha256(gguf.read_bytes()).hexdigest() and desc["model"] == "tiny"
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)
+
+
+def test_missing_file_and_dead_server_are_fatal(tmp_path, fake_llama):
+    with pytest.raises(FatalProviderError, match="not found"):
+        LocalProvider(tmp_path / "missing.gguf")
+    broken = tmp_path / "fake2"
+    (broken / "llama_cpp" / "server").mkdir(parents=True)
+    (broken / "llama_cpp" / "__init__.py").write_text("")
+    (broken / "llama_cpp" / "server" / "__init__.py").write_text("")
+    (broken / "llama_cpp" / "server" / "__main__.py").write_text("raise SystemExit(7)")
+    os.environ["PYTHONPATH"] = str(broken)
+    gguf = tmp_path / "x.gguf"
+    gguf.write_bytes(b"x")
+    with pytest.raises(FatalProviderError, match="exited with status 7"):
+        LocalProvider(gguf, startup_timeout_s=30)
