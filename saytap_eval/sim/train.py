@@ -50,6 +50,8 @@ def make_vec_env(cfg: SimConfig):
 
         def __init__(self):
             self.env = A1Env(cfg)
+            # spread time-outs over the episode, as legged_gym's init_at_random_ep_len does
+            self.env.episode_len[:] = self.env.rng.integers(0, cfg.episode_steps, cfg.num_envs)
             self.num_envs, self.num_actions = cfg.num_envs, 12
             self.max_episode_length = cfg.episode_steps
             self.episode_length_buf = torch.zeros(cfg.num_envs, dtype=torch.long)
