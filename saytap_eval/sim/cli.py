@@ -21,6 +21,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--policy", default=None, help="controller weights (default: policy/policy.pt)")
+    p.add_argument("--model-source", choices=("builtin", "menagerie"), default="builtin",
+                   help="menagerie: $MENAGERIE_ROOT/unitree_a1, for sim-to-sim checks")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", default=None, metavar="PNG")
     p.set_defaults(fn=cmd_simulate)
@@ -83,7 +85,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         policy = MLPPolicy(args.policy)
     except FileNotFoundError as exc:
         raise UsageError(str(exc)) from None
-    res = simulate([template], policy, seconds=args.seconds, seed=args.seed)[0]
+    try:
+        res = simulate([template], policy, seconds=args.seconds, seed=args.seed, model_source=args.model_source)[0]
+    except FileNotFoundError as exc:
+        raise UsageError(str(exc)) from None
     if args.plot:
         plot(res, args.plot, title=f"template T={template.T}, command {template.velocity:g} m/s")
     if args.json:

@@ -28,6 +28,7 @@ class SimConfig:
         resample_steps: a new gait and velocity every 150 steps (App. C.2).
         contact_threshold: a foot touches the floor when its touch sensor reads above this (N).
         joint_damping: passive damping per joint type (hip, thigh, calf); see mjcf.py.
+        model_source: ``builtin`` or ``menagerie`` (needs ``MENAGERIE_ROOT``; see model.py).
     """
 
     num_envs: int = 64
@@ -49,6 +50,7 @@ class SimConfig:
     collision_threshold: float = 0.1
     init_height: float = 0.32
     joint_damping: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    model_source: str = "builtin"
     nthread: int = 2
     seed: int = 0
 

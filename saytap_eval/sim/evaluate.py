@@ -8,7 +8,7 @@ A rollout stops being measured at its first fall or non-finite state.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -43,12 +43,14 @@ class SimResult:
                 "vx_error": self.vx_error, "command_vx": self.command_vx, "steps": self.steps}
 
 
-def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0) -> list[SimResult]:
+def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0,
+             model_source: str = "builtin") -> list[SimResult]:
     """Roll out every template at once (one robot each) for ``seconds``; never raises on a bad template."""
     from .env import A1Env
 
     n, steps = len(templates), int(round(seconds * CONTROL_HZ))
-    env = A1Env(eval_config(num_envs=n, seed=seed), fixed_templates=list(templates))
+    cfg = replace(eval_config(num_envs=n, seed=seed), model_source=model_source)
+    env = A1Env(cfg, fixed_templates=list(templates))
     alive = np.ones(n, dtype=bool)
     status = np.array(["ok"] * n, dtype=object)
     vx = np.full((n, steps), np.nan)
