@@ -73,7 +73,8 @@ def latest_by_key(records: Iterable[dict]) -> dict[str, dict]:
 
 
 def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | None, error: str | None) -> dict:
-    base = {"interface": job.interface, "command": job.command, "trial": job.trial, "model": cfg.model,
+    base = {"id": job.key, "request_key": _request(cfg, job).key(), "interface": job.interface, "command": job.command,
+            "trial": job.trial, "model": cfg.model,
             "provider": provider.name, "temperature": cfg.temperature, "seed": job.seed,
             "prompt_version": job.prompt_version}
     if comp is None:
@@ -84,11 +85,14 @@ def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | Non
                 model_id=comp.model_id, **ev.as_record())
 
 
+def _request(cfg: RunConfig, job: Job) -> ChatRequest:
+    return ChatRequest(model=cfg.model, prompt=job.prompt, temperature=cfg.temperature, max_tokens=cfg.max_tokens,
+                       seed=job.seed, trial=job.trial)
+
+
 def _sample(cfg: RunConfig, provider: Provider, job: Job) -> tuple[Completion | None, str | None]:
-    req = ChatRequest(model=cfg.model, prompt=job.prompt, temperature=cfg.temperature, max_tokens=cfg.max_tokens,
-                      seed=job.seed, trial=job.trial)
     try:
-        return provider.complete(req), None
+        return provider.complete(_request(cfg, job)), None
     except ProviderError as exc:
         return None, str(exc)
 
@@ -143,9 +147,8 @@ def sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool = Fal
                     fh.write(json.dumps(rec, ensure_ascii=False) + "\n")
                     fh.flush()
                     if recorder is not None and comp is not None and not comp.replayed:
-                        recorder.write(ChatRequest(cfg.model, job.prompt, cfg.temperature, cfg.max_tokens, job.seed,
-                                                   job.trial), comp, {"interface": job.interface, "command": job.command,
-                                                                      "prompt_version": job.prompt_version})
+                        recorder.write(_request(cfg, job), comp, {"interface": job.interface, "command": job.command,
+                                                                  "prompt_version": job.prompt_version})
                     finished += 1
                     if progress:
                         progress(finished, total)
