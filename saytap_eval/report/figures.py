@@ -36,6 +36,7 @@ def accuracy_figure(runs: list[RunData], path: Path) -> None:
         for j, ((run, iface), v) in enumerate(zip(bars, ours_vals)):
             yerr = None if errs is None or errs[j] is None else np.array([[v - errs[j][0]], [errs[j][1] - v]])
             ax.bar(j * width, 0 if v is None else v, width, color=COLORS.get(iface, "gray"), yerr=yerr, capsize=2)
+            ax.text(j * width, min(1.0, (v or 0) + 0.03), "-" if v is None else f"{v:.1f}", ha="center", fontsize=5)
         ifaces = list(dict.fromkeys(i for _, i in bars))
         for j, iface in enumerate(ifaces):
             pv = paper_vals.get(iface)

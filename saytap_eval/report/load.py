@@ -39,8 +39,7 @@ def load_run(path: Path) -> RunData:
         with np.load(npz) as z:
             for j, k in enumerate(z["keys"]):
                 series[str(k)] = (z["vx"][j], z["desired"][j], z["realized"][j])
-    sim = {}
-    # closed-loop fields are written into the summary's scores, and per record in scores.csv
+    sim = {}  # per-trial closed-loop results live in scores.csv (responses.jsonl holds the sampling)
     scores = path / "scores.csv"
     if scores.exists():
         import pandas as pd
