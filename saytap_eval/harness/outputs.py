@@ -5,13 +5,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..interfaces import names as interface_names
 from .summary import per_command, scores_frame, summarize
 
 TOLERANCE = 1e-9
 
 
 def write_outputs(out: Path, records: list[dict], provenance: dict) -> dict:
-    records = sorted(records, key=lambda r: (r["interface"], r["command"], r["trial"]))
+    order = {name: i for i, name in enumerate(interface_names())}
+    records = sorted(records, key=lambda r: (order.get(r["interface"], 99), r["command"], r["trial"]))
     df = scores_frame(records)
     df.to_csv(out / "scores.csv", index=False)
     per_command(df).to_csv(out / "per_command.csv", index=False)

@@ -92,5 +92,5 @@ class ReplayProvider(Provider):
                           model_id=rec.get("model_id"), replayed=True)
 
     def describe(self) -> dict:
-        return {"provider": self.name, "recording": self.folder.name,
-                **{k: v for k, v in self.manifest.items() if k != "note"}}
+        return {"provider": self.name, "recording": self.folder.name, "model": self.model,
+                "recorded_with": {k: v for k, v in self.manifest.items() if k != "note"}}

@@ -88,7 +88,7 @@ def _provenance(run: RunData) -> dict:
     ctrl = next((r.get("controller") for r in run.records if r.get("controller")), None)
     return {"model": prov.get("model") or ident.get("model"), "provider": prov.get("provider"),
             "sampling": "replayed from recordings" if prov.get("provider") == "replay" else "sampled live",
-            "recorded_with": {k: v for k, v in prov.items() if k not in ("provider",)},
+            "recorded_with": prov.get("recorded_with") or {k: v for k, v in prov.items() if k != "provider"},
             "date": cfg.get("started"), "temperature": ident.get("temperature"), "trials": ident.get("trials"),
             "max_tokens": ident.get("max_tokens"), "prompt_versions": ", ".join(versions),
             "toolkit_version": cfg.get("toolkit_version"), "controller": ctrl or "not executed",
