@@ -91,24 +91,7 @@ def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, s
 
 def plot(result: SimResult, path, title: str = "") -> None:
     """The paper's Figure 6 view: forward velocity, desired pattern and realized pattern over time."""
-    import matplotlib
+    from ..report.figures import sim_view
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    t = np.arange(result.steps) / CONTROL_HZ
-    fig, ax = plt.subplots(3, 1, figsize=(8, 5), sharex=True, gridspec_kw={"height_ratios": [1.4, 1, 1]})
-    ax[0].plot(t, result.vx, lw=1.2, label="realized $v_x$")
-    ax[0].axhline(result.command_vx, color="k", ls="--", lw=1, label="command")
-    ax[0].set_ylabel("$v_x$ (m/s)")
-    ax[0].legend(loc="upper right", fontsize=8)
-    ax[0].set_title(title or f"contact agreement {result.contact_agreement:.2f}, status {result.status}", fontsize=10)
-    end = t[-1] + 1 / CONTROL_HZ if len(t) else 1
-    for a, grid, name in ((ax[1], result.desired, "desired"), (ax[2], result.realized, "realized")):
-        a.imshow(grid, aspect="auto", cmap="Greys", vmin=0, vmax=1, interpolation="nearest", extent=[0, end, 3.5, -0.5])
-        a.set_yticks(range(4), SAYTAP_FOOT_ORDER)
-        a.set_ylabel(name)
-    ax[2].set_xlabel("time (s)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    title = title or f"contact agreement {result.contact_agreement:.2f}, status {result.status}"
+    sim_view((result.vx, result.desired, result.realized), result.command_vx, path, title)
