@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 
 @dataclass(frozen=True)
@@ -38,12 +38,11 @@ class RunConfig:
     record: bool = False
     simulate: bool = True
     sim_seconds: float = 10.0
-    extra: dict = field(default_factory=dict)
 
     def identity(self) -> dict:
         """The fields that define the experiment; ``--resume`` refuses when any of them changed."""
         d = asdict(self)
-        for k in ("concurrency", "record", "extra"):
+        for k in ("concurrency", "record"):
             d.pop(k)
         d["interfaces"] = list(d["interfaces"])
         d["commands"] = list(d["commands"])

@@ -17,7 +17,7 @@ import copy
 
 import numpy as np
 
-from ..constants import GAITS, MENAGERIE_FOOT_ORDER, SAYTAP_FOOT_ORDER, VELOCITIES, WINDOW, saytap_to_menagerie
+from ..constants import GAITS, MENAGERIE_TO_SAYTAP, VELOCITIES, WINDOW, saytap_to_menagerie
 from ..generator import generate
 from ..template import Template
 from . import rewards
@@ -206,5 +206,4 @@ class A1Env:
 
     def contacts_saytap(self) -> np.ndarray:
         """Realized contacts (N, 4) converted back to SayTap order FL, FR, RL, RR."""
-        out = self.contact[:, [MENAGERIE_FOOT_ORDER.index(f) for f in SAYTAP_FOOT_ORDER]]
-        return out
+        return self.contact[:, list(MENAGERIE_TO_SAYTAP)]

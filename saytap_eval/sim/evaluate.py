@@ -12,12 +12,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..constants import CONTROL_HZ, MENAGERIE_FOOT_ORDER, SAYTAP_FOOT_ORDER
+from ..constants import CONTROL_HZ, MENAGERIE_TO_SAYTAP, SAYTAP_FOOT_ORDER
 from ..template import Template
 from .config import eval_config
 from .policy import Policy
 
-TO_SAYTAP = [MENAGERIE_FOOT_ORDER.index(f) for f in SAYTAP_FOOT_ORDER]
+TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)  # realized/desired contacts leave the simulator here
 SETTLE_S = 1.0
 
 
