@@ -14,6 +14,7 @@ the base linear velocity * 2 (68 values).
 from __future__ import annotations
 
 import copy
+import hashlib
 
 import numpy as np
 
@@ -35,6 +36,10 @@ def quat_rotate_inv(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     w, xyz = q[:, :1], q[:, 1:]
     t = 2.0 * np.cross(xyz, v)
     return v - w * t + np.cross(xyz, t)
+
+
+def _template_seed(t: Template) -> int:
+    return int(hashlib.sha256((",".join(t.rows()) + f"|{t.velocity}").encode()).hexdigest()[:8], 16)
 
 
 class A1Env:
@@ -125,12 +130,20 @@ class A1Env:
             v = 0.0 if name.startswith("STAND") else float(self.rng.choice(VELOCITIES))
             self._assign(int(i), generate(name, self.rng, v), g)
 
+    def _reset_rngs(self, idx: np.ndarray):
+        """Initial-state noise: one stream in training; per template in evaluation, so that a template's
+        rollout does not depend on which other templates share its batch."""
+        if self.fixed is None:
+            return [self.rng] * len(idx)
+        return [np.random.default_rng([self.cfg.seed, _template_seed(self.fixed[int(i)])]) for i in idx]
+
     def reset(self, idx: np.ndarray) -> None:
         if len(idx) == 0:
             return
         st = np.tile(self._home, (len(idx), 1))
-        st[:, 1 + 7: 1 + self.nq] += self.rng.uniform(-0.05, 0.05, (len(idx), 12))
-        st[:, 1 + self.nq: 1 + self.nq + 6] = self.rng.uniform(-0.1, 0.1, (len(idx), 6))
+        for row, rng in zip(st, self._reset_rngs(idx)):
+            row[1 + 7: 1 + self.nq] += rng.uniform(-0.05, 0.05, 12)
+            row[1 + self.nq: 1 + self.nq + 6] = rng.uniform(-0.1, 0.1, 6)
         self.state[idx] = st
         self.last_action[idx] = 0.0
         self.episode_len[idx] = 0

@@ -46,3 +46,15 @@ def test_rollouts_are_deterministic_for_a_seed():
     b = simulate([t], ZeroPolicy(), seconds=1.0, seed=4)[0]
     np.testing.assert_array_equal(a.vx, b.vx)
     assert a.as_dict() == b.as_dict()
+
+
+def test_a_templates_rollout_does_not_depend_on_its_batch():
+    pytest.importorskip("mujoco")
+    from saytap_eval.generator import generate_seeded
+    from saytap_eval.sim.evaluate import simulate
+    from saytap_eval.sim.policy import ZeroPolicy
+
+    t = generate_seeded("TROT", 3, 0.5)
+    alone = simulate([t], ZeroPolicy(), seconds=1.0)[0]
+    shared = simulate([generate_seeded("PACE", 1, 1.0), t], ZeroPolicy(), seconds=1.0)[1]
+    np.testing.assert_allclose(alone.vx, shared.vx, atol=1e-9)
