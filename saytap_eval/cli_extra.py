@@ -7,11 +7,9 @@ import argparse
 
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
     """Register run/simulate/train/report; each module adds its own options."""
-    for modname in ("harness.cli", "sim.cli", "report_cli"):
-        try:
-            mod = __import__(f"saytap_eval.{modname}", fromlist=["add_subcommand"])
-        except ModuleNotFoundError as exc:
-            if not exc.name or not exc.name.startswith("saytap_eval"):
-                raise
-            continue
+    from . import report_cli
+    from .harness import cli as harness_cli
+    from .sim import cli as sim_cli
+
+    for mod in (harness_cli, sim_cli, report_cli):
         mod.add_subcommand(sub)

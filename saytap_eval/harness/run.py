@@ -21,7 +21,7 @@ from ..commands import get_command
 from ..evaluate import derive_seed, evaluate
 from ..prompts import render, version
 from .config import RunConfig
-from .providers import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
+from .providers import ChatRequest, Completion, Provider, ProviderError
 from .recordings import RecordingWriter
 
 
@@ -166,4 +166,4 @@ def default_out() -> Path:
     return results_dir() / f"run-{stamp}-{int(time.time() * 1000) % 1000:03d}"
 
 
-__all__ = ["Job", "plan", "sample_all", "prepare_out", "read_records", "ConfigMismatch", "FatalProviderError"]
+__all__ = ["Job", "plan", "sample_all", "prepare_out", "read_records", "ConfigMismatch"]

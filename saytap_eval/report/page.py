@@ -38,10 +38,10 @@ def _sim_views(run: RunData, out: Path, tag: str) -> list[dict]:
         return views
     for iface in run.summary["interfaces"]:
         for cid in SIM_EXAMPLES:
-            cands = [r for r in run.records if r["interface"] == iface and r["command"] == cid and r.get("verdict") == "correct"
-                     and f"{iface}:{cid}:{r['trial']}" in run.series]
-            cands = cands or [r for r in run.records if r["interface"] == iface and r["command"] == cid
-                              and f"{iface}:{cid}:{r['trial']}" in run.series]
+            executed = [r for r in run.records if r["interface"] == iface and r["command"] == cid
+                        and f"{iface}:{cid}:{r['trial']}" in run.series]
+            # show a correct answer when there is one, else whatever was executed
+            cands = sorted(executed, key=lambda r: r.get("verdict") != "correct")
             if not cands:
                 continue
             r = cands[0]

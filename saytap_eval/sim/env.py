@@ -53,7 +53,6 @@ class A1Env:
         self.N = cfg.num_envs
         self.rng = np.random.default_rng(cfg.seed)
         self.model = load_model(cfg.joint_damping, cfg.model_source)
-        self._mujoco = mujoco
         self._pool = rollout.Rollout(nthread=cfg.nthread)
         self._datas = [mujoco.MjData(self.model) for _ in range(max(1, cfg.nthread))]
         self._gain_models = self._make_gain_models()

@@ -40,6 +40,10 @@ def runner_config() -> dict:
     }
 
 
+def _empty_stats() -> dict:
+    return {"reward": 0.0, "contact": 0.0, "lin_vel": 0.0, "falls": 0, "steps": 0, "ep_len": []}
+
+
 def make_vec_env(cfg: SimConfig):
     import torch
     from rsl_rl.env import VecEnv
@@ -56,7 +60,7 @@ def make_vec_env(cfg: SimConfig):
             self.max_episode_length = cfg.episode_steps
             self.episode_length_buf = torch.zeros(cfg.num_envs, dtype=torch.long)
             self.device, self.cfg = "cpu", asdict(cfg)
-            self.stats = {"reward": 0.0, "contact": 0.0, "lin_vel": 0.0, "falls": 0, "steps": 0, "ep_len": []}
+            self.stats = _empty_stats()
             self._obs = self._pack(*self.env.observe())
 
         def _pack(self, obs, critic):
@@ -83,7 +87,7 @@ def make_vec_env(cfg: SimConfig):
             s, n = self.stats, max(1, self.stats["steps"])
             out = {"step_reward": s["reward"] / n, "contact_agreement": s["contact"] / n, "lin_vel_reward": s["lin_vel"] / n,
                    "falls": s["falls"], "mean_episode_len": float(np.mean(s["ep_len"])) if s["ep_len"] else float("nan")}
-            self.stats = {"reward": 0.0, "contact": 0.0, "lin_vel": 0.0, "falls": 0, "steps": 0, "ep_len": []}
+            self.stats = _empty_stats()
             return out
 
     return A1VecEnv()
