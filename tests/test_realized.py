@@ -1,0 +1,163 @@
+"""The realized template: folding, velocity snapping, falls, and the command's own checker on the motion."""
+
+import numpy as np
+import pytest
+
+from checkers import Verdict
+from handwritten.answers import CORRECT_OURS, TROT
+from saytap_eval.commands import all_commands, get_command
+from saytap_eval.evaluate import evaluate
+from saytap_eval.realized import (PHASE_OFFSET, Realized, describe, fold, judge, realize, realized_record,
+                                  settle_steps, snap_velocity)
+from saytap_eval.template import Template
+
+STEPS = 500  # 10 s at 50 Hz, the closed loop's default
+
+
+def follow(pattern: np.ndarray, steps: int = STEPS) -> np.ndarray:
+    """Contacts of a robot that realizes ``pattern`` exactly, with the closed loop's phase alignment."""
+    T = pattern.shape[1]
+    return pattern[:, (np.arange(steps) + PHASE_OFFSET) % T]
+
+
+def perfect(t: Template) -> Realized:
+    return realize(follow(t.pattern), np.full(STEPS, t.velocity), t.T, fell=False)
+
+
+def templates():
+    """Every hand-written correct SayTap answer, as a template."""
+    return {cid: evaluate("ours", get_command(cid), text).template for cid, text in CORRECT_OURS.items()}
+
+
+def test_a_perfectly_realized_template_gets_its_templates_verdict_for_every_command():
+    # every answer against every command: correct and incorrect verdicts alike carry over, reason and all
+    answers = templates()
+    verdicts = set()
+    for c in all_commands():
+        for cid, t in answers.items():
+            r = perfect(t)
+            assert r.template == t
+            template_verdict = evaluate("ours", c, CORRECT_OURS[cid])
+            assert judge(c, r) == Verdict(template_verdict.verdict, template_verdict.reason), (c.id, cid)
+            verdicts.add(template_verdict.verdict)
+    assert verdicts == {"correct", "incorrect"}
+
+
+def test_every_correct_answer_realized_perfectly_is_correct():
+    for cid, t in templates().items():
+        v = judge(get_command(cid), perfect(t))
+        assert v.verdict == "correct", (cid, v.reason)
+
+
+def test_a_realized_trot_with_a_foot_that_never_lifts_fails_trot_forward_slowly():
+    t = Template.from_rows(TROT, 0.5)
+    for foot in range(4):
+        contacts = follow(t.pattern).copy()
+        contacts[foot] = 1  # this foot stays on the ground the whole time
+        v = judge(get_command(10), realize(contacts, np.full(STEPS, 0.5), t.T, fell=False))
+        assert v.verdict == "incorrect"
+        assert "never lifts" in v.reason and ("FL", "FR", "RL", "RR")[foot] in v.reason
+
+
+def test_a_fall_fails_every_command_even_with_perfect_contacts_before_it():
+    for cid, t in templates().items():
+        r = realize(follow(t.pattern, 120), np.full(120, t.velocity), t.T, fell=True)
+        assert r.template is None and r.rows is None
+        v = judge(get_command(cid), r)
+        assert v.verdict == "incorrect" and "fell after 2.40 s" in v.reason
+        rec = realized_record(get_command(cid), r)
+        assert rec["realized_verdict"] == "incorrect" and rec["realized_template"] is None
+
+
+@pytest.mark.parametrize("v, snapped", [(0.62, 0.5), (0.80, None), (-0.62, -0.5), (-0.80, None), (0.05, 0.0),
+                                        (-0.1, 0.0), (0.2, None), (0.9, 1.0), (1.1, 1.0), (1.3, None),
+                                        (0.375, 0.5), (float("nan"), None), (None, None)])
+def test_velocity_snaps_to_the_set_within_the_tolerance(v, snapped):
+    assert snap_velocity(v) == snapped
+
+
+def test_the_mean_velocity_leaves_out_the_first_second():
+    t = Template.from_rows(TROT, 0.5)
+    vx = np.full(STEPS, 0.62)
+    vx[: settle_steps()] = -3.0  # the start-up transient must not count
+    r = realize(follow(t.pattern), vx, t.T, fell=False)
+    assert r.velocity == 0.5 and r.mean_vx == pytest.approx(0.62)
+    assert judge(get_command(10), r).verdict == "correct"
+
+
+def test_no_valid_velocity_fails_a_speed_command_but_not_a_direction_only_one():
+    bound = templates()[30].pattern
+    r = realize(follow(bound), np.full(STEPS, 0.80), bound.shape[1], fell=False)
+    assert r.velocity is None
+    fast = judge(get_command(12), r)  # "Bound forward fast" asks for exactly 1.0
+    assert fast.verdict == "incorrect" and "0.80 m/s is not within" in fast.reason
+    assert judge(get_command(30), r).verdict == "correct"  # "Go catch that squirrel": a bound forward, any speed
+    assert judge(get_command(26), r).verdict == "correct"  # picnic: any bound
+
+
+def test_folding_recovers_a_known_pattern_from_a_noisy_sequence():
+    t = Template.from_rows(TROT, 0.5)
+    rng = np.random.default_rng(7)
+    contacts = follow(t.pattern).copy()
+    flips = rng.random(contacts.shape) < 0.15  # 15% of the steps misread, independently
+    contacts[flips] ^= 1
+    contacts[:, : settle_steps()] = 0  # whatever happened in the first second is left out
+    assert (contacts != follow(t.pattern)).any()
+    assert (fold(contacts, t.T) == t.pattern).all()
+
+
+def test_folding_by_hand_majority_tie_and_alignment():
+    # T = 4, start 0, offset 1: step k lies on column (k + 1) % 4, so steps 0..7 visit columns 1,2,3,0,1,2,3,0
+    seq = np.array([[1, 1, 0, 0, 1, 0, 0, 0],    # col1: 1,1 tie->1; col2: 1,0 tie->1; col3: 0,0; col0: 0,0
+                    [0, 0, 0, 1, 0, 0, 0, 1],    # col0: 1,1
+                    [1, 1, 1, 1, 1, 1, 1, 1],
+                    [0, 0, 0, 0, 0, 0, 0, 0]], dtype=np.uint8)
+    assert fold(seq, 4, start=0).tolist() == [[0, 1, 1, 0], [1, 0, 0, 0], [1, 1, 1, 1], [0, 0, 0, 0]]
+    # three cycles: a majority of two to one wins
+    seq3 = np.array([[1, 0, 1, 0, 1, 1, 0, 0, 0, 1, 0, 0]] * 4, dtype=np.uint8)
+    # columns 1,2,3,0 repeated: col1 <- 1,1,0 ; col2 <- 0,1,1 ; col3 <- 1,0,0 ; col0 <- 0,0,0
+    assert fold(seq3, 4, start=0)[0].tolist() == [0, 1, 1, 0]
+
+
+def test_folding_a_shifted_robot_gives_the_shifted_pattern():
+    t = Template.from_rows(TROT, 0.5)
+    late = np.roll(follow(t.pattern), 3, axis=1)  # the robot lags the template by three steps
+    assert (fold(late, t.T) == np.roll(t.pattern, 3, axis=1)).all()
+
+
+def test_too_short_a_rollout_has_no_realized_template():
+    t = Template.from_rows(TROT, 0.5)
+    r = realize(follow(t.pattern, settle_steps() + 20), np.full(settle_steps() + 20, 0.5), t.T, fell=False)
+    assert r.template is None and "fewer than the template's period T = 26" in judge(get_command(10), r).reason
+
+
+def test_the_closed_loop_desired_series_folds_back_onto_its_template():
+    # The alignment the module documents, checked against the environment itself (needs mujoco).
+    # The shipped controller keeps the robots up (a robot that falls is reset, restarting its phase).
+    pytest.importorskip("mujoco")
+    from saytap_eval.paths import policy_dir
+    from saytap_eval.sim.evaluate import simulate
+    from saytap_eval.sim.policy import MLPPolicy
+
+    if not (policy_dir() / "policy.pt").exists():
+        pytest.skip("no shipped controller in policy/")
+    ts = [Template.from_rows(TROT, 0.5), templates()[25], templates()[29]]
+    results = simulate(ts, MLPPolicy(), seconds=2.0)
+    assert not any(r.fell for r in results)
+    for t, res in zip(ts, results):
+        assert (fold(res.desired, t.T, start=0) == t.pattern).all()
+        assert (fold(res.desired, t.T) == t.pattern).all()
+
+
+def test_descriptions_name_gait_direction_speed_and_a_still_foot():
+    answers = templates()
+    assert describe(perfect(answers[10])).startswith("trot, forward slowly (+0.50 m/s)")
+    assert describe(perfect(answers[20])).startswith("pace, backward fast (-1.00 m/s)")
+    assert describe(perfect(answers[6])).startswith("bound, in place")
+    assert describe(perfect(answers[1])).startswith("stand, in place")
+    assert describe(perfect(answers[2])).startswith("stand with FL in the air")
+    limp = answers[29].pattern
+    r = realize(follow(limp), np.full(STEPS, 0.3), limp.shape[1], fell=False)
+    text = describe(r)
+    assert "forward at no set speed (+0.30 m/s)" in text and "RL barely moved (in the air 92% of the cycle)" in text
+    assert describe(realize(follow(limp, 90), np.zeros(90), limp.shape[1], fell=True)).startswith("the robot fell")
