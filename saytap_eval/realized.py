@@ -225,3 +225,11 @@ def describe(realized: Realized) -> str:
             parts.append(f"{f} barely moved ({'on the ground' if ground >= 0.5 else 'in the air'} "
                          f"{max(ground, 1 - ground):.0%} of the cycle)")
     return "; ".join(parts)
+
+
+def realized_fields(command_id: int, contacts: np.ndarray, vx: np.ndarray, T: int, fell: bool,
+                    fall_step: int | None = None) -> dict:
+    """The stored realized fields of one rollout of command ``command_id`` (the closed loop's hook)."""
+    from .commands import get_command
+
+    return realized_record(get_command(command_id), realize(contacts, vx, T, fell, fall_step))

@@ -15,6 +15,7 @@ from ..template import Template
 
 
 def simulate_records(records: list[dict], out: Path, seconds: float, say=print, policy=None, seed: int = 0) -> list[dict]:
+    from ..realized import realized_fields
     from .evaluate import simulate
     from .policy import MLPPolicy
 
@@ -31,6 +32,9 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
     out_records = [dict(r) for r in records]
     for j, (i, res) in enumerate(zip(todo, results)):
         out_records[i]["sim"] = res.as_dict()
+        # what the robot did, judged by the command's own checker (saytap_eval/realized.py)
+        out_records[i]["sim"].update(realized_fields(records[i]["command"], res.realized, res.vx, templates[j].T,
+                                                     res.fell, res.steps))
         vx[j, : res.steps] = res.vx
         desired[j, :, : res.steps] = res.desired
         realized[j, :, : res.steps] = res.realized
