@@ -5,8 +5,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 
-from checkers import NOANSWER, Verdict, run_checker
-
+from .checkers import NOANSWER, Verdict, run_checker
 from .commands import Command
 from .interfaces import get_interface
 from .template import Template, TemplateError
