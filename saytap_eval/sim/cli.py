@@ -8,23 +8,56 @@ from pathlib import Path
 
 from ..cli import EXIT_FAIL, EXIT_OK, UsageError
 
+NOMINAL = "nominal"
+
+
+def add_dynamics_option(p: argparse.ArgumentParser) -> None:
+    """``--dynamics NAME`` (default nominal); ``--dynamics list`` prints the presets."""
+    p.add_argument("--dynamics", default=NOMINAL, metavar="NAME",
+                   help="dynamics preset of the simulated robot (default nominal); `list` shows them")
+
+
+def dynamics_listing() -> str:
+    from .dynamics import PRESETS
+
+    lines = []
+    for name, p in PRESETS.items():
+        lines.append(f"{name:<10} {p.description}")
+        lines.append(f"{'':<10} source: {p.source}")
+    return "\n".join(lines)
+
+
+def check_dynamics(name: str) -> str:
+    """Validate a preset name (exit 2 with the known names otherwise); returns it, or None for nominal
+    (the environment's own model, so the nominal path needs no preset object)."""
+    if name == NOMINAL:
+        return None
+    from .dynamics import get_preset
+
+    try:
+        get_preset(name)
+    except KeyError as exc:
+        raise UsageError(str(exc.args[0]) if exc.args else f"unknown dynamics preset {name!r}") from None
+    return name
+
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
     from ..interfaces import names
 
-    p = sub.add_parser("simulate", help="run one answer or template closed-loop with the shipped controller")
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--response-file", help="a raw model answer (format of --interface)")
-    src.add_argument("--template", help="a template file: 4 rows of 0/1 (FL, FR, RL, RR), labelled or not")
+    p = sub.add_parser("simulate", help="run answers or templates closed-loop with the shipped controller")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--response-file", nargs="+", metavar="PATH",
+                     help="raw model answers (format of --interface): files or folders")
+    src.add_argument("--template", nargs="+", metavar="PATH",
+                     help="template files (4 rows of 0/1: FL, FR, RL, RR, labelled or not) or folders of them")
     p.add_argument("--interface", choices=names(), default="ours")
     p.add_argument("--velocity", type=float, default=None, help="overrides the answer's velocity")
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--policy", default=None, help="controller weights (default: policy/policy.pt)")
-    p.add_argument("--model-source", choices=("builtin", "menagerie"), default="builtin",
-                   help="menagerie: $MENAGERIE_ROOT/unitree_a1, for sim-to-sim checks")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--plot", default=None, metavar="PNG")
+    add_dynamics_option(p)
+    p.add_argument("--json", action="store_true", help="one JSON line per template, naming its file")
+    p.add_argument("--plot", default=None, metavar="PNG", help="Figure 6 view (one template only)")
     p.set_defaults(fn=cmd_simulate)
 
     p = sub.add_parser("train", help="train the contact-pattern controller with PPO")
@@ -36,13 +69,23 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-minutes", type=float, default=None, help="stop at the first checkpoint past this wall time")
     p.add_argument("--checkpoint-every", type=int, default=25)
+    p.add_argument("--distribution", choices=("paper", "wide"), default="wide",
+                   help="training patterns: the paper's generator (App. A) or the wide superset (default)")
+    p.add_argument("--no-dynamics-randomization", action="store_true",
+                   help="train on the nominal model with gain buckets only (the paper's App. D)")
+    p.add_argument("--bf16", action="store_true", help="PPO update under CPU bf16 autocast (fp32 master weights)")
+    p.add_argument("--init-from", default=None, metavar="CHECKPOINT", help="start a new run from this checkpoint.pt")
     p.set_defaults(fn=cmd_train)
 
-    p = sub.add_parser("bench-controller", help="contact agreement, velocity error and falls per gait")
-    p.add_argument("--seeds", type=int, default=3)
+    p = sub.add_parser("bench-controller", help="contact agreement, kappa, velocity error, drift and falls per gait")
+    p.add_argument("--suite", choices=("paper", "wide"), default="paper",
+                   help="paper: the generator's gaits and the prompt's examples; wide: see saytap_eval/sim/suites.py")
+    p.add_argument("--seeds", type=int, default=None, help="initial-state seeds (default: 3 for paper, 1 for wide)")
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--policy", default=None)
-    p.add_argument("--out", default=None, help="write the table as markdown here")
+    add_dynamics_option(p)
+    p.add_argument("--out", default=None, help="write the tables as markdown here")
+    p.add_argument("--csv", default=None, help="write one row per rollout here")
     p.set_defaults(fn=cmd_bench)
 
 
@@ -50,7 +93,7 @@ def read_template(path: Path, velocity: float | None):
     from ..interfaces.ours import parse
     from ..template import Template, TemplateError
 
-    text = path.read_text()
+    text = path.read_text(errors="replace")
     parsed = parse(text)
     try:
         if parsed.ok:
@@ -61,76 +104,143 @@ def read_template(path: Path, velocity: float | None):
         raise UsageError(f"{path}: not a template ({exc}); expected 4 rows of 0/1 for FL, FR, RL, RR") from None
 
 
-def cmd_simulate(args: argparse.Namespace) -> int:
+def read_answer(path: Path, interface: str, velocity: float | None, seed: int):
+    from ..commands import get_command
     from ..evaluate import evaluate
     from ..template import Template
 
-    path = Path(args.response_file or args.template)
-    if not path.is_file():
-        raise UsageError(f"file not found: {path}")
-    if args.seconds <= 0:
-        raise UsageError("--seconds must be positive")
-    if args.template:
-        template = read_template(path, args.velocity)
-    else:
-        from ..commands import get_command
-        ev = evaluate(args.interface, get_command(1), path.read_text(errors="replace"), seed=args.seed)
-        if ev.template is None:
-            raise UsageError(f"{path}: the answer could not be read ({ev.reason})")
-        template = ev.template if args.velocity is None else Template(ev.template.pattern, args.velocity)
-    from .evaluate import plot, simulate
+    # the command only matters to the checker's verdict, not to reading the template
+    ev = evaluate(interface, get_command(1), path.read_text(errors="replace"), seed=seed)
+    if ev.template is None:
+        raise UsageError(f"{path}: the answer could not be read ({ev.reason})")
+    return ev.template if velocity is None else Template(ev.template.pattern, velocity)
+
+
+def expand_paths(items: list[str]) -> list[Path]:
+    """Files as given; folders become their visible files, sorted by name."""
+    out: list[Path] = []
+    for item in items:
+        p = Path(item)
+        if p.is_dir():
+            files = sorted(f for f in p.iterdir() if f.is_file() and not f.name.startswith("."))
+            if not files:
+                raise UsageError(f"folder {p} holds no files")
+            out += files
+        elif p.is_file():
+            out.append(p)
+        else:
+            raise UsageError(f"file not found: {p}")
+    return out
+
+
+def load_policy(path: str | None):
     from .policy import MLPPolicy
 
     try:
-        policy = MLPPolicy(args.policy)
+        return MLPPolicy(path)
     except FileNotFoundError as exc:
         raise UsageError(str(exc)) from None
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    if args.dynamics == "list":
+        print(dynamics_listing())
+        return EXIT_OK
+    if not (args.template or args.response_file):
+        raise UsageError("give --template or --response-file (files or folders), or --dynamics list")
+    if args.seconds <= 0:
+        raise UsageError("--seconds must be positive")
+    dynamics = check_dynamics(args.dynamics)
+    paths = expand_paths(args.template or args.response_file)
+    if args.plot and len(paths) > 1:
+        raise UsageError("--plot draws one template; give a single file")
+    if args.template:
+        templates = [read_template(p, args.velocity) for p in paths]
+    else:
+        templates = [read_answer(p, args.interface, args.velocity, args.seed) for p in paths]
+    from .evaluate import plot, simulate
+
+    policy = load_policy(args.policy)
     try:
-        res = simulate([template], policy, seconds=args.seconds, seed=args.seed, model_source=args.model_source)[0]
-    except FileNotFoundError as exc:
+        results = simulate(templates, policy, seconds=args.seconds, seed=args.seed, dynamics=dynamics)
+    except FileNotFoundError as exc:  # the menagerie preset without MENAGERIE_ROOT
         raise UsageError(str(exc)) from None
     if args.plot:
-        plot(res, args.plot, title=f"template T={template.T}, command {template.velocity:g} m/s")
-    if args.json:
-        print(json.dumps(dict(res.as_dict(), template=template.rows(), velocity=template.velocity)))
-    else:
-        print(f"template   T={template.T}, velocity {template.velocity:g} m/s, {args.seconds:g} s")
-        print(f"status     {res.status}{' (fell)' if res.fell else ''}")
-        print(f"contact    {res.contact_agreement:.3f} overall; " +
-              ", ".join(f"{k} {v:.3f}" for k, v in res.contact_agreement_per_foot.items()))
-        if res.mean_vx is not None:
-            print(f"velocity   mean vx {res.mean_vx:.3f} m/s after 1 s, error {res.vx_error:.3f}")
-        if args.plot:
-            print(f"plot       {args.plot}")
-    return EXIT_OK if res.status == "ok" else EXIT_FAIL
+        t = templates[0]
+        plot(results[0], args.plot, title=f"template T={t.T}, command {t.velocity:g} m/s")
+    for path, t, res in zip(paths, templates, results):
+        if args.json:
+            print(json.dumps(dict(file=str(path), **res.as_dict(), template=t.rows(), velocity=t.velocity)))
+        elif len(paths) == 1:
+            _print_result(t, res, args.seconds)
+        else:
+            print(_one_line(path, t, res))
+    if args.plot and not args.json:
+        print(f"plot       {args.plot}")
+    return EXIT_OK if all(r.status == "ok" for r in results) else EXIT_FAIL
+
+
+def _f(v, fmt: str = ".3f") -> str:
+    return "-" if v is None else format(v, fmt)
+
+
+def _print_result(t, res, seconds: float) -> None:
+    print(f"template   T={t.T}, velocity {t.velocity:g} m/s, {seconds:g} s, dynamics {res.dynamics}")
+    fall = f" (fell at {res.fall_time_s:g} s)" if res.fell else ""
+    print(f"status     {res.status}{fall}")
+    print(f"contact    agreement {res.contact_agreement:.3f} (all feet down would score {res.chance_agreement:.3f}), "
+          f"kappa {_f(res.contact_kappa)}")
+    print("           " + ", ".join(f"{k} {_f(v)}" for k, v in res.contact_agreement_per_foot.items()))
+    print(f"recall     stance {_f(res.stance_recall)}, swing {_f(res.swing_recall)}")
+    if res.mean_vx is not None:
+        print(f"velocity   mean vx {res.mean_vx:.3f} m/s after 1 s, error {res.vx_error:.3f}")
+    print(f"drift      heading {_f(res.heading_drift_deg, '.1f')} deg after 1 s, sideways {_f(res.lateral_drift_m)} m")
+
+
+def _one_line(path: Path, t, res) -> str:
+    return (f"{str(path):<40} T={t.T:<3} v={t.velocity:<5g} {res.status:<8} agreement {res.contact_agreement:.3f} "
+            f"(chance {res.chance_agreement:.3f}) kappa {_f(res.contact_kappa)} vx err {_f(res.vx_error)} "
+            f"heading {_f(res.heading_drift_deg, '.1f')} deg sideways {_f(res.lateral_drift_m, '.2f')} m")
 
 
 def cmd_train(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
-    from .config import default_config
+    from .config import PPOConfig, default_config
     from .train import train
 
     if args.envs < 1 or args.iterations < 1:
         raise UsageError("--envs and --iterations must be at least 1")
+    if args.init_from and not Path(args.init_from).is_file():
+        raise UsageError(f"--init-from: no checkpoint at {args.init_from}")
+    sim = replace(default_config(), seed=args.seed, distribution=args.distribution,
+                  dynamics_randomization=not args.no_dynamics_randomization)
     train(Path(args.out), args.envs, args.iterations, resume=args.resume, torch_threads=args.torch_threads,
-          say=lambda msg: print(msg, flush=True),
-          sim=replace(default_config(), seed=args.seed), max_minutes=args.max_minutes,
-          checkpoint_every=args.checkpoint_every)
+          say=lambda msg: print(msg, flush=True), sim=sim, max_minutes=args.max_minutes,
+          checkpoint_every=args.checkpoint_every, ppo=PPOConfig(bf16=args.bf16),
+          init_from=Path(args.init_from) if args.init_from else None)
     return EXIT_OK
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from .bench import benchmark_table, run_benchmark
-    from .policy import MLPPolicy
+    from .bench import DEFAULT_SEEDS, benchmark_tables, run_benchmark
 
+    if args.dynamics == "list":
+        print(dynamics_listing())
+        return EXIT_OK
+    dynamics = check_dynamics(args.dynamics)
+    seeds = DEFAULT_SEEDS[args.suite] if args.seeds is None else args.seeds
+    if seeds < 1 or args.seconds <= 0:
+        raise UsageError("--seeds must be at least 1 and --seconds positive")
+    policy = load_policy(args.policy)
     try:
-        policy = MLPPolicy(args.policy)
+        df = run_benchmark(policy, suite=args.suite, seeds=seeds, seconds=args.seconds, dynamics=dynamics)
     except FileNotFoundError as exc:
         raise UsageError(str(exc)) from None
-    df = run_benchmark(policy, seeds=args.seeds, seconds=args.seconds)
-    table = benchmark_table(df)
-    print(table)
+    text = benchmark_tables(df)
+    print(text)
     if args.out:
-        Path(args.out).write_text(table + "\n")
+        Path(args.out).write_text(text + "\n")
+    if args.csv:
+        df.to_csv(args.csv, index=False)
     return EXIT_OK

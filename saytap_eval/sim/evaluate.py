@@ -1,29 +1,39 @@
 """Run templates closed-loop with a controller and measure what it realizes (paper Sec. 4.2, Fig. 6).
 
-Metrics per rollout: contact agreement (share of control steps where the realized contact equals
-the desired one) overall and per foot, mean forward velocity after the first second and its error
-against the command, whether the robot fell, and a status (``ok``, ``fell``, ``unstable``).
-A rollout stops being measured at its first fall or non-finite state.
+All templates given to ``simulate`` run in one batch (one robot each); a template's numbers do not
+depend on its batch (the initial-state noise is seeded per template, see ``A1Env._reset_rngs``).
+A robot stops being measured at its first fall or non-finite state; the metrics (``metrics.py``)
+still cover the whole requested horizon, counting the cells after a fall as mismatches.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..constants import CONTROL_HZ, MENAGERIE_TO_SAYTAP, SAYTAP_FOOT_ORDER
 from ..template import Template
+from . import metrics as M
 from .config import eval_config
 from .policy import Policy
 
 TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)  # realized/desired contacts leave the simulator here
 SETTLE_S = 1.0
+DT = 1.0 / CONTROL_HZ
+SETTLE = int(SETTLE_S * CONTROL_HZ)
+
+_FEET = SAYTAP_FOOT_ORDER
 
 
 @dataclass
 class SimResult:
-    """One closed-loop rollout. Time series are in SayTap foot order."""
+    """One closed-loop rollout. Time series are in SayTap foot order and stop at the fall.
+
+    ``steps`` is the number of measured control steps (up to and including a fall);
+    ``horizon_steps`` the number requested. Contact metrics span the whole horizon.
+    """
 
     status: str
     fell: bool
@@ -33,65 +43,152 @@ class SimResult:
     vx_error: float | None
     command_vx: float
     steps: int
+    horizon_steps: int = 0
+    fall_time_s: float | None = None
+    contact_kappa: float | None = None
+    stance_recall: float | None = None
+    swing_recall: float | None = None
+    stance_recall_per_foot: dict[str, float | None] = field(default_factory=dict)
+    swing_recall_per_foot: dict[str, float | None] = field(default_factory=dict)
+    chance_agreement: float = 0.0
+    heading_drift_deg: float | None = None
+    lateral_drift_m: float | None = None
+    dynamics: str = "nominal"
     vx: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     desired: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((4, 0)))
     realized: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((4, 0)))
+    pos: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 3)))
+    yaw: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+
+    SERIES = ("vx", "desired", "realized", "pos", "yaw")
 
     def as_dict(self) -> dict:
-        return {"status": self.status, "fell": self.fell, "contact_agreement": self.contact_agreement,
-                "contact_agreement_per_foot": self.contact_agreement_per_foot, "mean_vx": self.mean_vx,
-                "vx_error": self.vx_error, "command_vx": self.command_vx, "steps": self.steps}
+        """The scalar results (JSON-ready; undefined values are ``None``)."""
+        return {k: v for k, v in self.__dict__.items() if k not in self.SERIES}
 
 
-def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0,
-             model_source: str = "builtin") -> list[SimResult]:
-    """Roll out every template at once (one robot each) for ``seconds``; never raises on a bad template."""
+def _num(x, nd: int = 4):
+    x = float(x)
+    return None if math.isnan(x) else round(x, nd)
+
+
+def _feet(values) -> dict[str, float | None]:
+    return {f: _num(v) for f, v in zip(_FEET, values)}
+
+
+def _make_env(cfg, templates: list[Template], dynamics):
     from .env import A1Env
 
-    n, steps = len(templates), int(round(seconds * CONTROL_HZ))
-    cfg = replace(eval_config(num_envs=n, seed=seed), model_source=model_source)
-    env = A1Env(cfg, fixed_templates=list(templates))
+    if dynamics is None:
+        return A1Env(cfg, fixed_templates=templates)
+    return A1Env(cfg, fixed_templates=templates, dynamics=dynamics)
+
+
+def resolve_dynamics(dynamics):
+    """A preset name, a preset, or None (the environment's nominal model) -> (preset or None, name)."""
+    if dynamics is None:
+        return None, "nominal"
+    if isinstance(dynamics, str):
+        from .dynamics import get_preset
+
+        dynamics = get_preset(dynamics)
+    return dynamics, dynamics.name
+
+
+def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0, dynamics=None) -> dict:
+    """Run the batch and return the raw (N, ...) arrays: desired/realized (SayTap order), vx, pos, yaw, steps, status.
+
+    Poses are read from ``env.state`` at the start of each step (FULLPHYSICS layout: time, qpos, qvel, ...;
+    qpos[0:3] position, qpos[3:7] quaternion w, x, y, z), so a robot's last pose is never the pose the
+    environment resets a fallen robot to.
+    """
+    preset, _ = resolve_dynamics(dynamics)
+    n, H = len(templates), int(round(seconds * CONTROL_HZ))
+    env = _make_env(eval_config(num_envs=n, seed=seed), list(templates), preset)
     alive = np.ones(n, dtype=bool)
     status = np.array(["ok"] * n, dtype=object)
-    vx = np.full((n, steps), np.nan)
-    desired = np.zeros((n, 4, steps), dtype=np.uint8)
-    realized = np.zeros((n, 4, steps), dtype=np.uint8)
-    last = np.zeros(n, dtype=int)
+    vx = np.full((n, H), np.nan)
+    pos = np.full((n, H, 3), np.nan)
+    yaw = np.full((n, H), np.nan)
+    desired = np.stack([M.desired_series(t.pattern, H) for t in templates]).astype(np.uint8) if n else np.zeros((0, 4, H), np.uint8)
+    realized = np.zeros((n, 4, H), dtype=np.uint8)
+    steps = np.zeros(n, dtype=int)
     obs, _ = env.observe()
-    for k in range(steps):
+    for k in range(H):
+        live = alive.copy()
+        qpos = env.state[:, 1:1 + env.nq]
+        pos[live, k] = qpos[live, 0:3]
+        yaw[live, k] = M.yaw_from_quat(qpos[live, 3:7])
         with np.errstate(all="ignore"):
             act = policy.act(obs)
         act = np.where(np.isfinite(act), act, 0.0)
         obs, _, _, _, info = env.step(act)
-        live = alive.copy()
+        # the env's phase bookkeeping and ours must agree, or every contact metric is shifted
+        assert (info["desired"][live][:, TO_SAYTAP] == desired[live, :, k]).all(), "desired contact series out of phase"
         vx[live, k] = info["v_base"][live, 0]
-        desired[live, :, k] = info["desired"][live][:, TO_SAYTAP]
         realized[live, :, k] = info["contact"][live][:, TO_SAYTAP]
-        last[live] = k + 1
+        steps[live] = k + 1
         status[live & info["unstable"]] = "unstable"
         status[live & info["fell"] & ~info["unstable"]] = "fell"
         alive &= ~info["fell"]
         if not alive.any():
             break
+    return {"desired": desired, "realized": realized, "vx": vx, "pos": pos, "yaw": yaw, "steps": steps,
+            "status": status, "horizon": H}
+
+
+def measure(raw: dict, templates: list[Template], dynamics_name: str = "nominal") -> list[SimResult]:
+    """Turn ``rollout``'s arrays into one ``SimResult`` per template (metrics in ``metrics.py``)."""
+    d, r, steps, H = raw["desired"], raw["realized"], raw["steps"], raw["horizon"]
+    valid = M.valid_mask(steps, H)
+    fell = raw["status"] != "ok"
+    cmd = np.array([t.velocity for t in templates], dtype=float)
+    agree, per_foot = M.contact_agreement(d, r, valid), M.contact_agreement(d, r, valid, per_foot=True)
+    kappa = M.contact_kappa(d, r, valid)
+    st, sw = M.stance_recall(d, r, valid), M.swing_recall(d, r, valid)
+    st_f, sw_f = M.stance_recall(d, r, valid, per_foot=True), M.swing_recall(d, r, valid, per_foot=True)
+    chance = M.chance_agreement(d)
+    mvx = M.mean_vx(raw["vx"], valid, SETTLE)
+    err = M.vx_error(mvx, cmd)
+    heading = M.heading_drift_deg(raw["yaw"], valid, SETTLE)
+    lateral = M.lateral_drift_m(raw["pos"], raw["yaw"], valid)
+    t_fall = M.fall_time_s(steps, fell, DT)
     out = []
-    settle = int(SETTLE_S * CONTROL_HZ)
     for i, t in enumerate(templates):
-        m = last[i]
-        agree = (desired[i, :, :m] == realized[i, :, :m]) if m else np.zeros((4, 1), dtype=bool)
-        per_foot = {f: round(float(agree[j].mean()), 4) for j, f in enumerate(SAYTAP_FOOT_ORDER)}
-        tail = vx[i, settle:m]
-        mean_vx = float(np.nanmean(tail)) if tail.size and np.isfinite(tail).any() else None
-        out.append(SimResult(status=str(status[i]), fell=status[i] != "ok", contact_agreement=round(float(agree.mean()), 4),
-                             contact_agreement_per_foot=per_foot, mean_vx=None if mean_vx is None else round(mean_vx, 4),
-                             vx_error=None if mean_vx is None else round(abs(mean_vx - t.velocity), 4),
-                             command_vx=t.velocity, steps=int(m), vx=vx[i, :m], desired=desired[i, :, :m],
-                             realized=realized[i, :, :m]))
+        m = int(steps[i])
+        out.append(SimResult(
+            status=str(raw["status"][i]), fell=bool(fell[i]), contact_agreement=_num(agree[i]),
+            contact_agreement_per_foot=_feet(per_foot[i]), mean_vx=_num(mvx[i]), vx_error=_num(err[i]),
+            command_vx=t.velocity, steps=m, horizon_steps=int(H), fall_time_s=_num(t_fall[i], 2),
+            contact_kappa=_num(kappa[i]), stance_recall=_num(st[i]), swing_recall=_num(sw[i]),
+            stance_recall_per_foot=_feet(st_f[i]), swing_recall_per_foot=_feet(sw_f[i]),
+            chance_agreement=_num(chance[i]), heading_drift_deg=_num(heading[i], 2), lateral_drift_m=_num(lateral[i], 3),
+            dynamics=dynamics_name, vx=raw["vx"][i, :m], desired=d[i, :, :m], realized=r[i, :, :m],
+            pos=raw["pos"][i, :m], yaw=raw["yaw"][i, :m]))
     return out
+
+
+def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0,
+             dynamics=None) -> list[SimResult]:
+    """Roll out every template at once (one robot each) for ``seconds``; never raises on a bad template.
+
+    Args:
+        templates: the templates, one robot each, all in one batch.
+        policy: the controller.
+        seconds: the horizon; contact metrics cover all of it.
+        seed: initial-state noise (and the push schedule of the ``push`` preset).
+        dynamics: a preset name or ``dynamics.Preset`` (None: the nominal model).
+    """
+    preset, name = resolve_dynamics(dynamics)
+    if not templates:
+        return []
+    return measure(rollout(templates, policy, seconds, seed, preset), templates, name)
 
 
 def plot(result: SimResult, path, title: str = "") -> None:
     """The paper's Figure 6 view: forward velocity, desired pattern and realized pattern over time."""
     from ..report.figures import sim_view
 
-    title = title or f"contact agreement {result.contact_agreement:.2f}, status {result.status}"
+    title = title or (f"contact agreement {result.contact_agreement:.2f} (all feet down: {result.chance_agreement:.2f}), "
+                      f"status {result.status}")
     sim_view((result.vx, result.desired, result.realized), result.command_vx, path, title)
