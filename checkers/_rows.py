@@ -2,6 +2,11 @@
 
 Templates are cyclic, so "together" means two rows agree at (nearly) every step, and
 "out of phase" means they differ at a clear share of the steps.
+
+A step phase (a swing or a stance) lasts at least ``MIN_PHASE`` control steps (40 ms at 50 Hz):
+a shorter run of 0s or 1s is a flicker, not a step. Stepping, step counts and touchdowns are
+read from the row with its flickers removed (``debounce``); agreement between rows is read from
+the rows as written.
 """
 
 from __future__ import annotations
@@ -16,6 +21,11 @@ OUT_OF_PHASE = 0.8
 """Two feet (or pairs) move apart when their rows agree at <= 80% of the steps (differ at >= 20%).
 
 Lower than IN_PHASE on purpose: 80-90% is "nearly together" (a pronk with a one-step slip), which is neither."""
+MIN_PHASE = 2
+"""Shortest swing or stance that counts as a step: 2 control steps = 40 ms at 50 Hz (issue 12).
+
+One 20 ms column cannot lift a foot and put it down again on a real robot, and the controller's
+5-step window would see it as noise; counting it let a one-column blip pass as a faster leg."""
 _EPS = 1e-6
 
 
@@ -50,9 +60,37 @@ def apart(t, f1: str, f2: str, why: str) -> str | None:
     return f"{f1} and {f2} agree at {agreement(a, b):.0%} of the steps: {why}"
 
 
+def runs(r: np.ndarray) -> list[tuple[int, int, int]]:
+    """Cyclic runs of equal values as (value, start index, length); one run when the row is constant."""
+    r = np.asarray(r)
+    T = len(r)
+    change = np.flatnonzero(r != np.roll(r, 1))  # indices where a new run starts (cyclically)
+    if change.size == 0:
+        return [(int(r[0]), 0, T)]
+    starts = change.tolist()
+    return [(int(r[a]), a, (starts[(k + 1) % len(starts)] - a) % T or T) for k, a in enumerate(starts)]
+
+
+def debounce(r: np.ndarray, min_len: int = MIN_PHASE) -> np.ndarray:
+    """The row with every flicker (a cyclic run shorter than ``min_len``) flipped into its neighbours.
+
+    The earliest shortest flicker goes first, so the result is deterministic; a row that only
+    flickers (``0101...``) ends constant, i.e. it does not step at all.
+    """
+    r = np.array(r, dtype=np.uint8)
+    while True:
+        rl = runs(r)
+        short = [x for x in rl if x[2] < min_len]
+        if len(rl) <= 1 or not short:
+            return r
+        value, start, length = min(short, key=lambda x: (x[2], x[1]))
+        r[(start + np.arange(length)) % len(r)] = 1 - value
+
+
 def steps(r: np.ndarray) -> bool:
-    """A foot steps when its row both lifts (has a 0) and lands (has a 1)."""
-    return bool(r.min() == 0 and r.max() == 1)
+    """A foot steps when its row, flickers removed, both lifts (has a 0) and lands (has a 1)."""
+    d = debounce(r)
+    return bool(d.min() == 0 and d.max() == 1)
 
 
 def all_step(t, feet=SAYTAP_FOOT_ORDER) -> str | None:
@@ -63,8 +101,47 @@ def all_step(t, feet=SAYTAP_FOOT_ORDER) -> str | None:
 
 
 def liftoffs(r: np.ndarray) -> int:
-    """Number of cyclic 1 -> 0 transitions: how many steps a foot takes per cycle."""
-    return int(((r == 1) & (np.roll(r, -1) == 0)).sum())
+    """Steps a foot takes per cycle: cyclic 1 -> 0 transitions of the row with flickers removed."""
+    d = debounce(r)
+    return int(((d == 1) & (np.roll(d, -1) == 0)).sum())
+
+
+def touchdowns(r: np.ndarray) -> list[int]:
+    """0-based steps at which the foot lands (cyclic 0 -> 1 transitions), flickers removed."""
+    d = debounce(r)
+    return np.flatnonzero((d == 1) & (np.roll(d, 1) == 0)).tolist()
+
+
+def same_step_count(t, feet, why: str) -> str | None:
+    """None if every foot in ``feet`` takes the same number of steps per cycle, else the counts."""
+    counts = {f: liftoffs(row(t, f)) for f in feet}
+    if len(set(counts.values())) == 1:
+        return None
+    return f"steps per cycle differ ({', '.join(f'{f} {n}' for f, n in counts.items())}): {why}"
+
+
+def interleaved(t, f1: str, f2: str, why: str) -> str | None:
+    """None if the touchdowns of f1 and f2 alternate around the cycle (f1, f2, f1, f2, ...).
+
+    Two touchdowns at the same step, or two of one foot with none of the other between them,
+    break the alternation.
+    """
+    a, b = touchdowns(row(t, f1)), touchdowns(row(t, f2))
+    both = sorted([(i, f1) for i in a] + [(i, f2) for i in b])
+    same = sorted(set(a) & set(b))
+    if same:
+        return f"{f1} and {f2} land at the same step {same[0] + 1}: {why}"
+    order = [f for _, f in both]
+    if len(a) != len(b) or any(order[k] == order[(k + 1) % len(order)] for k in range(len(order))):
+        seq = ", ".join(f"{f}@{i + 1}" for i, f in both[:8])
+        return f"touchdowns of {f1} and {f2} do not alternate ({seq}): {why}"
+    return None
+
+
+def suspension_share(t, min_len: int = MIN_PHASE) -> float:
+    """Share of the cycle in flight: all-zero columns in cyclic runs of at least ``min_len`` steps."""
+    flight = (t.pattern.sum(axis=0) == 0).astype(np.uint8)
+    return sum(length for value, _, length in runs(flight) if value == 1 and length >= min_len) / t.T
 
 
 def const(t, foot: str, value: int) -> str | None:

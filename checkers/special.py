@@ -2,11 +2,15 @@
 
 - 21 trot_suspension: a trot (checkers/gaits.py rules) at the given velocity with at least one
   step where every foot is in the air (an all-zero column). GPT-4 failed this mostly by
-  producing no all-zero column (reference sheet, section 6).
+  producing no all-zero column (reference sheet, section 6). One column is enough here: the
+  command asks for a suspension phase, not for a share of the cycle (that is the bound's rule).
 - 22 trot_fast_leg: forward velocity; FL and RR still move together (the untouched diagonal);
-  every foot steps; the named foot lifts off more often per cycle than each other foot.
+  every foot steps; the named foot lifts off more often per cycle than each other foot. Steps are
+  counted with flickers removed (a swing or stance of one 20 ms column is not a step,
+  checkers/_rows.py ``MIN_PHASE``), so a one-column blip does not make a leg faster.
 - 25 bound_then_pace: the template splits at some step k into a bound (steps 1..k) followed by
-  a pace (steps k+1..T), each segment at least 4 steps long and obeying its gait's pairings.
+  a pace (steps k+1..T), each segment at least 4 steps long and, read as its own cycle, obeying
+  every rule of its gait (the bound's suspension phase included).
 """
 
 from __future__ import annotations

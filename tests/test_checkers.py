@@ -89,9 +89,10 @@ def test_three_legs_walk():
 
 
 def test_bound_then_pace_and_wrong_order():
-    head = [r[:13] for r in BOUND]
-    tail = [r[:13] for r in PACE]
+    head, tail = BOUND, PACE
     assert judge(25, [h + p for h, p in zip(head, tail)], 0.5).correct
+    short = judge(25, [h[:13] + p[:13] for h, p in zip(head, tail)], 0.5)
+    assert short.verdict == "incorrect"  # 13 steps of the bound example hold no suspension phase
     reverse = judge(25, [p + h for h, p in zip(head, tail)], 0.5)
     assert reverse.verdict == "incorrect"
     assert not judge(25, BOUND, 0.5).correct
@@ -117,3 +118,48 @@ def test_every_verdict_has_a_reason():
         for rows, v in [(TROT, 0.5), (STAND, 0.0), (BOUND, -1.0)]:
             verdict = judge(c.id, rows, v)
             assert verdict.verdict in ("correct", "incorrect") and len(verdict.reason) > 10
+
+
+# --- issue 12: suspension share, 40 ms minimum step, equal step counts, alternation ---
+
+def test_bound_needs_a_quarter_of_the_cycle_in_flight():
+    no_flight = ["1" * 13 + "0" * 13] * 2 + ["0" * 13 + "1" * 13] * 2  # pairs swap, never all in the air
+    v = judge(6, no_flight, 0.0)
+    assert v.verdict == "incorrect" and "suspension" in v.reason and "0%" in v.reason
+    short = ["1" * 10 + "0" * 10] * 2 + ["0" * 5 + "1" * 10 + "0" * 5] * 2  # flight at steps 16-20: 25% of 20
+    assert judge(6, short, 0.0).correct
+    shorter = ["1" * 10 + "0" * 10] * 2 + ["0" * 5 + "1" * 11 + "0" * 4] * 2  # flight 4/20 = 20%
+    v = judge(6, shorter, 0.0)
+    assert v.verdict == "incorrect" and "20%" in v.reason
+    assert "31% of the cycle in flight" in judge(6, BOUND, 0.0).reason  # the prompt's example
+
+
+def test_one_column_blips_are_not_steps():
+    from checkers._rows import debounce, liftoffs, steps
+    import numpy as np
+
+    blip = np.array([1] * 12 + [0] + [1] * 13)
+    assert not steps(blip) and liftoffs(blip) == 0
+    assert debounce(np.array([0, 1] * 6)).min() == debounce(np.array([0, 1] * 6)).max()  # only flickers: constant
+    assert liftoffs(np.array([1, 1, 0, 0, 1, 0, 1, 1, 0, 0])) == 2  # the lone 0 at step 6 is absorbed
+    # command 22 with FR's extra "step" a single 20 ms column (the recorded sinusoid/22/2 answer)
+    rows = ["11111111111111110000000000", "00011111111100000000000001",
+            "00000000111111111111111111", "11111111111111110000000000"]
+    v = judge(22, rows, 0.5)
+    assert v.verdict == "incorrect" and "FR lifts off 1 times" in v.reason
+
+
+def test_pairs_must_step_equally_often():
+    rows = ["11111111111111111000000000", "00001111111110000111111111",  # recorded ours/11/3: left 1 step, right 2
+            "11111111111111111000000000", "00001111111110000111111111"]
+    v = judge(11, rows, 0.5)
+    assert v.verdict == "incorrect" and "steps per cycle differ" in v.reason
+
+
+def test_pairs_must_alternate_touchdowns():
+    a = "110011" + "0" * 18
+    b = "0" * 12 + "110011" + "0" * 6
+    v = judge(7, [a, b, b, a], 0.0)  # FL-RR land at 1 and 5, FR-RL at 13 and 17: not alternating
+    assert v.verdict == "incorrect" and "do not alternate" in v.reason
+    v = judge(7, [a, a, a, a], 0.0)  # all four land together: a pronk
+    assert v.verdict == "incorrect" and "alternate" in v.reason

@@ -42,8 +42,9 @@ CORRECT_OURS[22] = ours(0.5, ["11111111111110000000000000", "1111000011110000111
 CORRECT_OURS[23] = ours(0.0, [ZERO, ONE, ONE, ZERO])
 CORRECT_OURS[24] = ours(0.5, ["11111111000000001111111111", "11111111111100000000111111",
                              "00001111111111111111000000", ZERO])
-CORRECT_OURS[25] = ours(0.5, [BOUND[0][:13] + PACE[0][:13], BOUND[1][:13] + PACE[1][:13],
-                             BOUND[2][:13] + PACE[2][:13], BOUND[3][:13] + PACE[3][:13]])
+# One whole bound cycle, then one whole pace cycle (52 steps; the command allows a longer pattern).
+# The earlier answer (the first 13 steps of each) was wrong: its "bound" had no suspension phase.
+CORRECT_OURS[25] = ours(0.5, [b + p for b, p in zip(BOUND, PACE)])
 CORRECT_OURS[26] = ours(0.0, BOUND)
 CORRECT_OURS[27] = ours(-0.5, TROT)
 CORRECT_OURS[28] = ours(1.0, ["11110000000000", "00000001111000", "11110000000000", "00000001111000"])
