@@ -43,6 +43,8 @@ def scores_frame(records: list[dict]) -> pd.DataFrame:
 
 SIM_COLUMNS = ["sim_status", "fell", "contact_agreement", "contact_FL", "contact_FR", "contact_RL", "contact_RR",
                "mean_vx", "vx_error"]
+REALIZED_COLUMNS = ["realized_verdict", "realized_reason", "realized_template", "realized_velocity", "realized_mean_vx"]
+SIM_COLUMNS += REALIZED_COLUMNS  # what the robot did, judged by the command's checker (saytap_eval/realized.py)
 COLUMNS = ["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer"] + SIM_COLUMNS
 
 
@@ -52,7 +54,8 @@ def _sim_columns(sim: dict | None) -> dict:
     per = sim["contact_agreement_per_foot"]
     return {"sim_status": sim["status"], "fell": sim["fell"], "contact_agreement": sim["contact_agreement"],
             **{f"contact_{f}": per[f] for f in ("FL", "FR", "RL", "RR")}, "mean_vx": sim["mean_vx"],
-            "vx_error": sim["vx_error"]}
+            "vx_error": sim["vx_error"], **{k: sim.get(k) for k in REALIZED_COLUMNS},
+            "realized_template": " ".join(sim["realized_template"]) if sim.get("realized_template") else None}
 
 
 def closed_loop(df: pd.DataFrame) -> dict | None:
@@ -93,12 +96,24 @@ def summarize(df: pd.DataFrame) -> dict:
         cl = closed_loop(scored)
         if cl is not None:
             entry["closed_loop"] = cl
+            for kind in ("basic", "extended"):
+                entry[kind].update(realized_accuracy(scored[scored["kind"] == kind]))
             for c, g in scored.groupby("command"):
                 sub = closed_loop(g)
+                entry["per_command"][str(int(c))]["realized_accuracy"] = realized_accuracy(g)["realized_accuracy"]
                 if sub is not None:
                     entry["per_command"][str(int(c))]["closed_loop"] = sub["all"]
         out["interfaces"][iface] = entry
     return out
+
+
+def realized_accuracy(df: pd.DataFrame) -> dict:
+    """Share of trials whose realized motion passes the command's checker, with the same clustered interval.
+
+    A trial that did not parse (never executed) or fell counts as a failure (saytap_eval/realized.py).
+    """
+    acc, lo, hi = clustered_interval(df.assign(correct=df["realized_verdict"] == "correct"))
+    return {"realized_accuracy": _num(acc), "realized_ci95": [_num(lo), _num(hi)]}
 
 
 def _num(x: float) -> float | None:
@@ -107,14 +122,15 @@ def _num(x: float) -> float | None:
 
 def format_table(summary: dict) -> str:
     """The summary as a plain-text table for the terminal."""
-    lines = [f"{'interface':<10} {'basic acc':>9} {'95% CI':>15} {'noanswer':>8} {'extended':>8} {'errors':>6}"
-             f" {'sim contact':>11} {'vx err':>6} {'falls':>7}"]
+    lines = [f"{'interface':<10} {'basic acc':>9} {'95% CI':>15} {'realized':>8} {'95% CI':>15} {'noanswer':>8} "
+             f"{'extended':>8} {'ext real':>8} {'errors':>6} {'sim contact':>11} {'vx err':>6} {'falls':>7}"]
     for iface, e in summary["interfaces"].items():
         b, x = e["basic"], e["extended"]
-        ci = "-" if b["ci95"][0] is None else f"[{b['ci95'][0]:.3f}, {b['ci95'][1]:.3f}]"
         fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
-        lines.append(f"{iface:<10} {fmt(b['accuracy']):>9} {ci:>15} {fmt(b['noanswer_rate']):>8} "
-                     f"{fmt(x['accuracy']):>8} {e['errors']:>6}" + _closed_loop_cells(e.get("closed_loop")))
+        span = lambda c: "-" if not c or c[0] is None else f"[{c[0]:.3f}, {c[1]:.3f}]"  # noqa: E731
+        ci, real = span(b["ci95"]), f"{fmt(b.get('realized_accuracy')):>8} {span(b.get('realized_ci95')):>15}"
+        lines.append(f"{iface:<10} {fmt(b['accuracy']):>9} {ci:>15} {real} {fmt(b['noanswer_rate']):>8} "
+                     f"{fmt(x['accuracy']):>8} {fmt(x.get('realized_accuracy')):>8} {e['errors']:>6}" + _closed_loop_cells(e.get("closed_loop")))
     return "\n".join(lines)
 
 
