@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+from .dynamics import Randomization
 
 # legged_gym's A1 default pose (SayTap inherits it), Menagerie order FR, FL, RR, RL x (hip, thigh, calf).
 DEFAULT_POSE = (-0.1, 0.8, -1.5, 0.1, 0.8, -1.5, -0.1, 1.0, -1.5, 0.1, 1.0, -1.5)
@@ -20,8 +22,6 @@ class SimConfig:
             so robots share MjModel copies (rollout takes one model per robot; a copy each is wasteful).
         noise_level: the App. D table's ranges are multiplied by this to give observation noise
             (the table reads as legged_gym noise scales; 0.05 gives its magnitudes for gravity and joints).
-        yaw_weight: w2 of r2 = exp(-4 wz^2). Printed as -0.5 in the paper, almost surely a sign typo:
-            legged_gym's analogous term has +0.5 and a negative weight would reward spinning. We use +0.5.
         only_positive_rewards: legged_gym's clipping of the summed step reward at 0 (helps early survival).
         min_height: episodes end when the trunk is below this (App. C.3: 0.25 m).
         episode_steps: time-out (20 s, legged_gym's episode length).
@@ -29,6 +29,10 @@ class SimConfig:
         contact_threshold: a foot touches the floor when its touch sensor reads above this (N).
         joint_damping: passive damping per joint type (hip, thigh, calf); see mjcf.py.
         model_source: ``builtin`` or ``menagerie`` (needs ``MENAGERIE_ROOT``; see model.py).
+        distribution: training patterns, ``paper`` (App. A) or ``wide`` (issue 9; see wide.py).
+        dynamics_randomization: draw each robot's model from ``randomization``'s bank (damping, friction,
+            payload, CoM, motor strength, pushes, latency; see dynamics.py) instead of gain buckets only.
+        rewards: the reward scales (App. B).
     """
 
     num_envs: int = 64
@@ -41,7 +45,6 @@ class SimConfig:
     kd_range: tuple[float, float] = (0.0, 0.25)
     gain_buckets: int = 4
     noise_level: float = 0.05
-    yaw_weight: float = 0.5
     only_positive_rewards: bool = True
     min_height: float = 0.25
     episode_steps: int = 1000
@@ -53,6 +56,53 @@ class SimConfig:
     model_source: str = "builtin"
     nthread: int = 2
     seed: int = 0
+    distribution: str = "paper"
+    dynamics_randomization: bool = False
+    randomization: Randomization = field(default_factory=Randomization)
+    rewards: "RewardScales" = field(default_factory=lambda: RewardScales())
+
+
+@dataclass(frozen=True)
+class RewardScales:
+    """Weights of the 8 reward terms of App. B, as printed except ``yaw_rate``.
+
+    ``yaw_rate`` is w2 of r2 = exp(-4 wz^2). Printed as -0.5 in the paper, almost surely a sign typo:
+    legged_gym's analogous term has +0.5 and a negative weight would reward spinning. We use +0.5.
+    """
+
+    lin_vel: float = 1.0
+    yaw_rate: float = 0.5
+    contact: float = -1.0
+    action_rate: float = -0.005
+    roll_pitch_rate: float = -0.05
+    vertical_vel: float = -2.0
+    collision: float = -1.0
+    hip: float = -0.03
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """legged_gym's PPO settings (rsl_rl 5.x names), as SayTap trained with them (App. C)."""
+
+    num_learning_epochs: int = 5
+    num_mini_batches: int = 4
+    clip_param: float = 0.2
+    gamma: float = 0.99
+    lam: float = 0.95
+    value_loss_coef: float = 1.0
+    entropy_coef: float = 0.01
+    learning_rate: float = 1e-3
+    max_grad_norm: float = 1.0
+    use_clipped_value_loss: bool = True
+    schedule: str = "adaptive"
+    desired_kl: float = 0.01
+    num_steps_per_env: int = 24
+    bf16: bool = False
+
+
+def wide_config() -> SimConfig:
+    """Controller v2 (issue 9): the wide pattern distribution with dynamics randomization."""
+    return SimConfig(distribution="wide", dynamics_randomization=True)
 
 
 def default_config() -> SimConfig:

@@ -15,14 +15,16 @@ from __future__ import annotations
 
 import copy
 import hashlib
+from dataclasses import asdict
 
 import numpy as np
 
-from ..constants import GAITS, MENAGERIE_TO_SAYTAP, VELOCITIES, WINDOW, saytap_to_menagerie
-from ..generator import generate
+from ..constants import MENAGERIE_TO_SAYTAP, WINDOW, saytap_to_menagerie
 from ..template import Template
-from . import rewards
+from . import dynamics as dyn
+from . import rewards, wide
 from .config import DEFAULT_POSE, SimConfig
+from .mjcf import TORQUE_LIMIT
 from .model import load_model
 
 MAX_T = 200
@@ -43,19 +45,37 @@ def _template_seed(t: Template) -> int:
 
 
 class A1Env:
-    """N robots. ``step(actions)`` returns (obs, critic_obs, reward, done, info) and resets finished robots."""
+    """N robots. ``step(actions)`` returns (obs, critic_obs, reward, done, info) and resets finished robots.
 
-    def __init__(self, cfg: SimConfig, fixed_templates: list[Template] | None = None):
+    Args:
+        cfg: the environment's configuration.
+        fixed_templates: one template per robot (evaluation); None samples from ``cfg.distribution``.
+        dynamics: a named variant (dynamics.PRESETS) every robot runs on, for evaluation; None is the
+            nominal model (or, with ``cfg.dynamics_randomization``, a random bank of variants).
+    """
+
+    def __init__(self, cfg: SimConfig, fixed_templates: list[Template] | None = None,
+                 dynamics: dyn.Dynamics | None = None):
         import mujoco
         from mujoco import rollout
 
         self.cfg = cfg
         self.N = cfg.num_envs
         self.rng = np.random.default_rng(cfg.seed)
-        self.model = load_model(cfg.joint_damping, cfg.model_source)
+        self.dynamics = dynamics
+        source = dynamics.model_source if dynamics is not None else cfg.model_source
+        self.model = load_model(cfg.joint_damping, source)
         self._pool = rollout.Rollout(nthread=cfg.nthread)
         self._datas = [mujoco.MjData(self.model) for _ in range(max(1, cfg.nthread))]
-        self._gain_models = self._make_gain_models()
+        self.families = wide.families(cfg.distribution)
+        self._weights = asdict(cfg.rewards)
+        self._unstable = np.array([f in wide.UNSTABLE_FAMILIES for f in self.families])
+        self._gain_models, self._variants = self._make_models()
+        self._latency = np.array([v.latency_substeps for v in self._variants], dtype=int)
+        self._pushed = np.array([v.push is not None for v in self._variants], dtype=bool)
+        pushing = [v for v in self._variants if v.push is not None]
+        self.pushes = dyn.Pushes(pushing[0].push_interval_s, pushing[0].push, DT) if pushing else None
+        self.model_idx = np.zeros(self.N, dtype=int)
         self.nstate = mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         self.nq, self.nv = self.model.nq, self.model.nv
         self.default = np.array(DEFAULT_POSE)
@@ -68,6 +88,7 @@ class A1Env:
         assert np.allclose(self._home[1:1 + self.nq], d.qpos), "unexpected FULLPHYSICS state layout"
         self.state = np.tile(self._home, (self.N, 1))
         self.models = [self._gain_models[0]] * self.N
+        self.prev_targets = np.tile(self.default, (self.N, 1))
         self.pattern = np.zeros((self.N, 4, MAX_T), dtype=np.uint8)  # Menagerie foot order
         self.T = np.ones(self.N, dtype=int)
         self.phase = np.zeros(self.N, dtype=int)
@@ -81,28 +102,39 @@ class A1Env:
         self.reset(np.arange(self.N))
 
     # -- set-up -------------------------------------------------------------------------------
-    def _make_gain_models(self) -> list:
-        """Copies of the model with distinct (kp, kd); one copy when not randomising."""
-        if not self.cfg.randomize:
-            return [self._with_gains(self.model, self.cfg.kp, self.cfg.kd)]
-        b = max(1, self.cfg.gain_buckets)
-        kps = self.cfg.kp + np.linspace(*self.cfg.kp_range, b)
-        kds = self.cfg.kd + np.linspace(*self.cfg.kd_range, b)
-        return [self._with_gains(copy.copy(self.model), kp, kd) for kp in kps for kd in kds]
+    def _make_models(self) -> tuple[list, list[dyn.Dynamics]]:
+        """Model copies robots draw from, and the variant each one is.
 
-    @staticmethod
-    def _with_gains(m, kp: float, kd: float):
-        m.actuator_gainprm[:, 0] = kp
-        m.actuator_biasprm[:, 1] = -kp
-        m.actuator_biasprm[:, 2] = -kd
-        return m
+        Evaluation: one model (the nominal gains, with ``dynamics`` applied). Training: the 4 x 4
+        (kp, kd) gain buckets (App. D), or with ``dynamics_randomization`` a bank of random variants,
+        a ``nominal_share`` of them with the nominal physics and random gains only.
+        """
+        cfg = self.cfg
+        if not cfg.randomize:
+            variant = self.dynamics or dyn.PRESETS["nominal"]
+            return [dyn.apply(copy.copy(self.model), variant, cfg.kp, cfg.kd, TORQUE_LIMIT)], [variant]
+        if not cfg.dynamics_randomization:
+            b = max(1, cfg.gain_buckets)
+            kps = cfg.kp + np.linspace(*cfg.kp_range, b)
+            kds = cfg.kd + np.linspace(*cfg.kd_range, b)
+            nominal = dyn.PRESETS["nominal"]
+            models = [dyn.set_gains(copy.copy(self.model), kp, kd) for kp in kps for kd in kds]
+            return models, [nominal] * len(models)
+        r, g = cfg.randomization, np.random.default_rng([cfg.seed, 1])
+        models, variants = [], []
+        for k in range(r.bank):
+            v = dyn.PRESETS["nominal"] if k < round(r.nominal_share * r.bank) else dyn.draw(g, r, cfg.kp, cfg.kd)
+            kp, kd = cfg.kp + g.uniform(*cfg.kp_range), cfg.kd + g.uniform(*cfg.kd_range)
+            models.append(dyn.apply(copy.copy(self.model), v, kp, kd, TORQUE_LIMIT))
+            variants.append(v)
+        return models, variants
 
     def set_templates(self, templates: list[Template]) -> None:
         """Fix one template per robot (SayTap rows) for evaluation; velocities come with them."""
         assert len(templates) == self.N
         self.fixed = templates
         for i, t in enumerate(templates):
-            self._assign(i, t, GAITS.index("TROT"))
+            self._assign(i, t, 0)
 
     def _assign(self, i: int, t: Template, gait: int) -> None:
         rows = saytap_to_menagerie(t.pattern)  # the one SayTap -> Menagerie conversion of templates
@@ -114,20 +146,18 @@ class A1Env:
         self.since_resample[i] = 0
 
     def _resample(self, idx: np.ndarray) -> None:
-        """New gait and velocity for robots idx, keeping the five gaits balanced (App. C.2)."""
+        """New pattern and velocity for robots idx, keeping the families balanced (App. C.2)."""
         if self.fixed is not None:
             for i in idx:
-                self._assign(int(i), self.fixed[int(i)], GAITS.index("TROT"))
+                self._assign(int(i), self.fixed[int(i)], 0)
             return
         others = np.setdiff1d(np.arange(self.N), idx)
-        counts = np.bincount(self.gait[others], minlength=len(GAITS)).astype(float)
+        counts = np.bincount(self.gait[others], minlength=len(self.families)).astype(float)
         for i in self.rng.permutation(idx):
             least = np.flatnonzero(counts == counts.min())
             g = int(self.rng.choice(least))
             counts[g] += 1
-            name = GAITS[g]
-            v = 0.0 if name.startswith("STAND") else float(self.rng.choice(VELOCITIES))
-            self._assign(int(i), generate(name, self.rng, v), g)
+            self._assign(int(i), wide.draw(self.cfg.distribution, self.families[g], self.rng), g)
 
     def _reset_rngs(self, idx: np.ndarray):
         """Initial-state noise: one stream in training; per template in evaluation, so that a template's
@@ -145,13 +175,22 @@ class A1Env:
             row[1 + self.nq: 1 + self.nq + 6] = rng.uniform(-0.1, 0.1, 6)
         self.state[idx] = st
         self.last_action[idx] = 0.0
+        self.prev_targets[idx] = self.default
         self.episode_len[idx] = 0
         self.contact[idx] = False
         if self.cfg.randomize:
             picks = self.rng.integers(0, len(self._gain_models), len(idx))
             for i, p in zip(idx, picks):
                 self.models[int(i)] = self._gain_models[int(p)]
+                self.model_idx[int(i)] = int(p)
         self._resample(idx)
+        if self.pushes is not None:
+            self.pushes.reset(idx, self._push_rngs(idx))
+
+    def _push_rngs(self, idx: np.ndarray):
+        if self.fixed is None:
+            return [self.rng] * len(idx)
+        return [np.random.default_rng([self.cfg.seed, _template_seed(self.fixed[int(i)]), 2]) for i in idx]
 
     # -- observation --------------------------------------------------------------------------
     def _kinematics(self):
@@ -183,7 +222,13 @@ class A1Env:
         cfg = self.cfg
         actions = np.clip(np.asarray(actions, dtype=float), -100.0, 100.0)
         targets = self.default + cfg.action_scale * actions
-        control = np.repeat(targets[:, None, :], cfg.substeps, axis=1)
+        # Latency: the first L substeps of this control step still hold the previous target.
+        held = np.arange(cfg.substeps)[None, :] < self._latency[self.model_idx][:, None]
+        control = np.where(held[:, :, None], self.prev_targets[:, None, :], targets[:, None, :])
+        self.prev_targets = targets
+        if self.pushes is not None:
+            kicks = self.pushes.kicks(self._pushed[self.model_idx])
+            self.state[:, 1 + self.nq: 1 + self.nq + 2] += kicks  # free joint: world-frame linear velocity
         states = np.empty((self.N, cfg.substeps, self.nstate))
         sens = np.empty((self.N, cfg.substeps, self.model.nsensordata))
         self._pool.rollout(self.models, self._datas, self.state, control, nstep=cfg.substeps,
@@ -197,16 +242,16 @@ class A1Env:
         self.since_resample += 1
         desired = self.pattern[np.arange(self.N), :, self.phase % self.T]  # (N, 4): contact wanted now
         qpos, qvel, v_base, w_base, _ = self._kinematics()
-        is_bound = self.gait == GAITS.index("BOUND")
+        is_bound = self._unstable[self.gait] if self.fixed is None else np.zeros(self.N, dtype=bool)
         t = rewards.terms(v_base, w_base, self.cmd_vx, self.contact, desired, actions, self.last_action, collisions, is_bound)
-        reward = rewards.total(t, DT, cfg.yaw_weight, cfg.only_positive_rewards)
+        reward = rewards.total(t, DT, self._weights, cfg.only_positive_rewards)
         self.last_action = actions
         unstable = ~np.isfinite(self.state).all(axis=1) | (np.abs(qvel) > 1e3).any(axis=1)
         fell = (qpos[:, 2] < cfg.min_height) | unstable
         timeout = self.episode_len >= cfg.episode_steps
         done = fell | timeout
         info = {"terms": t, "contact": self.contact.copy(), "desired": desired.copy(), "v_base": v_base,
-                "fell": fell.copy(), "timeout": timeout & ~fell, "unstable": unstable.copy()}
+                "fell": fell.copy(), "timeout": timeout & ~fell, "unstable": unstable.copy(), "family": self.gait.copy()}
         reward = np.where(unstable, 0.0, reward)
         done_idx = np.flatnonzero(done)
         self.reset(done_idx)

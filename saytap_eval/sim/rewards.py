@@ -1,15 +1,13 @@
 """The 8 reward terms of the paper's App. B, as pure functions of batched arrays.
 
-Weights as printed, except w2 (see SimConfig.yaw_weight). As in legged_gym, each weighted term
-is multiplied by the control period dt = 0.02 s.
+Weights live in ``config.RewardScales`` (as printed, except w2: see there). As in legged_gym, each
+weighted term is multiplied by the control period dt = 0.02 s.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-WEIGHTS = {"lin_vel": 1.0, "yaw_rate": 0.5, "contact": -1.0, "action_rate": -0.005,
-           "roll_pitch_rate": -0.05, "vertical_vel": -2.0, "collision": -1.0, "hip": -0.03}
 HIP = np.array([0, 3, 6, 9])  # hip joints in the 12-vector (Menagerie order, 3 per leg)
 
 
@@ -23,7 +21,7 @@ def terms(v_base: np.ndarray, w_base: np.ndarray, cmd_vx: np.ndarray, contact: n
         contact, desired: (N, 4) realized and desired contact flags (same foot order).
         action, last_action: (N, 12).
         collisions: (N,) number of thighs and calves touching something with force > 0.1 N.
-        is_bound: (N,) bool; r5 and r6 do not apply to BOUND.
+        is_bound: (N,) bool; r5 and r6 do not apply to BOUND (nor, in the wide distribution, to PRONK).
     """
     stable = (~is_bound).astype(float)
     return {
@@ -38,7 +36,7 @@ def terms(v_base: np.ndarray, w_base: np.ndarray, cmd_vx: np.ndarray, contact: n
     }
 
 
-def total(t: dict[str, np.ndarray], dt: float, yaw_weight: float, only_positive: bool) -> np.ndarray:
-    w = dict(WEIGHTS, yaw_rate=yaw_weight)
-    r = sum(w[k] * t[k] for k in WEIGHTS) * dt
+def total(t: dict[str, np.ndarray], dt: float, weights: dict[str, float], only_positive: bool) -> np.ndarray:
+    """Weighted sum of the terms times dt, clipped at 0 when ``only_positive`` (legged_gym)."""
+    r = sum(w * t[k] for k, w in weights.items()) * dt
     return np.maximum(r, 0.0) if only_positive else r

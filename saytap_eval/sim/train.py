@@ -1,9 +1,12 @@
 """PPO training of the contact-pattern controller with rsl-rl-lib 5.x (paper App. C).
 
-PPO settings are legged_gym's (lr 1e-3 adaptive with desired KL 0.01, 5 epochs, 4 mini-batches,
-24 steps per env, gamma 0.99, lambda 0.95, clip 0.2, entropy 0.01, value coef 1, grad norm 1,
-init std 1). torch's threads are set explicitly: with torch's default 2 threads a PPO update
-slowed 15-50x here whenever the other core was busy.
+PPO settings are legged_gym's (``config.PPOConfig``: lr 1e-3 adaptive with desired KL 0.01, 5 epochs,
+4 mini-batches, 24 steps per env, gamma 0.99, lambda 0.95, clip 0.2, entropy 0.01, value coef 1,
+grad norm 1, init std 1). torch's threads are set explicitly: with torch's default 2 threads a PPO
+update slowed 15-50x here whenever the other core was busy. ``PPOConfig.bf16`` runs the update under
+CPU bf16 autocast (fp32 master weights and optimizer; the CPU's AMX units make it about 2x faster).
+A run may start from another run's checkpoint (``init_from``: controller v2 is fine-tuned from the
+paper controller); progress.csv then counts this run's iterations and meta.json names the start.
 """
 
 from __future__ import annotations
@@ -18,30 +21,31 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import SimConfig, default_config
+from .config import PPOConfig, SimConfig, default_config
 from .env import A1Env
 from .policy import HIDDEN
 
-PPO = {"class_name": "PPO", "num_learning_epochs": 5, "num_mini_batches": 4, "clip_param": 0.2, "gamma": 0.99,
-       "lam": 0.95, "value_loss_coef": 1.0, "entropy_coef": 0.01, "learning_rate": 1e-3, "max_grad_norm": 1.0,
-       "use_clipped_value_loss": True, "schedule": "adaptive", "desired_kl": 0.01}
+RUNNER_ONLY = ("num_steps_per_env", "bf16")
 
 
-def runner_config() -> dict:
+def runner_config(ppo: PPOConfig | None = None) -> dict:
     """The flat rsl_rl 5.x runner config; actor and critic are MLPModels (the actor with the double pass)."""
+    ppo = ppo or PPOConfig()
+    algorithm = {"class_name": "PPO", **{k: v for k, v in asdict(ppo).items() if k not in RUNNER_ONLY}}
     dist = {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"}
     return {
-        "num_steps_per_env": 24, "save_interval": 10**9, "check_for_nan": True,
+        "num_steps_per_env": ppo.num_steps_per_env, "save_interval": 10**9, "check_for_nan": True,
         "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
-        "algorithm": dict(PPO),
+        "algorithm": algorithm,
         "actor": {"class_name": "saytap_eval.sim.rsl_models:DoublePassMLPModel", "hidden_dims": list(HIDDEN),
                   "activation": "elu", "obs_normalization": False, "distribution_cfg": dist},
         "critic": {"class_name": "MLPModel", "hidden_dims": list(HIDDEN), "activation": "elu", "obs_normalization": False},
     }
 
 
-def _empty_stats() -> dict:
-    return {"reward": 0.0, "contact": 0.0, "lin_vel": 0.0, "falls": 0, "steps": 0, "ep_len": []}
+def _empty_stats(n_families: int) -> dict:
+    return {"reward": 0.0, "contact": 0.0, "lin_vel": 0.0, "falls": 0, "steps": 0, "ep_len": [],
+            "fam_contact": np.zeros(n_families), "fam_steps": np.zeros(n_families)}
 
 
 def make_vec_env(cfg: SimConfig):
@@ -60,7 +64,7 @@ def make_vec_env(cfg: SimConfig):
             self.max_episode_length = cfg.episode_steps
             self.episode_length_buf = torch.zeros(cfg.num_envs, dtype=torch.long)
             self.device, self.cfg = "cpu", asdict(cfg)
-            self.stats = _empty_stats()
+            self.stats = _empty_stats(len(self.env.families))
             self._obs = self._pack(*self.env.observe())
 
         def _pack(self, obs, critic):
@@ -79,6 +83,9 @@ def make_vec_env(cfg: SimConfig):
             s["contact"] += float((1 - info["terms"]["contact"]).sum()); s["lin_vel"] += float(info["terms"]["lin_vel"].sum())
             s["falls"] += int(info["fell"].sum())
             s["ep_len"] += (lens[done] + 1).tolist()
+            agree = 1 - info["terms"]["contact"]
+            s["fam_contact"] += np.bincount(info["family"], weights=agree, minlength=len(self.env.families))
+            s["fam_steps"] += np.bincount(info["family"], minlength=len(self.env.families))
             extras = {"time_outs": torch.from_numpy(info["timeout"]),
                       "log": {"/contact_agreement": float((1 - info["terms"]["contact"]).mean())}}
             return self._obs, torch.from_numpy(rew), torch.from_numpy(done.astype(np.int64)), extras
@@ -87,7 +94,9 @@ def make_vec_env(cfg: SimConfig):
             s, n = self.stats, max(1, self.stats["steps"])
             out = {"step_reward": s["reward"] / n, "contact_agreement": s["contact"] / n, "lin_vel_reward": s["lin_vel"] / n,
                    "falls": s["falls"], "mean_episode_len": float(np.mean(s["ep_len"])) if s["ep_len"] else float("nan")}
-            self.stats = _empty_stats()
+            for f, c, k in zip(self.env.families, s["fam_contact"], s["fam_steps"]):
+                out[f"contact_{f.lower()}"] = float(c / k) if k else float("nan")
+            self.stats = _empty_stats(len(self.env.families))
             return out
 
     return A1VecEnv()
@@ -102,11 +111,26 @@ def export_policy(runner, path: Path, meta: dict) -> None:
                 "meta": meta}, path)
 
 
+def _bf16_update(alg) -> None:
+    """Run ``alg.update`` under CPU bf16 autocast; parameters, gradients and Adam state stay fp32."""
+    import torch
+
+    update = alg.update
+
+    def wrapped(*a, **k):
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            return update(*a, **k)
+
+    alg.update = wrapped
+
+
 def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch_threads: int = 1,
-          checkpoint_every: int = 25, sim: SimConfig | None = None, say=print, max_minutes: float | None = None) -> dict:
+          checkpoint_every: int = 25, sim: SimConfig | None = None, say=print, max_minutes: float | None = None,
+          ppo: PPOConfig | None = None, init_from: Path | None = None) -> dict:
     """Train (or continue) a controller in ``out``; returns the final metrics row.
 
     Stops after ``iterations`` in total, or at the first checkpoint past ``max_minutes`` of wall time.
+    ``init_from`` (a checkpoint.pt) gives a fresh run its starting weights and optimizer state.
     """
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
@@ -117,26 +141,38 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
     sim = replace(sim or default_config(), num_envs=num_envs)
     torch.manual_seed(sim.seed)
     venv = make_vec_env(sim)
-    runner = OnPolicyRunner(venv, runner_config(), log_dir=None, device="cpu")
+    ppo = ppo or PPOConfig()
+    runner = OnPolicyRunner(venv, runner_config(ppo), log_dir=None, device="cpu")
+    if ppo.bf16:
+        _bf16_update(runner.alg)
     ckpt, progress = out / "checkpoint.pt", out / "progress.csv"
     done_iters, wall_before = 0, 0.0
+    start_meta: dict = {}
     if resume and ckpt.exists():
         infos = runner.load(str(ckpt)) or {}
         done_iters, wall_before = int(infos.get("iterations", 0)), float(infos.get("wall_s", 0.0))
+        start_meta = infos.get("init_from") or {}
         say(f"resumed from {ckpt} at iteration {done_iters}")
-    elif progress.exists():
-        progress.unlink()
+    else:
+        if progress.exists():
+            progress.unlink()
+        if init_from is not None:
+            infos = runner.load(str(init_from)) or {}
+            start_meta = {"checkpoint": str(init_from), "iterations": int(infos.get("iterations", 0)),
+                          "env_steps": int(infos.get("iterations", 0)) * 24 * int(infos.get("num_envs", num_envs))}
+            say(f"starting from {init_from} (iteration {start_meta['iterations']} of that run)")
     start = time.time()
     row: dict = {}
     fields = ["iteration", "env_steps", "wall_s", "step_reward", "contact_agreement", "lin_vel_reward", "falls",
-              "mean_episode_len", "action_std", "iter_s"]
+              "mean_episode_len", "action_std", "iter_s"] + [f"contact_{f.lower()}" for f in venv.env.families]
+    steps_per_iter = ppo.num_steps_per_env * num_envs
     while done_iters < iterations:
         chunk = min(checkpoint_every, iterations - done_iters)
         for _ in range(chunk):
             t0 = time.time()
             runner.learn(num_learning_iterations=1)
             done_iters += 1
-            row = dict(iteration=done_iters, env_steps=done_iters * 24 * num_envs,
+            row = dict(iteration=done_iters, env_steps=done_iters * steps_per_iter,
                        wall_s=round(wall_before + time.time() - start, 1), **venv.pop_stats(),
                        action_std=float(runner.alg.get_policy().output_std.mean()), iter_s=round(time.time() - t0, 2))
             new = not progress.exists()
@@ -148,11 +184,12 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
             say(f"it {done_iters}/{iterations}  reward/step {row['step_reward']:.4f}  contact {row['contact_agreement']:.3f}  "
                 f"vel {row['lin_vel_reward']:.3f}  ep_len {row['mean_episode_len']:.0f}  std {row['action_std']:.2f}  "
                 f"{row['iter_s']:.1f}s/it")
-        infos = {"iterations": done_iters, "wall_s": wall_before + time.time() - start}
+        infos = {"iterations": done_iters, "wall_s": wall_before + time.time() - start, "num_envs": num_envs,
+                 "init_from": start_meta}
         runner.save(str(ckpt), infos=infos)
-        meta = {"iterations": done_iters, "env_steps": done_iters * 24 * num_envs, "num_envs": num_envs,
+        meta = {"iterations": done_iters, "env_steps": done_iters * steps_per_iter, "num_envs": num_envs,
                 "wall_s": round(infos["wall_s"], 1), "machine": f"{platform.machine()}, {os.cpu_count()} cores",
-                "torch_threads": torch_threads, "config": asdict(sim), "ppo": PPO}
+                "torch_threads": torch_threads, "config": asdict(sim), "ppo": asdict(ppo), "init_from": start_meta}
         export_policy(runner, out / "policy.pt", meta)
         (out / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
         if max_minutes is not None and time.time() - start > max_minutes * 60:

@@ -1,8 +1,11 @@
 """Reward terms on hand-made states (paper App. B)."""
 
+from dataclasses import asdict
+
 import numpy as np
 
 from saytap_eval.sim import rewards
+from saytap_eval.sim.config import RewardScales
 
 
 def make(**kw):
@@ -45,7 +48,8 @@ def test_hip_and_action_rate_and_collisions():
 
 def test_total_uses_weights_dt_and_positive_clip():
     t = make(contact=np.zeros((2, 4), bool))
-    r = rewards.total(t, 0.02, yaw_weight=0.5, only_positive=False)
+    w = asdict(RewardScales())
+    r = rewards.total(t, 0.02, w, only_positive=False)
     assert np.allclose(r, (1 + 0.5 - 1) * 0.02)
     t = make(contact=np.zeros((2, 4), bool), collisions=np.array([5, 5]))
-    assert (rewards.total(t, 0.02, 0.5, True) == 0).all()
+    assert (rewards.total(t, 0.02, w, True) == 0).all()

@@ -1,0 +1,179 @@
+"""Dynamics presets (robustness checks) and dynamics randomization (training), on MjModel copies.
+
+A :class:`Dynamics` describes one physical variant of the A1: passive joint damping, ground
+friction, trunk payload and centre-of-mass shift, motor strength, servo gains, horizontal pushes
+and actuation latency. ``apply`` writes the model-side fields into an MjModel (a copy: ``A1Env``
+shares models between robots); pushes and latency are applied by the environment while stepping.
+
+Presets (``--dynamics NAME``; sources in ``../shared/reference/robustness-and-gait-parameters.md``):
+
+- ``nominal``: the toolkit's model as trained (SimConfig defaults).
+- ``damped``: passive joint damping 1 N m s/rad (hip abduction), 2 (thigh, calf): Menagerie's A1.
+- ``slippery``: ground friction 0.4 on every contact (the low end of Playground's Go1 range).
+- ``payload``: +2 kg on the trunk (inside walk-these-ways' and RoboGauge's -1..+3 kg).
+- ``push``: horizontal velocity kicks of 0.5-1.0 m/s every 2-3 s, seeded (legged_gym's magnitude,
+  Playground's interval).
+- ``menagerie``: Menagerie's own A1 (``MENAGERIE_ROOT``), adapted to the toolkit's sensors and servos.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+TRUNK = "trunk"
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """One physical variant of the robot.
+
+    Attributes:
+        name, description, source: what it is and where its numbers come from.
+        joint_damping: passive damping (hip abduction, thigh, calf) in N m s/rad; None keeps the model's.
+        friction: sliding friction of every geom (MuJoCo takes the max of a contact pair); None keeps it.
+        payload_kg: mass added to the trunk.
+        com_shift: shift of the trunk's centre of mass (m, trunk frame).
+        motor_strength: scales servo torque (gain, bias and torque limit together).
+        push: (min, max) horizontal speed of a kick in m/s, or None for no pushes.
+        push_interval_s: (min, max) seconds between kicks.
+        latency_substeps: physics substeps (0.005 s each) during which the previous target is still held.
+        model_source: ``builtin`` or ``menagerie``.
+    """
+
+    name: str
+    description: str = ""
+    source: str = ""
+    joint_damping: tuple[float, float, float] | None = None
+    friction: float | None = None
+    payload_kg: float = 0.0
+    com_shift: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    motor_strength: float = 1.0
+    push: tuple[float, float] | None = None
+    push_interval_s: tuple[float, float] = (2.0, 3.0)
+    latency_substeps: int = 0
+    model_source: str = "builtin"
+
+
+PRESETS: dict[str, Dynamics] = {p.name: p for p in (
+    Dynamics("nominal", "the toolkit's A1 as trained", "saytap_eval/sim/mjcf.py"),
+    Dynamics("damped", "passive joint damping 1 (hip abduction) / 2 (thigh, calf) N m s/rad",
+             "MuJoCo Menagerie unitree_a1", joint_damping=(1.0, 2.0, 2.0)),
+    Dynamics("slippery", "ground friction 0.4", "MuJoCo Playground Go1 joystick: floor friction U(0.4, 1.0)",
+             friction=0.4),
+    Dynamics("payload", "+2 kg on the trunk", "walk-these-ways rand_regular / RoboGauge: -1 to +3 kg",
+             payload_kg=2.0),
+    Dynamics("push", "horizontal velocity kicks of 0.5-1.0 m/s every 2-3 s",
+             "legged_gym (max 1 m/s), MuJoCo Playground (every 1-3 s)", push=(0.5, 1.0), push_interval_s=(2.0, 3.0)),
+    Dynamics("menagerie", "MuJoCo Menagerie's own A1 ($MENAGERIE_ROOT), adapted to the toolkit's sensors and servos",
+             "MuJoCo Menagerie unitree_a1", model_source="menagerie"),
+)}
+
+
+def preset_names() -> list[str]:
+    return list(PRESETS)
+
+
+def get_preset(name: str) -> Dynamics:
+    """The preset called ``name``; a KeyError lists the known names."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise KeyError(f"unknown dynamics preset {name!r}; choose one of {', '.join(PRESETS)}") from None
+
+
+def set_gains(m, kp: float, kd: float, strength: float = 1.0, torque_limit: float | None = None):
+    """Position servos: torque = strength * (kp (target - q) - kd qdot), clipped at strength * limit."""
+    m.actuator_gainprm[:, 0] = strength * kp
+    m.actuator_biasprm[:, 1] = -strength * kp
+    m.actuator_biasprm[:, 2] = -strength * kd
+    if torque_limit is not None:
+        m.actuator_forcerange[:, 0] = -strength * torque_limit
+        m.actuator_forcerange[:, 1] = strength * torque_limit
+    return m
+
+
+def apply(m, dyn: Dynamics, kp: float, kd: float, torque_limit: float):
+    """Write ``dyn``'s model-side fields into MjModel ``m`` (in place; pass a copy) and return it.
+
+    The 12 leg joints are the dofs after the free joint, three per leg (abduction, thigh, calf).
+    """
+    if dyn.joint_damping is not None:
+        m.dof_damping[6:] = np.tile(np.asarray(dyn.joint_damping, dtype=float), 4)
+    if dyn.friction is not None:
+        m.geom_friction[:, 0] = dyn.friction
+    trunk = m.body(TRUNK).id
+    if dyn.payload_kg:
+        base = float(m.body_mass[trunk])
+        m.body_mass[trunk] = base + dyn.payload_kg
+        m.body_inertia[trunk] *= (base + dyn.payload_kg) / base  # same shape, heavier
+    if any(dyn.com_shift):
+        m.body_ipos[trunk] += np.asarray(dyn.com_shift, dtype=float)
+    return set_gains(m, kp, kd, dyn.motor_strength, torque_limit)
+
+
+@dataclass(frozen=True)
+class Randomization:
+    """Training-time ranges (issue 9): each robot draws one model from a bank of ``bank`` variants.
+
+    Defaults cover every preset above: damping 0-2.5 N m s/rad (hip abduction gets half, as in
+    Menagerie), friction 0.3-1.25, payload -1..+3 kg, CoM +-5 cm, motor strength +-10%, pushes of up
+    to 1 m/s every 4-8 s, and up to one control step (4 substeps) of latency.
+    """
+
+    bank: int = 48
+    damping: tuple[float, float] = (0.0, 2.5)
+    friction: tuple[float, float] = (0.3, 1.25)
+    payload_kg: tuple[float, float] = (-1.0, 3.0)
+    com_shift_m: float = 0.05
+    motor_strength: tuple[float, float] = (0.9, 1.1)
+    push: tuple[float, float] = (0.0, 1.0)
+    push_interval_s: tuple[float, float] = (4.0, 8.0)
+    max_latency_substeps: int = 4
+    nominal_share: float = 0.25
+
+
+def draw(rng: np.random.Generator, r: Randomization, kp: float, kd: float) -> Dynamics:
+    """One random variant (gains included through kp/kd offsets chosen by the caller)."""
+    d = float(rng.uniform(*r.damping))
+    return Dynamics(
+        name="random", joint_damping=(0.5 * d, d, d), friction=float(rng.uniform(*r.friction)),
+        payload_kg=float(rng.uniform(*r.payload_kg)),
+        com_shift=tuple(float(x) for x in rng.uniform(-r.com_shift_m, r.com_shift_m, 3)),
+        motor_strength=float(rng.uniform(*r.motor_strength)), push=r.push, push_interval_s=r.push_interval_s,
+        latency_substeps=int(rng.integers(0, r.max_latency_substeps + 1)))
+
+
+@dataclass
+class Pushes:
+    """Per-robot push timers: every interval, a random horizontal velocity kick (added to the base's
+    world-frame linear velocity). Each robot has its own generator so evaluation is seeded per template."""
+
+    interval_s: tuple[float, float]
+    speed: tuple[float, float]
+    dt: float
+    rngs: list = field(default_factory=list)
+    timers: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def reset(self, idx: np.ndarray, rngs: list) -> None:
+        if len(self.timers) < max(idx, default=-1) + 1:
+            self.timers = np.resize(self.timers, max(idx) + 1)
+            self.rngs += [None] * (len(self.timers) - len(self.rngs))
+        for i, g in zip(idx, rngs):
+            self.rngs[int(i)] = g
+            self.timers[int(i)] = g.uniform(*self.interval_s)
+
+    def kicks(self, enabled: np.ndarray) -> np.ndarray:
+        """(N, 2) velocity kicks for this control step (zeros for robots not due or not enabled)."""
+        self.timers = self.timers - self.dt
+        out = np.zeros((len(self.timers), 2))
+        for i in np.flatnonzero((self.timers <= 0) & enabled):
+            g = self.rngs[i]
+            angle, speed = g.uniform(0, 2 * np.pi), g.uniform(*self.speed)
+            out[i] = speed * np.cos(angle), speed * np.sin(angle)
+            self.timers[i] = g.uniform(*self.interval_s)
+        return out
+
+
+Preset = Dynamics  # the name the measurement code uses for a named variant
