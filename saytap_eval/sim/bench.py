@@ -1,59 +1,115 @@
-"""The controller benchmark: every generator gait at every velocity that makes sense, plus the
-three example templates of the prompt, several seeds each (issue goal: contact agreement >= 0.9,
-|mean vx - command| <= 0.1 m/s, no falls in 10 s)."""
+"""The controller benchmark: a suite of templates (``suites.py``), several seeds, one batched rollout
+per seed, and tables of what the controller realizes.
+
+A run meets its goals when contact agreement >= 0.9 over the whole horizon, |mean vx - command|
+<= 0.1 m/s after the first second, and the robot did not fall. Agreement is always shown beside
+the chance level (what an all-feet-down controller scores on the same templates) and Cohen's
+kappa, because agreement alone rewards standing: all-feet-down scores 1.0 on a stand and about
+0.57 on a trot.
+"""
 
 from __future__ import annotations
 
-import numpy as np
 import pandas as pd
 
-from ..constants import VELOCITIES
-from ..generator import generate
-from ..interfaces.ours import EXAMPLES
-from ..template import Template
-from .evaluate import simulate
+from .evaluate import resolve_dynamics, simulate
 from .policy import Policy
+from .suites import cases
 
 GOAL_CONTACT, GOAL_VX = 0.9, 0.1
+DEFAULT_SEEDS = {"paper": 3, "wide": 1}
+METRICS = ("contact_agreement", "chance_agreement", "contact_kappa", "stance_recall", "swing_recall", "mean_vx",
+           "vx_error", "heading_drift_deg", "lateral_drift_m", "fall_time_s", "steps", "fell", "status")
 
 
-def cases(seeds: int) -> list[tuple[str, float, int, Template]]:
-    out = []
-    for seed in range(seeds):
-        rng = np.random.default_rng(1000 + seed)
-        for gait in ("TROT", "PACE", "BOUND"):
-            for v in VELOCITIES:
-                out.append((gait, v, seed, generate(gait, rng, v)))
-        for gait in ("STAND_STILL", "STAND_3LEGS"):
-            out.append((gait, 0.0, seed, generate(gait, rng, 0.0)))
-        for ex in EXAMPLES:
-            rows = [ex["rows"][f] for f in ("FL", "FR", "RL", "RR")]
-            out.append((f"example: {ex['input']}", ex["velocity"], seed, Template.from_rows(rows, ex["velocity"])))
-    return out
+def goals_met(df: pd.DataFrame) -> pd.Series:
+    """Per run: agreement, velocity and no-fall goals all met (a missing velocity error fails)."""
+    vx_ok = df["vx_error"].astype(float).le(GOAL_VX)  # NaN compares False
+    return df["contact_agreement"].ge(GOAL_CONTACT) & vx_ok & ~df["fell"].astype(bool)
 
 
-def run_benchmark(policy: Policy, seeds: int = 3, seconds: float = 10.0) -> pd.DataFrame:
-    cs = cases(seeds)
+def run_benchmark(policy: Policy, suite: str = "paper", seeds: int = 3, seconds: float = 10.0,
+                  dynamics=None) -> pd.DataFrame:
+    """One row per (case, seed) with every metric of ``SimResult`` and whether the goals are met."""
+    _, dyn_name = resolve_dynamics(dynamics)
+    cs = cases(suite, seeds)
     rows = []
-    # one batch per seed: the simulator seed changes the initial joint noise
-    for seed in range(seeds):
-        sub = [c for c in cs if c[2] == seed]
-        for (name, v, s, t), r in zip(sub, simulate([c[3] for c in sub], policy, seconds=seconds, seed=seed)):
-            rows.append({"case": name, "velocity": v, "seed": s, "contact_agreement": r.contact_agreement,
-                         "vx_error": r.vx_error, "mean_vx": r.mean_vx, "fell": r.fell, "status": r.status})
-    return pd.DataFrame(rows)
+    for seed in range(seeds):  # one batch per seed: the simulator seed sets the initial-state noise
+        sub = [c for c in cs if c.seed == seed]
+        for c, r in zip(sub, simulate([c.template for c in sub], policy, seconds=seconds, seed=seed, dynamics=dynamics)):
+            d = r.as_dict()
+            rows.append({"suite": suite, "dynamics": dyn_name, "family": c.family, "case": c.name, "T": c.T,
+                         "duty": c.duty, "velocity": c.velocity, "seed": seed, "seconds": seconds, **{k: d[k] for k in METRICS}})
+    df = pd.DataFrame(rows)
+    for k in METRICS[:-3] + ("duty",):  # None (undefined) -> NaN, so that means skip it
+        df[k] = df[k].astype(float)
+    df["goals_met"] = goals_met(df)
+    return df
+
+
+def _agg(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
+    d = df.assign(abs_heading=df["heading_drift_deg"].astype(float).abs(),
+                  abs_lateral=df["lateral_drift_m"].astype(float).abs())
+    return d.groupby(by, sort=False).agg(
+        runs=("fell", "size"), met=("goals_met", "mean"), agreement=("contact_agreement", "mean"),
+        chance=("chance_agreement", "mean"), kappa=("contact_kappa", "mean"), stance=("stance_recall", "mean"),
+        swing=("swing_recall", "mean"), vx_err=("vx_error", "mean"), heading=("abs_heading", "mean"),
+        lateral=("abs_lateral", "mean"), falls=("fell", "sum"))
+
+
+HEAD = ("| goals met | agreement | all-feet-down | kappa | stance recall | swing recall | mean vx error (m/s) "
+        "| mean abs heading drift (deg) | mean abs sideways drift (m) | falls / runs |")
+
+
+def _cells(r) -> str:
+    def f(x, fmt=".3f"):
+        return "-" if x != x else format(x, fmt)  # NaN: undefined (kappa on stands, no velocity after a fall)
+
+    return (f"{r.met:.0%} | {f(r.agreement)} | {f(r.chance)} | {f(r.kappa)} | {f(r.stance)} | {f(r.swing)} | "
+            f"{f(r.vx_err)} | {f(r.heading, '.1f')} | {f(r.lateral, '.2f')} | {int(r.falls)}/{int(r.runs)} |")
+
+
+def _table(df: pd.DataFrame, by: list[str], labels: list[str]) -> list[str]:
+    lines = ["| " + " | ".join(labels) + " " + HEAD, "|" + "---|" * (len(labels) + 10)]
+    for key, r in _agg(df, by).iterrows():
+        key = key if isinstance(key, tuple) else (key,)
+        lines.append("| " + " | ".join(f"{k:g}" if isinstance(k, float) else str(k) for k in key) + " | " + _cells(r))
+    return lines
+
+
+def _total(df: pd.DataFrame, width: int) -> str:
+    r = _agg(df.assign(_all="all"), ["_all"]).iloc[0]
+    return "| **all** " + "| " * (width - 1) + "| " + _cells(r)
+
+
+def benchmark_tables(df: pd.DataFrame) -> str:
+    """Markdown: by gait family, by T (stepping gaits), and per case and velocity, each with a total row."""
+    suite = df["suite"].iloc[0] if len(df) else "?"
+    dyn = df["dynamics"].iloc[0] if len(df) else "?"
+    seeds = df["seed"].nunique() if len(df) else 0
+    share = float(df["goals_met"].mean()) if len(df) else float("nan")
+    out = [f"Suite `{suite}`, dynamics `{dyn}`, {seeds} seed(s), {len(df)} runs: {share:.0%} meet all goals "
+           f"(agreement >= {GOAL_CONTACT}, |vx error| <= {GOAL_VX} m/s, no fall).", "",
+           "By gait family:", ""]
+    out += _table(df, ["family"], ["family"]) + [_total(df, 1), ""]
+    stepping = df[df["family"].isin(["TROT", "PACE", "BOUND"])]
+    if len(stepping):
+        out += ["By cycle length T (trot, pace, bound):", ""]
+        out += _table(stepping.sort_values("T", kind="stable"), ["T"], ["T"]) + [""]
+    out += ["By case and velocity:", ""]
+    out += _table(df, ["case", "velocity"], ["case", "v (m/s)"]) + [_total(df, 2)]
+    return "\n".join(out)
 
 
 def benchmark_table(df: pd.DataFrame) -> str:
-    """Markdown table per (case, velocity), with whether each goal is met."""
-    g = df.groupby(["case", "velocity"], sort=False).agg(
-        contact=("contact_agreement", "mean"), vx_err=("vx_error", "mean"), falls=("fell", "sum"), runs=("fell", "size"))
-    lines = ["| case | v (m/s) | contact agreement | mean vx error (m/s) | falls / runs | goals met |",
-             "|---|---|---|---|---|---|"]
-    for (case, v), r in g.iterrows():
-        met = r.contact >= GOAL_CONTACT and (r.vx_err == r.vx_err and r.vx_err <= GOAL_VX) and r.falls == 0
-        err = "-" if r.vx_err != r.vx_err else f"{r.vx_err:.3f}"
-        lines.append(f"| {case} | {v:g} | {r.contact:.3f} | {err} | {int(r.falls)}/{int(r.runs)} | {'yes' if met else 'no'} |")
-    tot = df.agg({"contact_agreement": "mean", "vx_error": "mean", "fell": "sum"})
-    lines.append(f"| **all** | | {tot['contact_agreement']:.3f} | {tot['vx_error']:.3f} | {int(tot['fell'])}/{len(df)} | |")
-    return "\n".join(lines)
+    """Back-compatible name: the full set of tables."""
+    return benchmark_tables(df)
+
+
+def summary_row(df: pd.DataFrame) -> dict:
+    """One line per (suite, dynamics) for the card's overview."""
+    r = _agg(df.assign(_all="all"), ["_all"]).iloc[0]
+    vals = {"goals_met": r.met, "agreement": r.agreement, "chance": r.chance, "kappa": r.kappa, "stance_recall": r.stance,
+            "swing_recall": r.swing, "vx_error": r.vx_err, "abs_heading_deg": r.heading, "abs_lateral_m": r.lateral}
+    return {"suite": df["suite"].iloc[0], "dynamics": df["dynamics"].iloc[0], "runs": int(r.runs),
+            **{k: float(v) for k, v in vals.items()}, "falls": int(r.falls)}

@@ -1,19 +1,28 @@
-"""Write the shipped controller's card: ``policy/CARD.md`` and ``policy/learning_curve.png``.
+"""Generate a controller's card from its benchmark runs: ``CARD.md``, the CSVs and the learning curve.
 
-``python -m saytap_eval.sim.card TRAIN_DIR`` copies the trained weights into ``policy/``, draws the
-learning curve from ``progress.csv``, runs the controller benchmark and writes the card.
+The card is never edited by hand. One command regenerates it for a policy folder (``policy.pt``,
+and ``progress.csv`` if the controller was trained here)::
+
+    python -m saytap_eval.sim.card policy/ --seeds 2
+
+It runs the ``paper`` and ``wide`` suites (``suites.py``) on the nominal model and on every other
+dynamics preset (``dynamics.py``; ``menagerie`` only where ``MENAGERIE_ROOT`` is set), then writes
+``benchmark.csv`` (one row per rollout, with its suite and dynamics), ``benchmark_summary.csv``
+(one row per suite and dynamics) and ``CARD.md`` into the folder. ``write_card`` takes the frames, so the text can be rebuilt from
+stored CSVs (``--from-csv``) without simulating again.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import shutil
+import os
+import time
 from pathlib import Path
 
 import pandas as pd
 
-from ..paths import policy_dir
+SUITE_ORDER = ("paper", "wide")
 
 
 def learning_curve(progress: pd.DataFrame, path: Path) -> None:
@@ -26,6 +35,8 @@ def learning_curve(progress: pd.DataFrame, path: Path) -> None:
     x = progress["env_steps"] / 1e6
     for a, col, label in ((ax[0], "step_reward", "reward per step"), (ax[1], "contact_agreement", "contact agreement"),
                           (ax[2], "mean_episode_len", "mean episode length (steps)")):
+        if col not in progress:
+            continue
         a.plot(x, progress[col], lw=1)
         a.plot(x, progress[col].rolling(20, min_periods=1).mean(), lw=2)
         a.set_xlabel("environment steps (millions)")
@@ -35,48 +46,185 @@ def learning_curve(progress: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
-def write_card(train_dir: Path, seeds: int = 3, seconds: float = 10.0) -> Path:
-    from .bench import benchmark_table, run_benchmark
+def _training_section(folder: Path, meta: dict) -> str:
+    lines = ["## Training"]
+    if meta.get("iterations") is not None:
+        line = f"- iterations: {meta['iterations']}"
+        if isinstance(meta.get("env_steps"), int):
+            line += f"; environment steps: {meta['env_steps']:,}"
+            if meta.get("num_envs"):
+                line += f" ({meta['num_envs']} robots x 24 steps per iteration)"
+        lines.append(line)
+    if meta.get("wall_s") is not None:
+        lines.append(f"- wall time: {meta['wall_s'] / 60:.1f} min on {meta.get('machine', '?')} (CPU only), "
+                     f"torch threads {meta.get('torch_threads', '?')}")
+    if meta.get("ppo"):
+        lines.append(f"- PPO (rsl-rl-lib, legged_gym settings): `{json.dumps(meta['ppo'])}`")
+    if meta.get("config"):
+        lines.append(f"- environment: `{json.dumps(meta['config'])}`")
+    progress = folder / "progress.csv"
+    if progress.exists():
+        p = pd.read_csv(progress)
+        learning_curve(p, folder / "learning_curve.png")
+        last = p.tail(20).mean(numeric_only=True)
+        lines.append(f"- last 20 iterations: reward/step {last.get('step_reward', float('nan')):.4f}, contact agreement "
+                     f"(stochastic policy) {last.get('contact_agreement', float('nan')):.3f}, mean episode length "
+                     f"{last.get('mean_episode_len', float('nan')):.0f} steps")
+        lines += ["", "![learning curve](learning_curve.png)"]
+    else:
+        lines.append("- no `progress.csv` in this folder: no learning curve")
+    return "\n".join(lines)
+
+
+def _overview(frames: dict[tuple[str, str], pd.DataFrame]) -> str:
+    from .bench import summary_row
+
+    rows = [summary_row(df) for df in frames.values() if len(df)]
+    lines = ["| suite | dynamics | runs | goals met | agreement | all-feet-down | kappa | stance recall | swing recall | "
+             "mean vx error (m/s) | mean abs heading drift (deg) | mean abs sideways drift (m) | falls |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        f = lambda x, fmt=".3f": "-" if x != x else format(x, fmt)  # noqa: E731
+        lines.append(f"| {r['suite']} | {r['dynamics']} | {r['runs']} | {r['goals_met']:.0%} | {f(r['agreement'])} | "
+                     f"{f(r['chance'])} | {f(r['kappa'])} | {f(r['stance_recall'])} | {f(r['swing_recall'])} | "
+                     f"{f(r['vx_error'])} | {f(r['abs_heading_deg'], '.1f')} | {f(r['abs_lateral_m'], '.2f')} | "
+                     f"{r['falls']}/{r['runs']} |")
+    return "\n".join(lines)
+
+
+def _by_family(df: pd.DataFrame) -> str:
+    from .bench import _table, _total
+
+    return "\n".join(_table(df, ["family"], ["family"]) + [_total(df, 1)])
+
+
+def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: dict | None = None,
+               seconds: float = 10.0, skipped: dict[str, str] | None = None, command: str = "") -> Path:
+    """Write ``CARD.md`` and the CSVs into ``folder`` from benchmark frames keyed by (suite, dynamics).
+
+    Args:
+        folder: the policy folder (``policy.pt`` and, if trained here, ``progress.csv``).
+        frames: ``bench.run_benchmark`` results; the nominal frames get full tables, the presets an overview
+            row and a by-family table each.
+        meta: the training metadata (``policy.pt``'s ``meta``); read from the folder when None.
+        seconds: the rollout length the frames were run with.
+        skipped: presets not run, with the reason (e.g. menagerie without ``MENAGERIE_ROOT``).
+        command: the command line that produced the frames, quoted in the card.
+    """
+    from .bench import GOAL_CONTACT, GOAL_VX, benchmark_tables, summary_row
+
+    folder = Path(folder)
+    if meta is None:
+        meta = _read_meta(folder)
+    pd.concat(list(frames.values()), ignore_index=True).to_csv(folder / "benchmark.csv", index=False)
+    pd.DataFrame([summary_row(df) for df in frames.values() if len(df)]).to_csv(folder / "benchmark_summary.csv", index=False)
+    seeds = sorted({int(s) for df in frames.values() for s in df["seed"].unique()})
+    parts = [
+        "# Controller card", "",
+        "Generated by `saytap_eval/sim/card.py` from the benchmark runs below; do not edit by hand.", "",
+        "PPO-trained contact-pattern controller for the toolkit's simulated Unitree A1 (paper Sec. 3.2, App. B-D).",
+        "Weights: `policy.pt` (actor MLP 65 -> [512, 256, 128] -> 12, ELU, used through the double pass).", "",
+        _training_section(folder, meta), "",
+        "## Benchmark", "",
+        f"Deterministic policy, seeds {', '.join(map(str, seeds))}, {seconds:g} s per rollout"
+        + (f"; regenerate with `{command}`" if command else "") + ".",
+        f"A run meets its goals when contact agreement >= {GOAL_CONTACT} over the whole horizon (steps after a fall "
+        f"count as mismatches), |mean vx - command| <= {GOAL_VX} m/s after the first second, and it does not fall. "
+        "`all-feet-down` is the agreement a controller that never lifts a foot would score on the same templates "
+        "(the chance level); kappa is Cohen's kappa between desired and realized contact (undefined on stands); "
+        "stance/swing recall are the shares of desired-down/desired-up cells realized so. Drift is measured after "
+        "the first second (heading) and from the start (sideways, in the starting heading's frame).", "",
+        "Suites: `paper` = the training generator's five gaits at each velocity plus the prompt's three examples "
+        "(new draws per seed); `wide` = trot, pace and bound at T 10-30 and duty 0.4-0.6 at five velocities, the "
+        "examples, stands with a lifted leg, a four-beat walk, a pronk, three-legged walks and limps "
+        "(`saytap_eval/sim/suites.py`). Dynamics presets: `saytap-eval simulate --dynamics list`.", "",
+        "### Overview", "", _overview(frames), ""]
+    if skipped:
+        parts += ["Not run: " + "; ".join(f"`{k}` ({v})" for k, v in skipped.items()) + ".", ""]
+    for suite in SUITE_ORDER:
+        df = frames.get((suite, "nominal"))
+        if df is not None and len(df):
+            parts += [f"### Suite `{suite}`, nominal dynamics", "", benchmark_tables(df), ""]
+    for (suite, dyn), df in frames.items():
+        if dyn != "nominal" and len(df):
+            parts += [f"### Suite `{suite}`, dynamics `{dyn}` (by gait family)", "", _by_family(df), ""]
+    (folder / "CARD.md").write_text("\n".join(parts))
+    return folder / "CARD.md"
+
+
+def _read_meta(folder: Path) -> dict:
+    if not (folder / "policy.pt").exists():
+        return {}
     from .policy import MLPPolicy
 
-    dest = policy_dir()
-    dest.mkdir(parents=True, exist_ok=True)
-    shutil.copy(train_dir / "policy.pt", dest / "policy.pt")
-    meta = json.loads((train_dir / "meta.json").read_text())
-    progress = pd.read_csv(train_dir / "progress.csv")
-    progress.to_csv(dest / "progress.csv", index=False)
-    learning_curve(progress, dest / "learning_curve.png")
-    df = run_benchmark(MLPPolicy(dest / "policy.pt"), seeds=seeds, seconds=seconds)
-    df.to_csv(dest / "benchmark.csv", index=False)
-    table = benchmark_table(df)
-    last = progress.tail(20).mean(numeric_only=True)
-    text = f"""# Controller card
+    return MLPPolicy(folder / "policy.pt").meta
 
-PPO-trained contact-pattern controller for the toolkit's simulated Unitree A1 (paper Sec. 3.2, App. B-D).
-Weights: `policy.pt` (actor MLP 65 -> [512, 256, 128] -> 12, ELU, used through the double pass).
 
-## Training
-- iterations: {meta['iterations']}; environment steps: {meta['env_steps']:,} ({meta['num_envs']} robots x 24 steps per iteration)
-- wall time: {meta['wall_s'] / 60:.1f} min on {meta['machine']} (CPU only), torch threads {meta['torch_threads']}
-- PPO (rsl-rl-lib 5.5.1, legged_gym settings): `{json.dumps(meta['ppo'])}`
-- environment: `{json.dumps(meta['config'])}`
-- last 20 iterations: reward/step {last['step_reward']:.4f}, contact agreement (stochastic policy) {last['contact_agreement']:.3f},
-  mean episode length {last['mean_episode_len']:.0f} steps of 1000
+def available_presets() -> tuple[list[str], dict[str, str]]:
+    """Preset names that can run here, and those that cannot with the reason."""
+    from .dynamics import PRESETS
 
-![learning curve](learning_curve.png)
+    run, skipped = [], {}
+    for name, p in PRESETS.items():
+        if p.model_source == "menagerie" and not os.environ.get("MENAGERIE_ROOT"):
+            skipped[name] = "MENAGERIE_ROOT is not set"
+        else:
+            run.append(name)
+    return run, skipped
 
-## Benchmark (`saytap-eval bench-controller`, deterministic policy, {seeds} seeds, {seconds:g} s each)
-Goal: contact agreement >= 0.9, mean |vx - command| <= 0.1 m/s after the first second, no falls.
 
-{table}
-"""
-    (dest / "CARD.md").write_text(text)
-    return dest / "CARD.md"
+def run_all(folder: Path, seeds: int = 2, seconds: float = 10.0, suites=SUITE_ORDER, presets=None,
+            say=print) -> tuple[dict[tuple[str, str], pd.DataFrame], dict[str, str]]:
+    """Benchmark the folder's controller on every suite x preset; returns the frames and the skipped presets."""
+    from .bench import run_benchmark
+    from .policy import MLPPolicy
+
+    policy = MLPPolicy(Path(folder) / "policy.pt")
+    names, skipped = available_presets()
+    if presets is not None:
+        skipped = {k: v for k, v in skipped.items() if k in presets}
+        names = [n for n in names if n in presets]
+    frames = {}
+    for dyn in names:
+        for suite in suites:
+            t0 = time.perf_counter()
+            frames[(suite, dyn)] = run_benchmark(policy, suite=suite, seeds=seeds, seconds=seconds,
+                                                 dynamics=None if dyn == "nominal" else dyn)
+            say(f"{suite:<6} {dyn:<10} {len(frames[(suite, dyn)]):>4} runs in {time.perf_counter() - t0:.0f} s")
+    return frames, skipped
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m saytap_eval.sim.card", description=__doc__.split("\n\n")[0])
+    ap.add_argument("folder", help="the policy folder (policy.pt, progress.csv)")
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--suites", nargs="+", choices=SUITE_ORDER, default=list(SUITE_ORDER))
+    ap.add_argument("--dynamics", nargs="+", default=None, metavar="NAME", help="presets to run (default: all)")
+    ap.add_argument("--from-csv", action="store_true", help="rebuild CARD.md from the folder's benchmark.csv")
+    args = ap.parse_args(argv)
+    folder = Path(args.folder)
+    if not (folder / "policy.pt").exists():
+        ap.error(f"{folder}: no policy.pt")
+    cmd = "python -m saytap_eval.sim.card " + " ".join(argv if argv is not None else __import__("sys").argv[1:])
+    if args.from_csv:
+        csv = folder / "benchmark.csv"
+        df = pd.read_csv(csv) if csv.exists() else pd.DataFrame()
+        if "suite" not in df or "dynamics" not in df:
+            ap.error(f"{csv}: no per-rollout benchmark rows (suite, dynamics, ...) to rebuild from")
+        frames = {(s, d): g.reset_index(drop=True) for (s, d), g in df.groupby(["suite", "dynamics"], sort=False)}
+        args.seconds = float(df["seconds"].iloc[0]) if "seconds" in df else args.seconds
+        skipped = {}
+    else:
+        from .dynamics import preset_names
+
+        unknown = [d for d in args.dynamics or [] if d not in preset_names()]
+        if unknown:
+            ap.error(f"unknown dynamics preset {', '.join(unknown)}; choose from {', '.join(preset_names())}")
+        frames, skipped = run_all(folder, args.seeds, args.seconds, args.suites, args.dynamics)
+    print(write_card(folder, frames, seconds=args.seconds, skipped=skipped, command=cmd))
+    return 0
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser()
-    ap.add_argument("train_dir")
-    ap.add_argument("--seeds", type=int, default=3)
-    args = ap.parse_args()
-    print(write_card(Path(args.train_dir), seeds=args.seeds))
+    raise SystemExit(main())
