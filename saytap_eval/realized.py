@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from checkers import INCORRECT, Verdict, run_checker
+from .checkers import INCORRECT, Verdict, run_checker
 
 from .commands import Command
 from .constants import CONTROL_HZ, SAYTAP_FOOT_ORDER, VELOCITIES
@@ -193,7 +193,7 @@ def not_executed(reason: str) -> dict:
 
 def gait_family(t: Template) -> str:
     """A name for a realized pattern: stand, three-legged stand, trot, pace, bound, pronk, or irregular."""
-    from checkers.gaits import gait_reason
+    from .checkers.gaits import gait_reason
 
     p = t.pattern
     moving = [f for j, f in enumerate(SAYTAP_FOOT_ORDER) if p[j].min() != p[j].max()]
@@ -233,3 +233,16 @@ def realized_fields(command_id: int, contacts: np.ndarray, vx: np.ndarray, T: in
     from .commands import get_command
 
     return realized_record(get_command(command_id), realize(contacts, vx, T, fell, fall_step))
+
+
+def describe_fields(sim: dict | None) -> str:
+    """``describe`` for a stored trial: its closed-loop result with the realized fields, None if not executed."""
+    if not sim:
+        return "not executed (the answer gave no template)"
+    rows = sim.get("realized_template")
+    if not rows:
+        return sim.get("realized_reason") or "no realized motion"
+    rows = rows.split() if isinstance(rows, str) else rows
+    mean, snapped = sim.get("realized_mean_vx"), sim.get("realized_velocity")
+    shown = snapped if snapped is not None else (mean if mean is not None else 0.0)
+    return describe(Realized(Template.from_rows(rows, shown), snapped, mean, cycles=0.0))

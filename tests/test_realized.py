@@ -1,12 +1,13 @@
 """The realized template: folding, velocity snapping, falls, and the command's own checker on the motion."""
 
+import re
+
 import numpy as np
 import pytest
 
-from checkers import Verdict
 from handwritten.answers import CORRECT_OURS, TROT
+from saytap_eval.checkers import run_checker
 from saytap_eval.commands import all_commands, get_command
-from saytap_eval.evaluate import evaluate
 from saytap_eval.realized import (PHASE_OFFSET, Realized, describe, fold, judge, realize, realized_record,
                                   settle_steps, snap_velocity)
 from saytap_eval.template import Template
@@ -25,8 +26,13 @@ def perfect(t: Template) -> Realized:
 
 
 def templates():
-    """Every hand-written correct SayTap answer, as a template."""
-    return {cid: evaluate("ours", get_command(cid), text).template for cid, text in CORRECT_OURS.items()}
+    """Every hand-written correct SayTap answer, as a template (read here, so no interface is involved)."""
+    out = {}
+    for cid, text in CORRECT_OURS.items():
+        velocity = float(re.search(r"Output: (\S+)", text).group(1))
+        rows = [re.search(rf"{f}: ([01]+)", text).group(1) for f in ("FL", "FR", "RL", "RR")]
+        out[cid] = Template.from_rows(rows, velocity)
+    return out
 
 
 def test_a_perfectly_realized_template_gets_its_templates_verdict_for_every_command():
@@ -37,8 +43,8 @@ def test_a_perfectly_realized_template_gets_its_templates_verdict_for_every_comm
         for cid, t in answers.items():
             r = perfect(t)
             assert r.template == t
-            template_verdict = evaluate("ours", c, CORRECT_OURS[cid])
-            assert judge(c, r) == Verdict(template_verdict.verdict, template_verdict.reason), (c.id, cid)
+            template_verdict = run_checker(c.checker, t, c.params)  # what evaluate() gives the template
+            assert judge(c, r) == template_verdict, (c.id, cid)
             verdicts.add(template_verdict.verdict)
     assert verdicts == {"correct", "incorrect"}
 
@@ -142,7 +148,7 @@ def test_the_closed_loop_desired_series_folds_back_onto_its_template():
     if not (policy_dir() / "policy.pt").exists():
         pytest.skip("no shipped controller in policy/")
     ts = [Template.from_rows(TROT, 0.5), templates()[25], templates()[29]]
-    results = simulate(ts, MLPPolicy(), seconds=2.0)
+    results = simulate(ts, MLPPolicy(), seconds=3.0)  # the settled 2 s cover every T here
     assert not any(r.fell for r in results)
     for t, res in zip(ts, results):
         assert (fold(res.desired, t.T, start=0) == t.pattern).all()
