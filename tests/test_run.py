@@ -10,6 +10,7 @@ from fakes import FakeProvider
 from saytap_eval.harness.config import default_config
 from saytap_eval.harness.outputs import write_outputs
 from saytap_eval.harness.run import ConfigMismatch, plan, sample_all
+from saytap_eval.runfolder import RunFolderError
 
 CFG = replace(default_config(), interfaces=("ours", "gait", "sinusoid"), commands=(1, 7, 10, 23, 26), trials=5,
               simulate=False, concurrency=3)
@@ -70,7 +71,7 @@ def test_resume_refuses_a_changed_configuration(tmp_path):
     sample_all(CFG, tmp_path / "r", FakeProvider())
     with pytest.raises(ConfigMismatch, match="temperature"):
         sample_all(replace(CFG, temperature=0.9), tmp_path / "r", FakeProvider(), resume=True)
-    with pytest.raises(ConfigMismatch, match="already holds a run"):
+    with pytest.raises(RunFolderError, match="already holds a run"):
         sample_all(CFG, tmp_path / "r", FakeProvider())
 
 

@@ -1,11 +1,14 @@
-"""Write a run's tidy files (scores.csv, summary.json) and compare a summary with a baseline."""
+"""Write a run's tidy files (scores.csv, summary.json) and compare a summary with a baseline.
+
+summary.json and responses.jsonl are written through :mod:`saytap_eval.runfolder`; the CSVs are flat views.
+"""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from ..interfaces import names as interface_names
+from ..runfolder import write_summary, write_trials
 from .summary import per_command, scores_frame, summarize
 
 TOLERANCE = 1e-9
@@ -18,7 +21,9 @@ def write_outputs(out: Path, records: list[dict], provenance: dict) -> dict:
     df.to_csv(out / "scores.csv", index=False)
     per_command(df).to_csv(out / "per_command.csv", index=False)
     summary = dict(summarize(df), provenance=provenance)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if any(r.get("sim") for r in records):
+        write_trials(out, records)  # the closed-loop results, nested in each trial record
+    write_summary(out, summary)
     return summary
 
 

@@ -1,16 +1,23 @@
 """``saytap-eval run``: render, sample, parse, build, check, and keep every answer safely.
 
-For each (interface, command, trial) one JSON line is appended to ``responses.jsonl`` and
-flushed, so a killed run loses at most the trials in flight; ``--resume`` skips finished keys
-and refuses when the experiment's configuration changed.
+For each (interface, command, trial) one TrialRecord is appended to ``responses.jsonl`` and
+flushed (see :mod:`saytap_eval.runfolder`), so a killed run loses at most the trials in flight;
+``--resume`` skips finished keys and refuses when the experiment's identity changed: its options,
+the prompt versions, the parser/checker version or the toolkit version.
+
+Requests run on daemon threads, so Ctrl-C returns at once: finished trials are already on disk,
+the ones in flight are abandoned (and done again by ``--resume``).
 """
 
 from __future__ import annotations
 
-import json
+import hashlib
 import platform
+import queue
+import sys
+import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from collections import Counter
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -20,9 +27,18 @@ from .. import __version__
 from ..commands import get_command
 from ..evaluate import derive_seed, evaluate
 from ..prompts import render, version
+from ..runfolder import (RAW_TEXT_CAP, RunFolderError, RunLock, TrialLog, TrialRecord, cap_reason, cap_text,
+                         check_out_folder, latest, read_config, read_trials, trial_key, write_config)
 from .config import RunConfig
-from .providers import ChatRequest, Completion, Provider, ProviderError
+from .providers import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
 from .recordings import RecordingWriter
+from .redact import redact, secrets_from_env
+
+# Stop early when this many trials in a row failed in the tool and none succeeded: a dead endpoint
+# must not cost hours of retries (the trials are resumable).
+STOP_AFTER_FAILURES = 10
+# How long a fatal error or Ctrl-C waits for answers already in flight before giving up on them.
+DRAIN_S = 1.5
 
 
 @dataclass(frozen=True)
@@ -36,11 +52,15 @@ class Job:
 
     @property
     def key(self) -> str:
-        return f"{self.interface}:{self.command}:{self.trial}"
+        return trial_key(self.interface, self.command, self.trial)
 
 
-class ConfigMismatch(Exception):
-    """--resume on a folder whose run used a different configuration."""
+class ConfigMismatch(RunFolderError):
+    """--resume on a folder whose run used a different configuration (exit 2)."""
+
+
+class RunFailed(FatalProviderError):
+    """Every trial so far failed in the tool (exit 3); the message summarizes the errors."""
 
 
 def plan(cfg: RunConfig) -> list[Job]:
@@ -53,41 +73,85 @@ def plan(cfg: RunConfig) -> list[Job]:
     return jobs
 
 
-def read_records(path: Path) -> list[dict]:
-    """Every complete line of a responses file (a torn last line from a kill is skipped)."""
+def judge_version() -> str:
+    """A version id of the code that turns an answer into a verdict (parsers, builders, checkers).
+
+    The sha256 of their sources: any edit to how answers are read or judged changes it, so a
+    resumed run never mixes verdicts of two judges.
+    """
+    from .. import evaluate as ev_mod
+
+    checkers = sys.modules[ev_mod.run_checker.__module__]
+    pkg = Path(__file__).resolve().parents[1]
+    files = [pkg / "parsing.py", pkg / "template.py", pkg / "evaluate.py", *sorted((pkg / "interfaces").glob("*.py")),
+             *sorted(Path(checkers.__file__).resolve().parent.glob("*.py"))]
+    h = hashlib.sha256()
+    for f in files:
+        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:12]
+
+
+def run_identity(cfg: RunConfig) -> dict:
+    """Everything that defines the experiment: the options and the versions of what they run."""
+    prompts: dict[str, list[str]] = {}
+    for iface in cfg.interfaces:
+        prompts[iface] = [version(render(iface, get_command(cid).text)) for cid in cfg.commands]
+    return dict(cfg.identity(),
+                prompt_versions={k: hashlib.sha256(" ".join(v).encode()).hexdigest()[:12] for k, v in prompts.items()},
+                judge_version=judge_version(), toolkit_version=__version__)
+
+
+def identity_changes(old: dict, new: dict) -> list[str]:
+    """What differs between a stored identity and this run's, one readable phrase each."""
     out = []
-    if path.exists():
-        for raw in path.read_text(encoding="utf-8").splitlines():
-            try:
-                out.append(json.loads(raw))
-            except json.JSONDecodeError:
-                continue
+    for k in sorted(set(old) | set(new)):
+        a, b = old.get(k), new.get(k)
+        if a == b:
+            continue
+        if k == "prompt_versions" and isinstance(a, dict) and isinstance(b, dict):
+            for iface in sorted(set(a) | set(b)):
+                if a.get(iface) != b.get(iface):
+                    out.append(f"the {iface} prompt (version {a.get(iface)} -> {b.get(iface)})")
+        elif k == "judge_version":
+            out.append(f"the parser/checker code (version {a} -> {b})")
+        elif k == "toolkit_version":
+            out.append(f"the toolkit version ({a} -> {b})")
+        else:
+            out.append(f"{k} (was {a!r}, now {b!r})")
     return out
 
 
-def latest_by_key(records: Iterable[dict]) -> dict[str, dict]:
-    latest: dict[str, dict] = {}
-    for r in records:
-        latest[f"{r['interface']}:{r['command']}:{r['trial']}"] = r
-    return latest
+def _redacted(cfg: RunConfig, text: str | None) -> str | None:
+    return redact(text, secrets_from_env(getattr(cfg, "api_key_env", None), "OPENAI_API_KEY"))
 
 
-def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | None, error: str | None) -> dict:
-    base = {"id": job.key, "request_key": _request(cfg, job).key(), "interface": job.interface, "command": job.command,
-            "trial": job.trial, "model": cfg.model,
-            "provider": provider.name, "temperature": cfg.temperature, "seed": job.seed,
-            "prompt_version": job.prompt_version}
+def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | None, error: str | None) -> TrialRecord:
+    base = dict(interface=job.interface, command=job.command, trial=job.trial, request_key=_request(cfg, job).key(),
+                model=cfg.model, provider=provider.name, temperature=cfg.temperature, seed=job.seed,
+                prompt_version=job.prompt_version)
     if comp is None:
-        return dict(base, status="error", error=error, raw_text=None, verdict=None, reason=error)
-    ev = evaluate(job.interface, get_command(job.command), comp.text, seed=job.seed)
-    return dict(base, status="ok", raw_text=comp.text, finish_reason=comp.finish_reason, usage=comp.usage,
-                latency_s=round(comp.latency_s, 4), retries=comp.retries, replayed=comp.replayed,
-                model_id=comp.model_id, **ev.as_record())
+        error = cap_reason(_redacted(cfg, error))
+        return TrialRecord(status="error", error=error, reason=error, **base)
+    text = _redacted(cfg, comp.text) or ""
+    problem = getattr(comp, "content_error", None)
+    try:
+        ev = evaluate(job.interface, get_command(job.command), "" if problem else text, seed=job.seed).as_record()
+    except Exception as exc:  # a bug in a parser or checker must not lose the trial or the run
+        ev = {"parse_status": "error", "verdict": "noanswer",
+              "reason": f"internal error while judging the answer: {type(exc).__name__}: {exc}"}
+    if problem:
+        ev["reason"] = problem
+    stored, truncated = cap_text(text, RAW_TEXT_CAP)
+    ev["reason"] = cap_reason(ev.get("reason"))
+    return TrialRecord(status="ok", raw_text=stored, raw_truncated=truncated, finish_reason=comp.finish_reason,
+                       usage=comp.usage or {}, latency_s=round(comp.latency_s, 4), retries=comp.retries,
+                       replayed=comp.replayed, model_id=comp.model_id, **base, **ev)
 
 
 def _request(cfg: RunConfig, job: Job) -> ChatRequest:
     return ChatRequest(model=cfg.model, prompt=job.prompt, temperature=cfg.temperature, max_tokens=cfg.max_tokens,
-                       seed=job.seed, trial=job.trial)
+                       seed=job.seed, trial=job.trial,
+                       metadata={"interface": job.interface, "command": job.command, "trial": job.trial})
 
 
 def _sample(cfg: RunConfig, provider: Provider, job: Job) -> tuple[Completion | None, str | None]:
@@ -97,66 +161,133 @@ def _sample(cfg: RunConfig, provider: Provider, job: Job) -> tuple[Completion | 
         return None, str(exc)
 
 
-def prepare_out(cfg: RunConfig, out: Path, resume: bool) -> set[str]:
-    """Create or check the run folder; return the keys already finished."""
-    out.mkdir(parents=True, exist_ok=True)
-    cfg_path = out / "config.json"
+def prepare_out(cfg: RunConfig, out: Path, resume: bool, warn: Callable[[str], None] | None = None) -> set[str]:
+    """Check the run folder (nothing is touched when it is refused); return the keys already finished."""
+    check_out_folder(out, resume)
     if resume:
-        if not cfg_path.exists():
-            raise ConfigMismatch(f"{out} holds no config.json: it is not a run folder to resume")
-        old = json.loads(cfg_path.read_text())["identity"]
-        new = json.loads(json.dumps(cfg.identity()))
-        changed = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
+        old = read_config(out)["identity"]
+        changed = identity_changes(old, _json_roundtrip(run_identity(cfg)))
         if changed:
-            raise ConfigMismatch(f"refusing to resume {out}: configuration changed in {', '.join(changed)} "
-                                 f"(was {', '.join(f'{k}={old.get(k)!r}' for k in changed)})")
-        return {k for k, r in latest_by_key(read_records(out / "responses.jsonl")).items() if r["status"] == "ok"}
-    if (out / "responses.jsonl").exists():
-        raise ConfigMismatch(f"{out} already holds a run; use --resume {out} or another --out")
+            raise ConfigMismatch(f"refusing to resume {out}: configuration changed in {'; '.join(changed)}")
+        return {k for k, r in latest(read_trials(out, repair=True, warn=warn)).items() if r.status == "ok"}
     return set()
 
 
-def sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool = False,
-               recorder: RecordingWriter | None = None, progress: Callable[[int, int], None] | None = None) -> list[dict]:
-    """Run every pending job; return the latest record of every key."""
-    done = prepare_out(cfg, out, resume)
-    meta = {"identity": cfg.identity(), "provider": provider.describe(), "toolkit_version": __version__,
-            "python": platform.python_version(), "started": datetime.now(timezone.utc).isoformat(timespec="seconds")}
-    if not resume:
-        (out / "config.json").write_text(json.dumps(meta, indent=2) + "\n")
-    jobs = [j for j in plan(cfg) if j.key not in done]
-    total, finished = len(jobs), 0
-    with open(out / "responses.jsonl", "a", encoding="utf-8") as fh, \
-            ThreadPoolExecutor(max_workers=max(1, cfg.concurrency)) as pool:
-        pending: dict[Future, Job] = {}
-        queue = iter(jobs)
+def _json_roundtrip(d: dict) -> dict:
+    import json
+
+    return json.loads(json.dumps(d))
+
+
+def _worker(jobs: "queue.Queue[Job]", results: queue.Queue, stop: threading.Event, cfg: RunConfig,
+            provider: Provider) -> None:
+    while not stop.is_set():
         try:
-            while True:
-                while len(pending) < max(1, cfg.concurrency):
-                    job = next(queue, None)
-                    if job is None:
-                        break
-                    pending[pool.submit(_sample, cfg, provider, job)] = job
-                if not pending:
+            job = jobs.get_nowait()
+        except queue.Empty:
+            return
+        try:
+            comp, err = _sample(cfg, provider, job)
+            results.put((job, comp, err, None))
+        except BaseException as exc:  # FatalProviderError, or a bug: the main thread decides
+            results.put((job, None, None, exc))
+
+
+def error_digest(records: Iterable[dict | TrialRecord], top: int = 3) -> str:
+    """The most common tool errors with their counts, for a one-screen message."""
+    errs = Counter((r.error if isinstance(r, TrialRecord) else r.get("error")) or "unknown error" for r in records
+                   if (r.status if isinstance(r, TrialRecord) else r.get("status")) == "error")
+    parts = [f"{n} x {msg}" for msg, n in errs.most_common(top)]
+    if len(errs) > top:
+        parts.append(f"and {len(errs) - top} other errors")
+    return "; ".join(parts)
+
+
+def sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool = False,
+               recorder: RecordingWriter | None = None, progress: Callable[[int, int], None] | None = None,
+               warn: Callable[[str], None] | None = None) -> list[dict]:
+    """Run every pending job; return the latest record of every key (as dicts).
+
+    Raises:
+        RunFolderError: the folder is refused or holds a broken file (nothing was requested).
+        FatalProviderError: the provider cannot go on; answers received until then are kept.
+        RunFailed: the first STOP_AFTER_FAILURES trials all failed in the tool.
+        KeyboardInterrupt: Ctrl-C; finished trials are kept, the run is resumable.
+    """
+    warn = warn or (lambda m: print(f"saytap-eval: warning: {m}", file=sys.stderr, flush=True))
+    out = Path(out)
+    check_out_folder(out, resume)  # refuse before creating or locking anything
+    with RunLock(out):
+        done = prepare_out(cfg, out, resume, warn)  # again under the lock: another process may have won
+        if not resume:
+            write_config(out, {"identity": run_identity(cfg), "provider": provider.describe(),
+                               "toolkit_version": __version__, "python": platform.python_version(),
+                               "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+        jobs = [j for j in plan(cfg) if j.key not in done]
+        _sample_jobs(cfg, out, provider, jobs, recorder, progress)
+        return [r.to_dict() for r in latest(read_trials(out, warn=warn)).values()]
+
+
+def _sample_jobs(cfg: RunConfig, out: Path, provider: Provider, jobs: list[Job],
+                 recorder: RecordingWriter | None, progress: Callable[[int, int], None] | None) -> None:
+    total, finished, ok, failed_in_row = len(jobs), 0, 0, 0
+    if progress:
+        progress(0, total)  # show the bar before the first answer comes back
+    todo: queue.Queue = queue.Queue()
+    for j in jobs:
+        todo.put(j)
+    results: queue.Queue = queue.Queue()
+    stop = threading.Event()
+    threads = [threading.Thread(target=_worker, args=(todo, results, stop, cfg, provider), daemon=True,
+                                name=f"saytap-sample-{i}") for i in range(max(1, min(cfg.concurrency, total)))]
+    for t in threads:
+        t.start()
+    fatal: BaseException | None = None
+    deadline: float | None = None
+    with TrialLog(out) as log:
+        try:
+            while finished < total:
+                if fatal is not None and (time.monotonic() > deadline or not any(t.is_alive() for t in threads)):
                     break
-                ready, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in ready:
-                    job = pending.pop(fut)
-                    comp, err = fut.result()  # FatalProviderError propagates from here
-                    rec = _record(cfg, job, provider, comp, err)
-                    fh.write(json.dumps(rec, ensure_ascii=False) + "\n")
-                    fh.flush()
-                    if recorder is not None and comp is not None and not comp.replayed:
-                        recorder.write(_request(cfg, job), comp, {"interface": job.interface, "command": job.command,
-                                                                  "prompt_version": job.prompt_version})
-                    finished += 1
-                    if progress:
-                        progress(finished, total)
+                try:
+                    job, comp, err, exc = results.get(timeout=0.1)
+                except queue.Empty:
+                    continue
+                if exc is not None:
+                    if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+                        raise exc
+                    if not isinstance(exc, FatalProviderError):
+                        # a bug in a provider: record it against the trial instead of losing the run
+                        err = f"internal error in provider {provider.name}: {type(exc).__name__}: {exc}"
+                    elif fatal is None:
+                        fatal, deadline = exc, time.monotonic() + DRAIN_S
+                        stop.set()
+                        continue
+                    else:
+                        continue
+                log.write(_record(cfg, job, provider, comp, err))
+                if recorder is not None and comp is not None and not comp.replayed:
+                    recorder.write(_request(cfg, job), comp, {"interface": job.interface, "command": job.command,
+                                                              "prompt_version": job.prompt_version})
+                finished += 1
+                ok += comp is not None
+                failed_in_row = 0 if comp is not None else failed_in_row + 1
+                if progress:
+                    progress(finished, total)
+                if fatal is None and ok == 0 and failed_in_row >= STOP_AFTER_FAILURES:
+                    stop.set()
+                    fatal = RunFailed(f"the first {failed_in_row} trials all failed in the tool, so the run stopped "
+                                      f"({error_digest(_recent(out, failed_in_row))})")
+                    deadline = time.monotonic() + DRAIN_S
         except BaseException:
-            for fut in pending:
-                fut.cancel()
+            stop.set()
             raise
-    return list(latest_by_key(read_records(out / "responses.jsonl")).values())
+    if fatal is not None:
+        raise fatal
+
+
+def _recent(out: Path, n: int) -> list[TrialRecord]:
+    return read_trials(out)[-n:]
 
 
 def default_out() -> Path:
@@ -166,4 +297,15 @@ def default_out() -> Path:
     return results_dir() / f"run-{stamp}-{int(time.time() * 1000) % 1000:03d}"
 
 
-__all__ = ["Job", "plan", "sample_all", "prepare_out", "read_records", "ConfigMismatch"]
+def read_records(path: Path) -> list[dict]:
+    """Every record of a run folder (or its responses.jsonl) as dicts; a torn last line is skipped."""
+    folder = Path(path).parent if Path(path).name.endswith(".jsonl") else Path(path)
+    return [r.to_dict() for r in read_trials(folder)]
+
+
+def latest_by_key(records: Iterable[dict]) -> dict[str, dict]:
+    return {trial_key(r["interface"], r["command"], r["trial"]): r for r in records}
+
+
+__all__ = ["Job", "plan", "sample_all", "prepare_out", "read_records", "ConfigMismatch", "RunFailed", "run_identity",
+           "judge_version", "error_digest"]

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..harness.run import latest_by_key, read_records
+from ..harness.summary import _sim_columns
+from ..runfolder import latest, read_summary, read_trials
 
 
 @dataclass
@@ -27,11 +27,10 @@ class RunData:
 
 
 def load_run(path: Path) -> RunData:
+    """A finished run folder, read through :mod:`saytap_eval.runfolder` (RunFolderError when broken)."""
     path = Path(path)
-    if not (path / "summary.json").exists():
-        raise FileNotFoundError(f"{path} is not a finished run folder (no summary.json)")
-    summary = json.loads((path / "summary.json").read_text())
-    records = sorted(latest_by_key(read_records(path / "responses.jsonl")).values(),
+    summary = read_summary(path)
+    records = sorted((r.to_dict() for r in latest(read_trials(path)).values()),
                      key=lambda r: (r["interface"], r["command"], r["trial"]))
     series = {}
     npz = path / "sim_series.npz"
@@ -39,17 +38,7 @@ def load_run(path: Path) -> RunData:
         with np.load(npz) as z:
             for j, k in enumerate(z["keys"]):
                 series[str(k)] = (z["vx"][j], z["desired"][j], z["realized"][j])
-    sim = {}  # per-trial closed-loop results live in scores.csv (responses.jsonl holds the sampling)
-    scores = path / "scores.csv"
-    if scores.exists():
-        import pandas as pd
-
-        df = pd.read_csv(scores)
-        if "sim_status" in df:
-            for _, row in df[df["sim_status"].notna()].iterrows():
-                sim[f"{row['interface']}:{row['command']}:{row['trial']}"] = row.to_dict()
-    for r in records:
-        k = f"{r['interface']}:{r['command']}:{r['trial']}"
-        if k in sim:
-            r.setdefault("sim_row", sim[k])
+    for r in records:  # the closed-loop result is nested in each record; the report reads it flat
+        if r.get("sim"):
+            r.setdefault("sim_row", dict(_sim_columns(r["sim"]), sim_status=r["sim"].get("status")))
     return RunData(path, records, summary, summary.get("provenance", {}), series)

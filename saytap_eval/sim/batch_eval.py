@@ -11,19 +11,24 @@ from pathlib import Path
 
 import numpy as np
 
+from ..runfolder import trial_key
 from ..template import Template
 
 
-def simulate_records(records: list[dict], out: Path, seconds: float, say=print, policy=None, seed: int = 0) -> list[dict]:
+def simulate_records(records: list[dict], out: Path, seconds: float, say=print, policy=None, seed: int = 0,
+                     dynamics: str | None = None) -> list[dict]:
     from ..realized import realized_fields
     from .evaluate import simulate
     from .policy import MLPPolicy
 
     policy = policy or MLPPolicy()
     todo = [i for i, r in enumerate(records) if r.get("status") == "ok" and r.get("template")]
-    say(f"closed loop: executing {len(todo)} templates for {seconds:g} s each with {policy.describe().get('policy')}")
+    say(f"closed loop: executing {len(todo)} templates for {seconds:g} s each with {policy.describe().get('policy')}"
+        f", dynamics {dynamics or 'nominal'}")
     templates = [Template.from_rows(records[i]["template"], records[i]["velocity"]) for i in todo]
-    results = simulate(templates, policy, seconds=seconds, seed=seed) if templates else []
+    # one batched rollout (dynamics: a preset name of sim/dynamics.py; None or nominal is the toolkit's model)
+    results = simulate(templates, policy, seconds=seconds, seed=seed,
+                       dynamics=None if dynamics in (None, "nominal") else dynamics) if templates else []
     steps = int(round(seconds * 50))
     vx = np.full((len(todo), steps), np.nan, dtype=np.float32)
     desired = np.zeros((len(todo), 4, steps), dtype=np.uint8)
@@ -38,7 +43,7 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
         vx[j, : res.steps] = res.vx
         desired[j, :, : res.steps] = res.desired
         realized[j, :, : res.steps] = res.realized
-        keys.append(f"{records[i]['interface']}:{records[i]['command']}:{records[i]['trial']}")
+        keys.append(trial_key(records[i]["interface"], records[i]["command"], records[i]["trial"]))
     np.savez_compressed(out / "sim_series.npz", keys=np.array(keys), vx=vx, desired=desired, realized=realized)
     meta = policy.describe()
     for r in out_records:
