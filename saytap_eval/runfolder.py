@@ -69,6 +69,8 @@ class TrialRecord:
         verdict, reason: ``correct``/``incorrect``/``noanswer`` and why (None for errors).
         sim: the closed-loop result (``ClosedLoopResult.as_dict()``), None when not executed.
         controller: which controller executed it.
+        extra: further fields of the evaluation (``Evaluation.as_record()``) kept as they are, so the
+            judge can grow a field without a new schema.
         schema_version: this layout's version (SCHEMA_VERSION).
     """
 
@@ -99,6 +101,7 @@ class TrialRecord:
     parsed: dict = field(default_factory=dict)
     sim: dict | None = None
     controller: dict | None = None
+    extra: dict = field(default_factory=dict)
     schema_version: int = SCHEMA_VERSION
 
     @property
@@ -107,7 +110,16 @@ class TrialRecord:
 
     def to_dict(self) -> dict:
         """The record as a plain dict (with its key as ``id``), the form the summaries consume."""
-        return dict(id=self.key, **asdict(self))
+        d = asdict(self)
+        return dict(d.pop("extra"), id=self.key, **d)
+
+    @classmethod
+    def build(cls, **values: Any) -> "TrialRecord":
+        """A record from named values; names that are not fields go to ``extra``."""
+        names = {f.name for f in fields(cls)} - {"extra"}
+        extra = dict(values.pop("extra", None) or {})
+        extra.update({k: values.pop(k) for k in list(values) if k not in names})
+        return cls(extra=extra, **values)
 
     @classmethod
     def from_dict(cls, data: Any, where: str = "record") -> "TrialRecord":
@@ -124,10 +136,9 @@ class TrialRecord:
         if not isinstance(data["interface"], str) or not all(
                 isinstance(data[k], int) and not isinstance(data[k], bool) for k in ("command", "trial")):
             raise RunFolderError(f"{where}: interface must be a string and command/trial integers")
-        names = {f.name for f in fields(cls)}
-        kept = {k: v for k, v in data.items() if k in names}
+        kept = {k: v for k, v in data.items() if k != "id"}
         kept["schema_version"] = SCHEMA_VERSION
-        return cls(**kept)
+        return cls.build(**kept)
 
 
 def _jsonable(obj: Any):

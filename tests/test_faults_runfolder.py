@@ -207,3 +207,4 @@ def test_reads_a_run_written_before_the_schema_was_versioned(tmp_path):
     (out / RESPONSES).write_text(json.dumps(old) + "\n")
     [rec] = read_trials(Path(out))
     assert rec.verdict == "correct" and rec.schema_version == SCHEMA_VERSION
+    assert rec.to_dict()["some_retired_field"] == 1  # unknown fields are kept, not dropped

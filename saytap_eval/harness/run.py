@@ -131,7 +131,7 @@ def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | Non
                 prompt_version=job.prompt_version)
     if comp is None:
         error = cap_reason(_redacted(cfg, error))
-        return TrialRecord(status="error", error=error, reason=error, **base)
+        return TrialRecord.build(status="error", error=error, reason=error, **base)
     text = _redacted(cfg, comp.text) or ""
     problem = getattr(comp, "content_error", None)
     try:
@@ -143,7 +143,7 @@ def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | Non
         ev["reason"] = problem
     stored, truncated = cap_text(text, RAW_TEXT_CAP)
     ev["reason"] = cap_reason(ev.get("reason"))
-    return TrialRecord(status="ok", raw_text=stored, raw_truncated=truncated, finish_reason=comp.finish_reason,
+    return TrialRecord.build(status="ok", raw_text=stored, raw_truncated=truncated, finish_reason=comp.finish_reason,
                        usage=comp.usage or {}, latency_s=round(comp.latency_s, 4), retries=comp.retries,
                        replayed=comp.replayed, model_id=comp.model_id, **base, **ev)
 
