@@ -1,3 +1,45 @@
-"""saytap-eval: evaluate language-to-gait interfaces the way SayTap (Tang et al., CoRL 2023) does."""
+"""saytap-eval: evaluate language-to-gait interfaces the way SayTap (Tang et al., CoRL 2023) does.
+
+The Python API (imported lazily, so ``import saytap_eval`` stays light and never loads mujoco or
+torch)::
+
+    from saytap_eval import RunConfig, OutputOptions, run_experiment, load_run
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+# name -> module that defines it; resolved on first access (PEP 562).
+_LAZY = {
+    "run_experiment": "saytap_eval.experiment",
+    "load_run": "saytap_eval.experiment",
+    "OutputOptions": "saytap_eval.experiment",
+    "ExperimentResult": "saytap_eval.experiment",
+    "RunConfig": "saytap_eval.harness.config",
+    "OpenAIOptions": "saytap_eval.harness.providers",
+    "LocalOptions": "saytap_eval.harness.providers",
+    "ReplayOptions": "saytap_eval.harness.providers",
+    "UsageError": "saytap_eval.errors",
+    "ToolError": "saytap_eval.errors",
+}
+
+__all__ = ["__version__", *_LAZY]
+
+if TYPE_CHECKING:  # for type checkers and editors; at run time these load on first use
+    from .errors import ToolError, UsageError
+    from .experiment import ExperimentResult, OutputOptions, load_run, run_experiment
+    from .harness.config import RunConfig
+    from .harness.providers import LocalOptions, OpenAIOptions, ReplayOptions
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'saytap_eval' has no attribute {name!r}")

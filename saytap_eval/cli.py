@@ -1,7 +1,8 @@
-"""The ``saytap-eval`` command line.
+"""The ``saytap-eval`` command line: it parses arguments and maps errors to exit codes.
 
 Exit status: 0 success (or a correct verdict), 1 an incorrect/unparseable answer or scores below
-the baseline, 2 a usage or input error, 3 the tool itself failed (for instance a provider error).
+the baseline, 2 a usage or input error, 3 the tool itself failed (a provider error, a missing
+recording or optional dependency). The codes and errors live in :mod:`saytap_eval.errors`.
 """
 
 from __future__ import annotations
@@ -12,12 +13,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
-
-EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_TOOL = 0, 1, 2, 3
-
-
-class UsageError(Exception):
-    """Bad input from the user: reported in one line, exit status 2."""
+from .errors import EXIT_FAIL, EXIT_OK, EXIT_TOOL, EXIT_USAGE, ToolError, UsageError
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -107,20 +103,33 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("commands", help="list the commands and their checkers").set_defaults(fn=_cmd_commands)
     sub.add_parser("interfaces", help="list the registered interfaces").set_defaults(fn=_cmd_interfaces)
 
-    from . import cli_extra
+    # The heavier sub-commands register their own options; their modules import nothing back from here.
+    from . import report_cli
+    from .harness import cli as harness_cli
+    from .sim import cli as sim_cli
 
-    cli_extra.add_subcommands(sub)
+    for mod in (harness_cli, sim_cli, report_cli):
+        mod.add_subcommand(sub)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    from .plugins import PluginError
+
+    try:
+        parser = build_parser()
+    except PluginError as exc:  # a broken installed plugin: name it, no traceback
+        print(f"saytap-eval: error: {exc}", file=sys.stderr)
+        return EXIT_TOOL
     args = parser.parse_args(argv)
     try:
         return int(args.fn(args))
     except UsageError as exc:
         print(f"saytap-eval: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except (ToolError, PluginError) as exc:
+        print(f"\nsaytap-eval: error: {exc}", file=sys.stderr)
+        return EXIT_TOOL
     except KeyboardInterrupt:
         print("saytap-eval: interrupted; results written so far are kept", file=sys.stderr)
         return 130

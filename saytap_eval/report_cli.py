@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .cli import EXIT_OK, UsageError
+from .errors import EXIT_OK, UsageError
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:

@@ -23,22 +23,16 @@ class FakeProvider(Provider):
         if self.fail_after is not None and len(self.calls) >= self.fail_after:
             raise KeyboardInterrupt("simulated kill")
         self.calls.append(request)
-        cid = _command_id(request.prompt)
+        # What is being asked comes from the request's metadata (as the harness sends it), not the prompt.
+        iface, cid = request.metadata["interface"], request.metadata["command"]
         pick = request.seed % 3
-        if "Gait:" in request.prompt.split("Examples:")[1]:
+        if iface == "gait":
             text = "Output: 0.5\nGait: TROT" if pick else "Output: 0.0\nGait: STAND_STILL"
-        elif "sin(a * t + b)" in request.prompt:
+        elif iface == "sinusoid":
             text = "Output: 0.5\nFL: 0.13 10 -0.36\nFR: 0.13 8.7 -0.36\nRL: 0.13 8.7 -0.36\nRR: 0.13 10 -0.36"
         else:
             text = CORRECT_OURS[cid] if pick == 0 else ours(0.5, PACE) if pick == 1 else "I cannot do that."
         return Completion(text=text, finish_reason="stop", usage={"completion_tokens": 10})
-
-
-def _command_id(prompt: str) -> int:
-    from saytap_eval.commands import all_commands
-
-    text = prompt.rsplit("Input: ", 1)[1].strip()
-    return next(c.id for c in all_commands() if c.text == text)
 
 
 class ScriptedServer:

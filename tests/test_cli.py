@@ -1,4 +1,8 @@
+import ast
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -48,3 +52,24 @@ def test_prompt_and_commands_listing(capsys):
     assert main(["commands"]) == 0
     out = capsys.readouterr().out
     assert "Go catch that squirrel on the tree" in out and "bound_then_pace" in out
+
+
+def test_importing_the_api_loads_neither_mujoco_nor_torch():
+    code = ("import sys; from saytap_eval import run_experiment, load_run, RunConfig; "
+            "assert not {'mujoco', 'torch'} & set(sys.modules), sorted({'mujoco', 'torch'} & set(sys.modules))")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_no_module_imports_the_command_line_back():
+    pkg = Path(__file__).parents[1] / "saytap_eval"
+    offenders = []
+    for path in pkg.rglob("*.py"):
+        if path == pkg / "cli.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                mod = "." * node.level + (node.module or "")
+                depth = len(path.relative_to(pkg).parts) - 1  # sub-packages reach cli.py with one more dot
+                if mod in ("saytap_eval.cli", "." * (depth + 1) + "cli"):
+                    offenders.append(str(path.relative_to(pkg)))
+    assert not offenders, offenders

@@ -2,31 +2,20 @@
 and compare the summary with the stored baseline. Drift in a prompt, parser or checker fails here."""
 
 import json
-import socket
 from pathlib import Path
-
-import pytest
 
 from saytap_eval.cli import main
 from saytap_eval.harness.cli import RERECORD_HINT
 from saytap_eval.harness.outputs import compare_baseline
-from saytap_eval.harness.recordings import available
+from saytap_eval.harness.recordings import DEFAULT_SET, find_set
 
 BASELINE = Path(__file__).parent / "baselines" / "replay_summary.json"
 
 
-@pytest.fixture
-def no_network(monkeypatch):
-    def refuse(self, *a, **k):
-        raise AssertionError("the replay run tried to open a network connection")
-    monkeypatch.setattr(socket.socket, "connect", refuse)
-    monkeypatch.setattr(socket.socket, "connect_ex", refuse)
-
-
 def test_shipped_recordings_cover_the_whole_experiment():
-    names = available()
-    assert names, "no recordings shipped in results/recordings/"
-    folder = Path(__file__).parents[1] / "results" / "recordings" / names[0]
+    shipped = find_set(None)  # the default set, by name
+    assert shipped.name == DEFAULT_SET and shipped.origin == "shipped"
+    folder = shipped.folder
     manifest = json.loads((folder / "manifest.json").read_text())
     assert manifest["provider"] == "local" and len(manifest["gguf_sha256"]) == 64 and manifest["temperature"] == 0.5
     lines = [json.loads(x) for x in (folder / "answers.jsonl").read_text().splitlines()]

@@ -1,6 +1,6 @@
 """Recording and replay: keyed by request hash + trial, no network, loud misses, no errors recorded."""
 
-import socket
+import json
 from dataclasses import replace
 
 import pytest
@@ -12,14 +12,6 @@ from saytap_eval.harness.recordings import RecordingWriter, ReplayProvider
 from saytap_eval.harness.run import sample_all
 
 CFG = replace(default_config(), interfaces=("ours", "gait"), commands=(1, 10, 26), trials=5, simulate=False)
-
-
-@pytest.fixture
-def no_network(monkeypatch):
-    def refuse(*a, **k):
-        raise AssertionError("replay opened a network connection")
-    monkeypatch.setattr(socket, "socket", refuse)
-    monkeypatch.setattr(socket, "create_connection", refuse)
 
 
 def test_record_then_replay_reproduces_the_run(tmp_path, no_network):
@@ -56,3 +48,33 @@ def test_empty_answers_are_never_recorded(tmp_path):
     rec.write(ChatRequest("m", "p", 0.5, 256, 1, 1), Completion(text="Output: 0"), {})
     rec.close()
     assert len(ReplayProvider(folder=tmp_path / "rec")) == 1
+
+
+def _user_set(cwd, name):
+    """A user's recording set under ./results/recordings, recorded from the fake (sorts before the shipped one)."""
+    from saytap_eval.paths import recordings_dir
+
+    rec = RecordingWriter(recordings_dir() / name, {"model": name, "provider": "fake"})
+    sample_all(replace(CFG, interfaces=("ours",), commands=(1,)), cwd / "live", FakeProvider(), recorder=rec)
+    rec.close()
+
+
+def test_user_recordings_never_change_the_default(tmp_path, monkeypatch, no_network, capsys):
+    from saytap_eval.cli import main
+    from saytap_eval.harness.recordings import DEFAULT_SET, find_set, recording_sets
+
+    monkeypatch.chdir(tmp_path)
+    _user_set(tmp_path, "aaa-mine")
+    assert find_set(None).name == DEFAULT_SET and find_set(None).origin == "shipped"
+    assert {(s.name, s.origin) for s in recording_sets()} >= {(DEFAULT_SET, "shipped"), ("aaa-mine", "user")}
+    run = ["run", "--no-sim", "--no-report", "--quiet", "--commands", "1"]
+    assert main(run + ["--out", "a"]) == 0
+    assert json.loads((tmp_path / "a" / "config.json").read_text())["provider"]["recording"] == DEFAULT_SET
+    assert main(run + ["--out", "b", "--model", "replay/aaa-mine"]) == 0
+    assert json.loads((tmp_path / "b" / "config.json").read_text())["provider"]["recording"] == "aaa-mine"
+    capsys.readouterr()
+    assert main(["recordings"]) == 0
+    out = capsys.readouterr().out
+    assert f"replay/{DEFAULT_SET}" in out and "shipped, default" in out and "replay/aaa-mine" in out and "(user:" in out
+    assert main(run + ["--out", "c", "--model", "replay/nope"]) == 3
+    assert "no recording set 'nope'; available:" in capsys.readouterr().err

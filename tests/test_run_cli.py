@@ -34,3 +34,61 @@ def test_first_line_says_replay(tmp_path, capsys):
     out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("Replaying recorded answers")
     assert json.loads((tmp_path / "r" / "summary.json").read_text())["interfaces"]["ours"]["basic"]["trials"] == 5
+
+
+def test_provider_options_belong_to_their_provider(capsys):
+    assert main(REPLAY + ["--model", "openai/x", "--gguf", "m.gguf"]) == 2
+    assert "--gguf is an option of the local provider, not of openai" in capsys.readouterr().err
+    assert main(REPLAY + ["--record"]) == 2
+    assert "recording needs a live model" in capsys.readouterr().err
+
+
+def test_the_api_runs_the_experiment_and_load_run_reads_it_back(tmp_path, no_network):
+    from saytap_eval import OutputOptions, RunConfig, load_run, run_experiment
+
+    res = run_experiment(RunConfig(commands=(1, 10), simulate=False), output=OutputOptions(out=tmp_path / "r", report=False))
+    assert res.out == tmp_path / "r" and not res.fell and res.report is None
+    assert res.summary["interfaces"]["ours"]["basic"]["trials"] == 10 and len(res.records) == 10
+    assert load_run(res.out).summary["interfaces"] == res.summary["interfaces"]
+
+
+def test_outputs_go_to_the_working_directory(tmp_path, monkeypatch, no_network):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "--no-sim", "--quiet", "--commands", "1"]) == 0
+    runs = list((tmp_path / "results").glob("run-*/summary.json"))
+    assert len(runs) == 1 and list((tmp_path / "reports").glob("*/index.html"))
+
+
+def test_a_registered_provider_is_used_by_name(tmp_path):
+    from fakes import FakeProvider
+    from saytap_eval import OutputOptions, RunConfig, run_experiment
+    from saytap_eval.harness import providers
+
+    spec = providers.register(providers.ProviderSpec("fake", providers.ReplayOptions, lambda name, opts: FakeProvider()))
+    try:
+        assert "fake" in providers.names()
+        res = run_experiment(RunConfig(model="fake/any", interfaces=("ours", "gait"), commands=(1,), simulate=False),
+                             output=OutputOptions(out=tmp_path / "r", report=False))
+        assert res.summary["interfaces"]["gait"]["basic"]["trials"] == 5
+        assert json.loads((tmp_path / "r" / "config.json").read_text())["provider"]["provider"] == "fake"
+    finally:
+        del providers._REGISTRY[spec.name]
+
+
+def test_closed_loop_dependencies_are_checked_before_sampling(tmp_path, monkeypatch, capsys):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "mujoco" else real(name, *a))
+    assert main(["run", "--quiet", "--commands", "1", "--out", str(tmp_path / "r")]) == 3
+    assert "the closed loop needs mujoco" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_missing_extra_names_it():
+    import pytest
+
+    from saytap_eval.errors import MissingExtra, require
+
+    with pytest.raises(MissingExtra, match=r"pip install 'saytap-eval\[train\]'"):
+        require("no_such_module_for_saytap", "train", "saytap-eval train")

@@ -1,16 +1,16 @@
-"""``saytap-eval run``: the paper's experiment, live or replayed."""
+"""``saytap-eval run`` and ``saytap-eval recordings``: arguments in, :func:`run_experiment` out.
+
+Only parsing and printing live here; the experiment itself is :mod:`saytap_eval.experiment`.
+"""
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from dataclasses import replace
+from dataclasses import fields
 from pathlib import Path
 
-from ..cli import EXIT_FAIL, EXIT_OK, EXIT_TOOL, UsageError
-from .config import default_config
-from .providers import FatalProviderError, Provider
+from ..errors import EXIT_FAIL, EXIT_OK, UsageError
 
 RERECORD_HINT = ("If the change is intended: re-record with `saytap-eval run --record --model local/<name> --gguf FILE "
                  "--interface all --commands all`, or re-baseline with `saytap-eval run --interface all --no-sim "
@@ -18,127 +18,110 @@ RERECORD_HINT = ("If the change is intended: re-record with `saytap-eval run --r
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
+    from .providers import get_spec, names
+
     p = sub.add_parser("run", help="run the experiment (replays the shipped recordings when no --model is given)")
     p.add_argument("--interface", default="ours", help="ours, gait, sinusoid, a comma list, or all")
-    p.add_argument("--model", default=None, help="openai/<name>, local/<name> (with --gguf) or replay[/<set>]")
+    p.add_argument("--model", default="replay",
+                   help=f"<provider>/<name> with a provider of {', '.join(names())}; replay = the shipped recordings, "
+                        "replay/<set> another set (see `saytap-eval recordings`)")
     p.add_argument("--commands", default="all", help="basic, extended, all, or ids like 1,3,6-8")
     p.add_argument("--trials", type=int, default=5)
     p.add_argument("--temperature", type=float, default=0.5)
     p.add_argument("--max-tokens", type=int, default=256)
     p.add_argument("--concurrency", type=int, default=4)
-    p.add_argument("--base-url", default="https://api.openai.com/v1")
-    p.add_argument("--api-key-env", default="OPENAI_API_KEY", help="environment variable holding the API key")
-    p.add_argument("--gguf", default=None, help="GGUF file for --model local/<name>")
-    p.add_argument("--out", default=None, help="run folder (default: a new folder under results/)")
+    # Each provider's own options, named by its options object (flag -> field); None = not given.
+    for name in names():
+        for f in fields(get_spec(name).options):
+            p.add_argument(f.metadata["flag"], default=None, help=f"[{name}] {f.metadata['help']} (default {f.default})")
+    p.add_argument("--out", default=None, help="run folder (default: a new folder under ./results/)")
     p.add_argument("--resume", default=None, metavar="DIR", help="continue an interrupted run in DIR")
-    p.add_argument("--record", action="store_true", help="write received answers to results/recordings/<model>/")
+    p.add_argument("--record", action="store_true", help="write received answers to ./results/recordings/<model>/")
     p.add_argument("--no-sim", action="store_true", help="skip closed-loop execution in the simulator")
     p.add_argument("--sim-seconds", type=float, default=10.0)
+    p.add_argument("--dynamics", default="nominal", metavar="NAME",
+                   help="closed-loop dynamics preset (default nominal); `list` shows them")
     p.add_argument("--no-report", action="store_true", help="do not write the HTML report")
     p.add_argument("--baseline", default=None, help="compare with a stored summary; exit 1 if scores fell")
     p.add_argument("--write-baseline", default=None, help="store this run's summary as a baseline")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(fn=cmd_run)
 
+    p = sub.add_parser("recordings", help="list the recording sets --model replay/<set> can use")
+    p.set_defaults(fn=cmd_recordings)
+
 
 def config_from_args(args: argparse.Namespace):
+    """The run's config, its provider's options and the output options, from parsed arguments."""
     from ..commands import select
-    from ..interfaces import names
+    from ..experiment import OutputOptions
+    from ..interfaces import names as interface_names
+    from .config import RunConfig
+    from .providers import get_spec, names
 
-    wanted = names() if args.interface == "all" else [s.strip() for s in args.interface.split(",")]
-    unknown = [w for w in wanted if w not in names()]
-    if unknown:
-        raise UsageError(f"unknown interface {', '.join(unknown)}; registered: {', '.join(names())}, or all")
+    interfaces = interface_names() if args.interface == "all" else [s.strip() for s in args.interface.split(",")]
     try:
-        cmds = tuple(c.id for c in select(args.commands))
+        commands = tuple(c.id for c in select(args.commands))
     except (KeyError, ValueError) as exc:
         raise UsageError(exc.args[0]) from None
-    if args.trials < 1 or args.concurrency < 1:
-        raise UsageError("--trials and --concurrency must be at least 1")
-    model = args.model or "replay"
-    if not (model == "replay" or model.split("/", 1)[0] in ("replay", "openai", "local") and "/" in model):
-        raise UsageError(f"--model {model!r}: use openai/<name>, local/<name> or replay[/<set>]")
-    if model.startswith("local/") and not args.gguf:
-        raise UsageError("--model local/<name> needs --gguf FILE")
-    if args.record and model.startswith("replay"):
-        raise UsageError("--record needs a live model (openai/... or local/...)")
-    return replace(default_config(), interfaces=tuple(wanted), commands=cmds, model=model, trials=args.trials,
-                   temperature=args.temperature, max_tokens=args.max_tokens, concurrency=args.concurrency,
-                   base_url=args.base_url, api_key_env=args.api_key_env, gguf=args.gguf, record=args.record,
-                   simulate=not args.no_sim, sim_seconds=args.sim_seconds)
-
-
-def make_provider(cfg) -> Provider:
-    kind, _, name = cfg.model.partition("/")
-    if kind == "replay":
-        from .recordings import ReplayProvider
-        return ReplayProvider(name or None)
-    if kind == "openai":
-        from .openai_provider import OpenAIProvider
-        return OpenAIProvider(name, base_url=cfg.base_url, api_key_env=cfg.api_key_env)
-    from .local import LocalProvider
-    return LocalProvider(cfg.gguf, log_path=Path("llama_server.log"))
+    cfg = RunConfig(interfaces=tuple(interfaces), commands=commands, model=args.model, trials=args.trials,
+                    temperature=args.temperature, max_tokens=args.max_tokens, concurrency=args.concurrency,
+                    record=args.record, simulate=not args.no_sim, sim_seconds=args.sim_seconds)
+    if cfg.provider not in names():
+        raise UsageError(f"--model {args.model!r}: use <provider>/<name> with a provider of {', '.join(names())}, "
+                         "or replay")
+    spec = get_spec(cfg.provider)
+    given = {}
+    for name in names():
+        for f in fields(get_spec(name).options):
+            value = getattr(args, f.metadata["flag"].lstrip("-").replace("-", "_"))
+            if value is None:
+                continue
+            if name != spec.name:
+                raise UsageError(f"{f.metadata['flag']} is an option of the {name} provider, not of {spec.name}")
+            given[f.name] = value
+    if args.resume and args.out:
+        raise UsageError("give either --out or --resume, not both")
+    output = OutputOptions(out=Path(args.resume or args.out) if (args.resume or args.out) else None,
+                           resume=bool(args.resume), report=not args.no_report,
+                           baseline=Path(args.baseline) if args.baseline else None,
+                           write_baseline=Path(args.write_baseline) if args.write_baseline else None)
+    return cfg, spec.options(**given), output
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from .outputs import baseline_body, compare_baseline, write_outputs
-    from .run import ConfigMismatch, default_out, sample_all
-    from .summary import format_table
+    from ..experiment import run_experiment
 
-    cfg = config_from_args(args)
-    if args.resume and args.out:
-        raise UsageError("give either --out or --resume, not both")
-    out = Path(args.resume or args.out or default_out())
+    from ..sim.cli import run_dynamics
+
+    cfg, options, output = config_from_args(args)
+    cfg = run_dynamics(args, cfg)
+    if cfg is None:  # --dynamics list
+        return EXIT_OK
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
-    if cfg.model.startswith("replay"):
-        say(f"Replaying recorded answers (no model is called): {cfg.model}")
-    else:
-        say(f"Sampling live from {cfg.model}" + (f" at {cfg.base_url}" if cfg.model.startswith("openai/") else ""))
-    try:
-        provider = make_provider(cfg)
-    except FatalProviderError as exc:
-        print(f"saytap-eval: error: {exc}", file=sys.stderr)
-        return EXIT_TOOL
-    recorder = None
-    try:
-        with provider:
-            if cfg.record:
-                from ..paths import recordings_dir
-                from .recordings import RecordingWriter
-                recorder = RecordingWriter(recordings_dir() / provider.describe().get("model", cfg.model).replace("/", "_"),
-                                           dict(provider.describe(), temperature=cfg.temperature, max_tokens=cfg.max_tokens,
-                                                seeds="derive_seed(interface, command, trial)"))
-            records = sample_all(cfg, out, provider, resume=bool(args.resume), recorder=recorder,
-                                 progress=None if args.quiet else _progress_bar())
-            provenance = json.loads((out / "config.json").read_text())
-    except ConfigMismatch as exc:
-        raise UsageError(str(exc)) from None
-    except FatalProviderError as exc:
-        print(f"\nsaytap-eval: error: {exc}\nAnswers received so far are kept in {out}", file=sys.stderr)
-        return EXIT_TOOL
-    finally:
-        if recorder is not None:
-            recorder.close()
-    if cfg.simulate:
-        from ..closed_loop import add_closed_loop
-        records = add_closed_loop(records, out, cfg.sim_seconds, say=say)
-    summary = write_outputs(out, records, provenance)
-    say(format_table(summary))
-    say(f"results: {out}")
-    if not args.no_report:
-        from ..report import write_report
-        say(f"report: {write_report([out])}")
-    if args.write_baseline:
-        Path(args.write_baseline).write_text(json.dumps(baseline_body(summary), indent=2) + "\n")
-        say(f"baseline written: {args.write_baseline}")
-    if args.baseline:
-        fell, moved = compare_baseline(summary, json.loads(Path(args.baseline).read_text()))
-        for line in fell + moved:
-            print(("FELL  " if line in fell else "MOVED ") + line, file=sys.stderr)
-        if fell or moved:
-            print(RERECORD_HINT, file=sys.stderr)
-        if fell:
-            return EXIT_FAIL
+    result = run_experiment(cfg, options=options, output=output, say=say,
+                            progress=None if args.quiet else _progress_bar())
+    for line in result.fell + result.moved:
+        print(("FELL  " if line in result.fell else "MOVED ") + line, file=sys.stderr)
+    if result.fell or result.moved:
+        print(RERECORD_HINT, file=sys.stderr)
+    return EXIT_FAIL if result.fell else EXIT_OK
+
+
+def cmd_recordings(args: argparse.Namespace) -> int:
+    import json
+
+    from .recordings import recording_sets
+
+    for s in recording_sets():
+        try:
+            manifest = json.loads((s.folder / "manifest.json").read_text())
+        except (OSError, ValueError):
+            manifest = {}
+        n = sum(1 for line in (s.folder / "answers.jsonl").open(encoding="utf-8") if line.strip())
+        tag = "shipped, default" if s.default else s.origin
+        print(f"replay/{s.name:<40} {n:>5} answers  {manifest.get('provider', '?')}/{manifest.get('model', '?')}  "
+              f"({tag}: {s.folder})")
     return EXIT_OK
 
 
@@ -150,7 +133,8 @@ def _progress_bar():
     def update(done: int, total: int) -> None:
         if "b" not in bar:
             bar["b"] = tqdm(total=total, desc="sampling", unit="answer", file=sys.stderr, leave=False)
-        bar["b"].update(1)
+        if done:
+            bar["b"].update(1)
         if done == total:
             bar["b"].close()
 

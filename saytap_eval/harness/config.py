@@ -12,15 +12,15 @@ class RunConfig:
     Attributes:
         interfaces: interface names to evaluate.
         commands: command ids.
-        model: ``replay[/<set>]``, ``openai/<name>`` or ``local/<name>``.
+        model: ``<provider>/<name>`` (``openai/gpt-4o``, ``local/qwen``, ``replay/<set>``) or
+            ``replay`` for the shipped recording set. The provider's own options (endpoint, key
+            variable, GGUF file) are not part of this config: each provider has its options object
+            (:mod:`saytap_eval.harness.providers`).
         trials: samples per (interface, command).
         temperature: sampling temperature.
         max_tokens: answer length cap; long enough for a 4 x 26 pattern with some prose.
         concurrency: requests in flight at once.
-        base_url: OpenAI-compatible endpoint (openai provider).
-        api_key_env: environment variable holding the key.
-        gguf: model file for the local provider.
-        record: write received answers to results/recordings/.
+        record: write received answers to ./results/recordings/<model>/.
         simulate: run accepted templates in the simulator (closed loop).
         sim_seconds: seconds per closed-loop rollout.
     """
@@ -32,9 +32,6 @@ class RunConfig:
     temperature: float = 0.5
     max_tokens: int = 256
     concurrency: int = 4
-    base_url: str = "https://api.openai.com/v1"
-    api_key_env: str = "OPENAI_API_KEY"
-    gguf: str | None = None
     record: bool = False
     simulate: bool = True
     sim_seconds: float = 10.0
@@ -47,6 +44,16 @@ class RunConfig:
         d["interfaces"] = list(d["interfaces"])
         d["commands"] = list(d["commands"])
         return d
+
+    @property
+    def provider(self) -> str:
+        """The provider's registry name: the part of ``model`` before the slash."""
+        return self.model.partition("/")[0]
+
+    @property
+    def model_name(self) -> str:
+        """The part of ``model`` after the slash (empty for plain ``replay``)."""
+        return self.model.partition("/")[2]
 
 
 def default_config() -> RunConfig:

@@ -1,7 +1,10 @@
-"""The language-model boundary: one small abstract class, and the errors a provider may raise.
+"""The language-model boundary: one small abstract class, the errors a provider may raise, and
+the registry of providers by name.
 
 Providers: ``openai`` (any OpenAI-compatible server, over httpx), ``local`` (llama.cpp's server
 for a GGUF file, spoken to through ``openai``) and ``replay`` (recorded answers, no network).
+Each is registered under the prefix ``--model`` uses (``openai/<name>``) with its own frozen
+options object; more can come from plugins (entry-point group ``saytap_eval.providers``).
 Tests use a tiny fake behind the same interface.
 """
 
@@ -10,12 +13,21 @@ from __future__ import annotations
 import abc
 import hashlib
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+from ..errors import ToolError
 
 
 @dataclass(frozen=True)
 class ChatRequest:
-    """One sampling request. ``trial`` and ``seed`` make the five trials of a prompt distinct."""
+    """One sampling request. ``trial`` and ``seed`` make the five trials of a prompt distinct.
+
+    ``metadata`` travels beside the messages (interface, command, trial) for providers that want
+    to know what they are answering, such as test doubles; it is not sent to a model and is not
+    part of the recording key.
+    """
 
     model: str
     prompt: str
@@ -23,6 +35,7 @@ class ChatRequest:
     max_tokens: int
     seed: int
     trial: int
+    metadata: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False)
 
     def canonical(self) -> dict:
         """The request's content without the model or trial: what a recording is keyed by."""
@@ -53,7 +66,7 @@ class ProviderError(Exception):
     """A request failed for this trial only (recorded as status=error; the run goes on)."""
 
 
-class FatalProviderError(Exception):
+class FatalProviderError(ToolError):
     """The run cannot go on (bad key, no quota, no recording): stop at once with this message."""
 
 
@@ -78,3 +91,136 @@ class Provider(abc.ABC):
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+# --- the registry -------------------------------------------------------------------------------
+
+
+def option(default: Any, flag: str, help: str) -> Any:
+    """A provider option: a dataclass field whose metadata names its command-line flag."""
+    return field(default=default, metadata={"flag": flag, "help": help})
+
+
+@dataclass(frozen=True)
+class OpenAIOptions:
+    """Options of the ``openai`` provider (any OpenAI-compatible chat-completions server)."""
+
+    base_url: str = option("https://api.openai.com/v1", "--base-url", "OpenAI-compatible endpoint (its /v1 root)")
+    api_key_env: str = option("OPENAI_API_KEY", "--api-key-env", "environment variable holding the API key")
+
+
+@dataclass(frozen=True)
+class LocalOptions:
+    """Options of the ``local`` provider (a GGUF file served by llama.cpp on 127.0.0.1)."""
+
+    gguf: str | None = option(None, "--gguf", "GGUF file for --model local/<name>")
+    log_path: str = option("llama_server.log", "--server-log", "where the llama.cpp server's output goes")
+
+    def check(self) -> None:
+        if not self.gguf:
+            raise ValueError("--model local/<name> needs --gguf FILE")
+
+
+@dataclass(frozen=True)
+class ReplayOptions:
+    """Options of the ``replay`` provider (none: the set is named in ``--model replay/<set>``)."""
+
+
+@dataclass(frozen=True)
+class ProviderSpec:
+    """A provider kind, registered by name.
+
+    Attributes:
+        name: the prefix of ``--model`` (``openai``, ``local``, ``replay``).
+        options: the frozen dataclass of its options; each field's metadata names its flag.
+        make: ``(model name after the slash, options) -> Provider``; imports its module lazily.
+        live: whether it calls a model (only live answers can be recorded).
+        needs_name: whether ``--model`` must name a model after the slash.
+        describe: a short phrase for the run's first line.
+    """
+
+    name: str
+    options: type
+    make: Callable[[str, Any], Provider]
+    live: bool = True
+    needs_name: bool = True
+    describe: Callable[[str, Any], str] | None = None
+
+
+_REGISTRY: dict[str, ProviderSpec] = {}
+_plugins_loaded = False
+
+
+def register(spec: ProviderSpec) -> ProviderSpec:
+    if spec.name in _REGISTRY:
+        raise ValueError(f"provider {spec.name!r} is registered twice")
+    _REGISTRY[spec.name] = spec
+    return spec
+
+
+def _load_plugins() -> None:
+    """Register providers from other packages (entry-point group ``saytap_eval.providers``).
+
+    The entry point names a :class:`ProviderSpec` whose ``name`` equals the entry point's name.
+    """
+    global _plugins_loaded
+    if _plugins_loaded:
+        return
+    _plugins_loaded = True  # set first: a failure below is reported once, not on every lookup
+    from ..plugins import PluginError, load
+
+    for p in load("saytap_eval.providers").values():
+        spec = p.obj
+        if not isinstance(spec, ProviderSpec):
+            raise PluginError(f"plugin {p.name!r} (saytap_eval.providers, from {p.origin}, {p.value}) names a "
+                              f"{type(spec).__name__}, not a saytap_eval.harness.providers.ProviderSpec")
+        if spec.name != p.name or _REGISTRY.get(spec.name, spec) is not spec:
+            raise PluginError(f"plugin {p.name!r} (saytap_eval.providers, from {p.origin}, {p.value}) names the "
+                              f"provider {spec.name!r}, which clashes or differs from the entry point's name")
+        _REGISTRY[spec.name] = spec
+
+
+def names() -> list[str]:
+    """Registered provider names, built-ins first."""
+    _load_plugins()
+    return list(_REGISTRY)
+
+
+def get_spec(name: str) -> ProviderSpec:
+    _load_plugins()
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        raise KeyError(f"unknown provider {name!r}; registered: {', '.join(_REGISTRY)}") from None
+
+
+def option_flags() -> dict[str, tuple[str, str, Any]]:
+    """Every provider option as ``flag -> (provider, field, default)``."""
+    out = {}
+    for spec in map(get_spec, names()):
+        for f in fields(spec.options):
+            out[f.metadata["flag"]] = (spec.name, f.name, f.default)
+    return out
+
+
+def _make_openai(model: str, opts: OpenAIOptions) -> Provider:
+    from .openai_provider import OpenAIProvider
+
+    return OpenAIProvider(model, base_url=opts.base_url, api_key_env=opts.api_key_env)
+
+
+def _make_local(model: str, opts: LocalOptions) -> Provider:
+    from .local import LocalProvider
+
+    return LocalProvider(opts.gguf, log_path=Path(opts.log_path))
+
+
+def _make_replay(name: str, opts: ReplayOptions) -> Provider:
+    from .recordings import ReplayProvider
+
+    return ReplayProvider(name or None)
+
+
+register(ProviderSpec("openai", OpenAIOptions, _make_openai, describe=lambda m, o: f"{m} at {o.base_url}"))
+register(ProviderSpec("local", LocalOptions, _make_local, describe=lambda m, o: f"{m} from {o.gguf}"))
+register(ProviderSpec("replay", ReplayOptions, _make_replay, live=False, needs_name=False))

@@ -1,19 +1,25 @@
 """Genuine recorded answers: written by ``run --record``, served by the replay provider.
 
-A recording set is a folder ``results/recordings/<model>/`` holding ``manifest.json`` (the
+A recording set is a folder ``<model>/`` holding ``manifest.json`` (the
 provenance: model, GGUF sha256 or API model id, endpoint kind, temperature, date) and
 ``answers.jsonl`` (one line per answer, keyed by request hash + trial index). Errors and empty
 answers are never written. Nothing in here is written by hand.
+
+Sets are found in two places: shipped with the toolkit (read through :mod:`saytap_eval.paths`)
+and the user's own under ``./results/recordings`` (where ``run --record`` writes). The default
+replay set is the shipped :data:`DEFAULT_SET`, by name, so recording a new set never changes what
+``--model replay`` means; ``--model replay/<set>`` picks another.
 """
 
 from __future__ import annotations
 
 import json
 import threading
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from ..paths import recordings_dir
+from ..paths import recordings_dir, shipped_recordings_dir
 from .providers import ChatRequest, Completion, FatalProviderError, Provider
 
 
@@ -48,9 +54,65 @@ class RecordingWriter:
         self._fh.close()
 
 
+DEFAULT_SET = "qwen2.5-coder-1.5b-instruct-q4_k_m"
+"""The shipped recording set ``--model replay`` uses. Chosen by name: a user's recordings never change it."""
+
+
+@dataclass(frozen=True)
+class RecordingSet:
+    """One recording set on disk.
+
+    Attributes:
+        name: the folder name, used in ``--model replay/<name>``.
+        folder: where it is.
+        origin: ``shipped`` (inside the toolkit) or ``user`` (``./results/recordings``).
+    """
+
+    name: str
+    folder: Path
+    origin: str
+
+    @property
+    def default(self) -> bool:
+        return self.origin == "shipped" and self.name == DEFAULT_SET
+
+
+def _sets_in(root: Path, origin: str) -> list[RecordingSet]:
+    if not root.is_dir():
+        return []
+    return [RecordingSet(p.name, p, origin) for p in sorted(root.iterdir()) if (p / "answers.jsonl").is_file()]
+
+
+def recording_sets() -> list[RecordingSet]:
+    """The shipped sets, then the user's (``./results/recordings``); in a checkout they are one folder."""
+    shipped = _sets_in(shipped_recordings_dir(), "shipped")
+    seen = {s.folder.resolve() for s in shipped}
+    return shipped + [s for s in _sets_in(recordings_dir(), "user") if s.folder.resolve() not in seen]
+
+
 def available() -> list[str]:
-    root = recordings_dir()
-    return sorted(p.name for p in root.iterdir() if (p / "answers.jsonl").exists()) if root.exists() else []
+    """Names of every recording set, shipped first."""
+    return [s.name for s in recording_sets()]
+
+
+def find_set(name: str | None = None) -> RecordingSet:
+    """The set ``name`` (the user's copy first when both have one), or the shipped default when None.
+
+    Raises:
+        FatalProviderError: no such set; the message lists the available ones.
+    """
+    sets = recording_sets()
+    if name is None:
+        found = [s for s in sets if s.default]
+        if not found:
+            raise FatalProviderError(f"the shipped recording set {DEFAULT_SET!r} is missing from "
+                                     f"{shipped_recordings_dir()}; the installation is incomplete")
+        return found[0]
+    found = sorted((s for s in sets if s.name == name), key=lambda s: s.origin != "user")
+    if not found:
+        raise FatalProviderError(f"no recording set {name!r}; available: {', '.join(available()) or 'none'} "
+                                 "(`saytap-eval recordings` lists them)")
+    return found[0]
 
 
 class ReplayProvider(Provider):
@@ -59,17 +121,7 @@ class ReplayProvider(Provider):
     name = "replay"
 
     def __init__(self, name: str | None = None, folder: Path | None = None):
-        if folder is None:
-            names = available()
-            if not names:
-                raise FatalProviderError(f"no recordings under {recordings_dir()}; record some with "
-                                         "`saytap-eval run --record --model ...`")
-            if name is None:
-                name = names[0]
-            if name not in names:
-                raise FatalProviderError(f"no recording set {name!r}; available: {', '.join(names)}")
-            folder = recordings_dir() / name
-        self.folder = Path(folder)
+        self.folder = Path(folder) if folder is not None else find_set(name).folder
         self.manifest = json.loads((self.folder / "manifest.json").read_text())
         self.model = self.manifest.get("model", self.folder.name)
         self._answers: dict[str, dict] = {}
