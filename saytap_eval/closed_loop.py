@@ -7,11 +7,19 @@ from pathlib import Path
 from .paths import policy_dir
 
 
-def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print) -> list[dict]:
-    """Add simulation results to each valid trial (needs the shipped policy and mujoco)."""
+def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print, dynamics: str = "nominal") -> list[dict]:
+    """Add simulation results to each valid trial (needs the shipped policy and mujoco).
+
+    Args:
+        records: the run's trial records; every valid template is executed, in one batch.
+        out: the run folder (``sim_series.npz`` goes there).
+        seconds: the rollout length.
+        say: progress messages.
+        dynamics: a dynamics preset name (``saytap-eval simulate --dynamics list``).
+    """
     if not (policy_dir() / "policy.pt").exists():
         say("closed loop skipped: no trained controller in policy/")
         return records
     from .sim.batch_eval import simulate_records
 
-    return simulate_records(records, out, seconds, say=say)
+    return simulate_records(records, out, seconds, say=say, dynamics=dynamics)

@@ -24,3 +24,14 @@ def test_run_with_simulation_adds_closed_loop_results(tmp_path):
     cl = summary["interfaces"]["ours"]["closed_loop"]
     assert cl["all"]["executed"] == len(executed[executed["interface"] == "ours"])
     assert (out / "sim_series.npz").exists()
+    # chance-corrected numbers beside agreement (issue 8): the all-feet-down level, kappa, recalls, drift
+    for col in ("chance_agreement", "contact_kappa", "stance_recall", "swing_recall", "heading_drift_deg",
+                "lateral_drift_m", "fall_time_s"):
+        assert col in df.columns, col
+    assert executed["chance_agreement"].between(0, 1).all()
+    stands = executed[executed["chance_agreement"] == 1.0]  # all-ones templates: kappa is undefined
+    assert len(stands) and stands["contact_kappa"].isna().all()
+    assert executed.loc[executed["chance_agreement"].between(0, 1, inclusive="neither"), "contact_kappa"].notna().all()
+    for key in ("chance_agreement", "contact_kappa", "stance_recall", "swing_recall", "abs_heading_drift_deg",
+                "abs_lateral_drift_m"):
+        assert key in cl["all"], key

@@ -45,6 +45,10 @@ SIM_COLUMNS = ["sim_status", "fell", "contact_agreement", "contact_FL", "contact
                "mean_vx", "vx_error"]
 REALIZED_COLUMNS = ["realized_verdict", "realized_reason", "realized_template", "realized_velocity", "realized_mean_vx"]
 SIM_COLUMNS += REALIZED_COLUMNS  # what the robot did, judged by the command's checker (saytap_eval/realized.py)
+# chance-corrected contact metrics, falls and drift (saytap_eval/sim/metrics.py; issue 8)
+METRIC_COLUMNS = ["chance_agreement", "contact_kappa", "stance_recall", "swing_recall", "fall_time_s",
+                  "heading_drift_deg", "lateral_drift_m", "dynamics"]
+SIM_COLUMNS += METRIC_COLUMNS
 COLUMNS = ["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer"] + SIM_COLUMNS
 
 
@@ -54,19 +58,32 @@ def _sim_columns(sim: dict | None) -> dict:
     per = sim["contact_agreement_per_foot"]
     return {"sim_status": sim["status"], "fell": sim["fell"], "contact_agreement": sim["contact_agreement"],
             **{f"contact_{f}": per[f] for f in ("FL", "FR", "RL", "RR")}, "mean_vx": sim["mean_vx"],
-            "vx_error": sim["vx_error"], **{k: sim.get(k) for k in REALIZED_COLUMNS},
+            "vx_error": sim["vx_error"], **{k: sim.get(k) for k in REALIZED_COLUMNS + METRIC_COLUMNS},
             "realized_template": " ".join(sim["realized_template"]) if sim.get("realized_template") else None}
 
 
 def closed_loop(df: pd.DataFrame) -> dict | None:
-    """Closed-loop figures over accepted (correct) trials and over every executed trial."""
+    """Closed-loop figures over accepted (correct) trials and over every executed trial.
+
+    Agreement comes with its chance level (an all-feet-down controller on the same templates), Cohen's
+    kappa (mean over trials where it is defined: not on stands) and the stance/swing recalls.
+    """
     ran = df[df["sim_status"].notna()]
     if ran.empty:
         return None
 
+    def mean(d: pd.DataFrame, col: str, absolute: bool = False) -> float | None:
+        if col not in d or not len(d):
+            return None
+        x = pd.to_numeric(d[col], errors="coerce")
+        return _num(float((x.abs() if absolute else x).mean()))
+
     def stats(d: pd.DataFrame) -> dict:
-        return {"executed": int(len(d)), "contact_agreement": _num(float(d["contact_agreement"].mean()) if len(d) else math.nan),
-                "vx_error": _num(float(d["vx_error"].astype(float).mean()) if len(d) else math.nan),
+        return {"executed": int(len(d)), "contact_agreement": mean(d, "contact_agreement"),
+                "chance_agreement": mean(d, "chance_agreement"), "contact_kappa": mean(d, "contact_kappa"),
+                "stance_recall": mean(d, "stance_recall"), "swing_recall": mean(d, "swing_recall"),
+                "vx_error": mean(d, "vx_error"), "abs_heading_drift_deg": mean(d, "heading_drift_deg", True),
+                "abs_lateral_drift_m": mean(d, "lateral_drift_m", True),
                 "falls": int(d["fell"].astype(bool).sum())}
 
     return {"accepted": stats(ran[ran["correct"]]), "all": stats(ran)}
