@@ -11,7 +11,6 @@ from __future__ import annotations
 import sys
 import tempfile
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import httpx
@@ -19,18 +18,17 @@ import httpx
 sys.path.insert(0, str(Path(__file__).parent))
 from fake_openai import FakeOpenAI  # noqa: E402
 
-from saytap_eval.harness.config import default_config  # noqa: E402
-from saytap_eval.harness.openai_provider import OpenAIProvider  # noqa: E402
-from saytap_eval.harness.run import sample_all  # noqa: E402
+from saytap_eval import OpenAIOptions, OutputOptions, RunConfig, run_experiment  # noqa: E402
 
 
 def run_pipeline(url: str, concurrency: int, trials: int = 5) -> tuple[float, int]:
-    cfg = replace(default_config(), interfaces=("ours", "gait", "sinusoid"), commands=tuple(range(1, 31)), trials=trials,
-                  model="openai/fake", concurrency=concurrency, simulate=False)
-    with tempfile.TemporaryDirectory() as d, OpenAIProvider("fake", base_url=url) as p:
+    """The experiment as users run it (``run_experiment``), sampling only: no simulation, no report."""
+    cfg = RunConfig(interfaces=("ours", "gait", "sinusoid"), commands=tuple(range(1, 31)), trials=trials,
+                    model="openai/fake", concurrency=concurrency, simulate=False)
+    with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()
-        recs = sample_all(cfg, Path(d) / "run", p)
-        return time.perf_counter() - t0, len(recs)
+        res = run_experiment(cfg, options=OpenAIOptions(base_url=url), output=OutputOptions(out=Path(d) / "run", report=False))
+        return time.perf_counter() - t0, len(res.records)
 
 
 def main() -> None:
