@@ -3,6 +3,8 @@
 The paper implemented "a domain knowledge based check program for each command" and published
 none; these are ours. A checker takes a Template and its command's params and returns a Verdict
 with a reason a person can read. The rule each one applies is written in its docstring.
+Other installed packages add checkers through the ``saytap_eval.checkers`` entry-point group
+(saytap_eval/plugins.py).
 """
 
 from __future__ import annotations
@@ -54,6 +56,8 @@ def checker(name: str) -> Callable[[Checker], Checker]:
 
 
 def get_checker(name: str) -> Checker:
+    """The checker registered as ``name`` (built-in, or from a ``saytap_eval.checkers`` plugin)."""
+    _load_plugins()
     try:
         return _REGISTRY[name]
     except KeyError:
@@ -61,7 +65,14 @@ def get_checker(name: str) -> Checker:
 
 
 def names() -> list[str]:
+    _load_plugins()
     return sorted(_REGISTRY)
+
+
+def _load_plugins() -> None:
+    from saytap_eval.plugins import load_checkers
+
+    load_checkers()
 
 
 def run_checker(name: str, template: Any, params: dict[str, Any] | None = None) -> Verdict:

@@ -11,11 +11,14 @@ from .interfaces import get_interface
 from .paths import prompts_dir
 
 
-@lru_cache(maxsize=1)
-def _env() -> jinja2.Environment:
+@lru_cache(maxsize=8)
+def _env(extra_dir: str | None = None) -> jinja2.Environment:
+    # A plugin's own prompt folder is searched first, then the toolkit's, so a plugin prompt can
+    # include the shared "_gait_definitions.j2".
+    dirs = ([extra_dir] if extra_dir else []) + [str(prompts_dir())]
     # StrictUndefined: a misspelt field fails loudly instead of rendering as an empty string.
     return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(prompts_dir())),
+        loader=jinja2.FileSystemLoader(dirs),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=False,
         autoescape=False,
@@ -30,7 +33,7 @@ def render(interface: str, command: str) -> str:
     iface = get_interface(interface)
     context = dict(iface.fields)
     context["command"] = command
-    return _env().get_template(iface.prompt).render(**context).strip() + "\n"
+    return _env(iface.prompt_dir).get_template(iface.prompt).render(**context).strip() + "\n"
 
 
 def version(text: str) -> str:

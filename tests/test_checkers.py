@@ -2,7 +2,7 @@
 
 import pytest
 
-from checkers import names, run_checker
+from saytap_eval.checkers import names, run_checker
 from handwritten.answers import BOUND, ONE, PACE, STAND, TROT, ZERO, lift
 from saytap_eval.commands import all_commands, get_command
 from saytap_eval.template import Template
@@ -135,7 +135,7 @@ def test_bound_needs_a_quarter_of_the_cycle_in_flight():
 
 
 def test_one_column_blips_are_not_steps():
-    from checkers._rows import debounce, liftoffs, steps
+    from saytap_eval.checkers._rows import debounce, liftoffs, steps
     import numpy as np
 
     blip = np.array([1] * 12 + [0] + [1] * 13)

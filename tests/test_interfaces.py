@@ -2,7 +2,7 @@
 
 import pytest
 
-from handwritten.answers import CORRECT_OURS, GAIT_ANSWERS, MALFORMED, SINUSOID_ANSWERS, ours, TROT
+from handwritten.answers import CORRECT_OURS, GAIT_ANSWERS, MALFORMED, PHASE_ANSWERS, SINUSOID_ANSWERS, ours, TROT
 from saytap_eval import interfaces
 from saytap_eval.commands import all_commands, get_command
 from saytap_eval.evaluate import derive_seed, evaluate
@@ -32,7 +32,7 @@ def test_prompt_versions_differ_between_commands_and_interfaces():
 
 
 def test_unknown_interface_lists_names():
-    with pytest.raises(KeyError, match="ours, gait, sinusoid"):
+    with pytest.raises(KeyError, match="ours, gait, sinusoid, phase"):
         interfaces.get_interface("nope")
 
 
@@ -86,3 +86,33 @@ def test_malformed_reasons_say_what_is_wrong():
 def test_parser_reads_fenced_and_bare_answers_alike():
     cmd = get_command(10)
     assert evaluate("ours", cmd, ours(0.5, TROT, prose=True)).template == evaluate("ours", cmd, ours(0.5, TROT, prose=False)).template
+
+
+@pytest.mark.parametrize("cid,text,expected", PHASE_ANSWERS)
+def test_phase_round_trip(cid, text, expected):
+    ev = evaluate("phase", get_command(cid), text)
+    assert ev.verdict == expected, ev.reason
+
+
+def test_phase_examples_compile_to_the_prompt_templates():
+    """The phase prompt's three examples are the SayTap examples in Hz / offset / duty (issue 12)."""
+    import numpy as np
+
+    from saytap_eval.interfaces import ours as ours_iface, phase
+
+    for ex, saytap in zip(phase.EXAMPLES, ours_iface.EXAMPLES):
+        assert ex["input"] == saytap["input"] and ex["velocity"] == saytap["velocity"]
+        params = [[float(x) for x in ex["params"][f].split()] for f in ("FL", "FR", "RL", "RR")]
+        got = phase.contacts(params)
+        want = np.array([[int(ch) for ch in saytap["rows"][f]] for f in ("FL", "FR", "RL", "RR")])
+        assert want.shape[1] % got.shape[1] == 0  # the pace compiles to one 13-step cycle of the 26-step example
+        assert (np.tile(got, (1, want.shape[1] // got.shape[1])) == want).all(), ex["input"]
+
+
+def test_phase_cycle_length_follows_the_frequencies():
+    from saytap_eval.interfaces.phase import DEFAULT_T, cycle_length
+
+    assert cycle_length([2.0] * 4, [0.5] * 4) == 25          # 50 Hz / 2 Hz
+    assert cycle_length([2.0, 3.0, 2.0, 2.0], [0.5] * 4) == 50  # 2 and 3 cycles per second share 1 s
+    assert cycle_length([0.0, 2.0, 2.0, 2.0], [0.5, 1.0, 0.0, 1.0]) == DEFAULT_T  # nothing steps
+    assert cycle_length([0.25] * 4, [0.5] * 4) == 200         # the longest cycle allowed (4 s)

@@ -43,6 +43,16 @@ def build(result: ParseResult, seed: int = 0) -> Template:
     return generate_seeded(result.fields["gait"], seed, result.velocity)
 
 
+SCHEMA = {"type": "object", "additionalProperties": False, "required": ["velocity", "gait"],
+          "properties": {"velocity": {"type": "number", "enum": list(VELOCITIES)},
+                         "gait": {"type": "string", "enum": list(GAITS)}}}
+
+
+def from_json(obj: dict) -> str:
+    """The JSON form as the free-text form, so one parser checks both."""
+    return f"Output: {obj['velocity']}\nGait: {obj['gait']}"
+
+
 INTERFACE = register(Interface(
     name="gait",
     title="Baseline 1 (gait type)",
@@ -51,4 +61,6 @@ INTERFACE = register(Interface(
     build=build,
     fields={"velocities": list(VELOCITIES), "gaits": list(GAITS), "examples": EXAMPLES},
     seeded=True,
+    schema=SCHEMA,
+    from_json=from_json,
 ))

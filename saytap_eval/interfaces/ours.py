@@ -44,6 +44,16 @@ def build(result: ParseResult, seed: int = 0) -> Template:
     return Template.from_rows(result.fields["rows"], result.velocity)
 
 
+SCHEMA = {"type": "object", "additionalProperties": False, "required": ["velocity", *SAYTAP_FOOT_ORDER],
+          "properties": {"velocity": {"type": "number", "enum": list(VELOCITIES)},
+                         **{f: {"type": "string", "pattern": "^[01]+$"} for f in SAYTAP_FOOT_ORDER}}}
+
+
+def from_json(obj: dict) -> str:
+    """The JSON form as the free-text form, so one parser checks both."""
+    return f"Output: {obj['velocity']}\n" + "\n".join(f"{f}: {obj[f]}" for f in SAYTAP_FOOT_ORDER)
+
+
 INTERFACE = register(Interface(
     name="ours",
     title="SayTap (contact pattern)",
@@ -51,4 +61,6 @@ INTERFACE = register(Interface(
     parse=parse,
     build=build,
     fields={"velocities": list(VELOCITIES), "feet": list(SAYTAP_FOOT_ORDER), "examples": EXAMPLES},
+    schema=SCHEMA,
+    from_json=from_json,
 ))

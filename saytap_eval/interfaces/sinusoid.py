@@ -56,6 +56,19 @@ def build(result: ParseResult, seed: int = 0, T: int = SINUSOID_T) -> Template:
     return Template(contacts(result.fields["params"], T), result.velocity)
 
 
+_ABC = {"type": "object", "additionalProperties": False, "required": ["a", "b", "c"],
+        "properties": {k: {"type": "number"} for k in "abc"}}
+SCHEMA = {"type": "object", "additionalProperties": False, "required": ["velocity", *SAYTAP_FOOT_ORDER],
+          "properties": {"velocity": {"type": "number", "enum": list(VELOCITIES)},
+                         **{f: _ABC for f in SAYTAP_FOOT_ORDER}}}
+
+
+def from_json(obj: dict) -> str:
+    """The JSON form as the free-text form, so one parser checks both."""
+    return f"Output: {obj['velocity']}\n" + "\n".join(f"{f}: {obj[f]['a']} {obj[f]['b']} {obj[f]['c']}"
+                                                      for f in SAYTAP_FOOT_ORDER)
+
+
 INTERFACE = register(Interface(
     name="sinusoid",
     title="Baseline 2 (sinusoid)",
@@ -63,4 +76,6 @@ INTERFACE = register(Interface(
     parse=parse,
     build=build,
     fields={"velocities": list(VELOCITIES), "feet": list(SAYTAP_FOOT_ORDER), "examples": EXAMPLES},
+    schema=SCHEMA,
+    from_json=from_json,
 ))

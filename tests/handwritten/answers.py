@@ -82,3 +82,29 @@ SINUSOID_ANSWERS = [
     (7, "Output: 0.0\nFL: 0.13 10 -0.36\nFR: 0.13 10 -0.36\nRL: 0.13 10 -0.36\nRR: 0.13 10 -0.36", "incorrect"),
     (7, "Output: 0.0\nFL: 0.13 10\nFR: 0.13 10 -0.36\nRL: 0.13 10 -0.36\nRR: 0.13 10 -0.36", "noanswer"),
 ]
+
+
+def phase(velocity, params):
+    """An answer in the gait-parameter format: per foot 'frequency offset duty'."""
+    return f"Output: {velocity}\n" + "\n".join(f"{f}: {p}" for f, p in zip(("FL", "FR", "RL", "RR"), params))
+
+
+PHASE_TROT = ["1.92 0 0.65", "1.92 0.34 0.65", "1.92 0.34 0.65", "1.92 0 0.65"]
+PHASE_BOUND = ["1.92 0 0.46", "1.92 0 0.46", "1.92 0.23 0.46", "1.92 0.23 0.46"]
+PHASE_PACE = ["3.85 0 0.69", "3.85 0.3 0.69", "3.85 0 0.69", "3.85 0.3 0.69"]
+PHASE_ANSWERS = [
+    (10, phase(0.5, PHASE_TROT), "correct"),
+    (6, phase(0.0, PHASE_BOUND), "correct"),
+    (20, phase(-1.0, PHASE_PACE), "correct"),
+    (1, phase(0.0, ["2 0 1"] * 4), "correct"),
+    (2, phase(0.0, ["0 0 0", "0 0 1", "0 0 1", "0 0 1"]), "correct"),
+    (7, phase(0.0, ["2 0 0.5", "2 0.5 0.5", "2 0.5 0.5", "2 0 0.5"]), "correct"),  # the Playground trot table
+    (8, phase(0.0, ["2 0 0.5", "2 0.5 0.5", "2 0 0.5", "2 0.5 0.5"]), "correct"),  # its pace
+    (22, phase(0.5, ["1.92 0 0.65", "3.85 0.5 0.5", "1.92 0.34 0.65", "1.92 0 0.65"]), "correct"),
+    (12, phase(1.0, ["3 0 0.4", "3 0 0.4", "3 0.4 0.4", "3 0.4 0.4"]), "incorrect"),  # bound, only 18% in flight
+    (7, phase(0.0, ["2 0 0.5"] * 4), "incorrect"),           # every foot at once: a pronk
+    (7, phase(0.0, ["2 0 0.5", "2 1.2 0.5", "2 0.5 0.5", "2 0 0.5"]), "noanswer"),  # offset outside [0, 1)
+    (7, phase(0.0, ["30 0 0.5"] * 4), "noanswer"),            # above 25 Hz
+    (7, phase(0.0, ["1.9 0 0.5", "2.3 0.5 0.5", "2.3 0.5 0.5", "1.9 0 0.5"]), "noanswer"),  # no common cycle <= 200
+    (7, "Output: 0.0\nFL: 2 0\nFR: 2 0.5 0.5\nRL: 2 0.5 0.5\nRR: 2 0 0.5", "noanswer"),
+]
