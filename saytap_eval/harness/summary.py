@@ -37,7 +37,7 @@ def scores_frame(records: list[dict]) -> pd.DataFrame:
         rows.append({"interface": r["interface"], "command": r["command"], "trial": r["trial"],
                      "kind": get_command(r["command"]).kind, "status": r["status"], "verdict": r.get("verdict"),
                      "correct": r.get("verdict") == "correct", "noanswer": r.get("verdict") == "noanswer",
-                     **_sim_columns(r.get("sim"))})
+                     **_language_columns(r), **_sim_columns(r.get("sim"))})
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
@@ -49,7 +49,10 @@ SIM_COLUMNS += REALIZED_COLUMNS  # what the robot did, judged by the command's c
 METRIC_COLUMNS = ["chance_agreement", "contact_kappa", "stance_recall", "swing_recall", "fall_time_s",
                   "heading_drift_deg", "lateral_drift_m", "dynamics"]
 SIM_COLUMNS += METRIC_COLUMNS
-COLUMNS = ["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer"] + SIM_COLUMNS
+# tokens, model, answer form and whether the request carried a JSON schema (issue 12)
+LANGUAGE_COLUMNS = ["model", "input_tokens", "output_tokens", "structured", "answer_format"]
+COLUMNS = ["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer"] + LANGUAGE_COLUMNS \
+    + SIM_COLUMNS
 
 
 def _sim_columns(sim: dict | None) -> dict:
@@ -120,7 +123,9 @@ def summarize(df: pd.DataFrame) -> dict:
                 entry["per_command"][str(int(c))]["realized_accuracy"] = realized_accuracy(g)["realized_accuracy"]
                 if sub is not None:
                     entry["per_command"][str(int(c))]["closed_loop"] = sub["all"]
+        add_language_metrics(entry, scored, d)
         out["interfaces"][iface] = entry
+    out["tokens"] = _tokens(df)
     return out
 
 
@@ -157,3 +162,156 @@ def _closed_loop_cells(cl: dict | None) -> str:
     a = cl["all"]
     fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
     return f" {fmt(a['contact_agreement']):>11} {fmt(a['vx_error']):>6} {str(a['falls']) + '/' + str(a['executed']):>7}"
+
+
+# --- issue 12: pass^k / pass@k, tokens, answer forms, cost, paired comparison -------------------
+
+
+def _language_columns(r: dict) -> dict:
+    usage = r.get("usage") or {}
+    model = r.get("model_id") or str(r.get("model", "")).partition("/")[2] or r.get("model")
+    return {"model": model, "input_tokens": usage.get("prompt_tokens"), "output_tokens": usage.get("completion_tokens"),
+            "structured": bool(r.get("structured", False)), "answer_format": r.get("answer_format")}
+
+
+def pass_k(df: pd.DataFrame) -> dict:
+    """pass^k and pass@k over the commands of ``df`` (scored trials).
+
+    k is the largest number of scored trials of any command; a command with fewer scored trials
+    (some failed in the tool) is left out and counted in ``commands_short``. ``pass_all_k`` is the
+    share of commands whose k trials are all correct (pass^k, consistency over repeats),
+    ``pass_any_k`` the share with at least one correct trial (pass@k).
+    """
+    if df.empty:
+        return {"k": 0, "pass_all_k": None, "pass_any_k": None, "commands": 0, "commands_short": 0}
+    g = df.groupby("command")["correct"]
+    n = g.size()
+    k = int(n.max())
+    full = n[n == k].index
+    allc = g.all()[full]
+    anyc = g.any()[full]
+    return {"k": k, "pass_all_k": _num(float(allc.mean())), "pass_any_k": _num(float(anyc.mean())),
+            "commands": int(len(full)), "commands_short": int(len(n) - len(full))}
+
+
+def _tokens(df: pd.DataFrame) -> dict:
+    """Input (prompt) and output (completion) tokens the provider reported, summed; None when none did."""
+    def total(col: str) -> int | None:
+        x = pd.to_numeric(df[col], errors="coerce") if col in df else pd.Series(dtype=float)
+        return int(x.sum()) if x.notna().any() else None
+    return {"input": total("input_tokens"), "output": total("output_tokens")}
+
+
+def add_language_metrics(entry: dict, scored: pd.DataFrame, d: pd.DataFrame) -> None:
+    """pass^k per kind, tokens per interface and command, answer forms and noanswer with and without
+    a schema in the request (``run --structured``)."""
+    for kind in ("basic", "extended"):
+        entry[kind].update(pass_k(scored[scored["kind"] == kind]))
+    entry["tokens"] = _tokens(d)
+    for c, g in d.groupby("command"):
+        if str(int(c)) in entry["per_command"]:
+            entry["per_command"][str(int(c))]["tokens"] = _tokens(g)
+    forms = scored["answer_format"].fillna("unknown").value_counts()
+    entry["answer_formats"] = {str(f): int(n) for f, n in forms.items()}
+    structured = scored["structured"].astype(bool)
+    entry["noanswer_rate_structured"] = _num(float(scored[structured]["noanswer"].mean())) if structured.any() else None
+    entry["noanswer_rate_free"] = _num(float(scored[~structured]["noanswer"].mean())) if (~structured).any() else None
+
+
+def load_prices(path) -> dict[str, dict[str, float]]:
+    """A price table: model -> {"input": USD per million input tokens, "output": per million output}.
+
+    TOML (``[gpt-4o]`` tables with ``input = 2.5`` and ``output = 10.0``) or JSON of the same shape,
+    optionally under a top-level ``models`` key. Raises ValueError with a readable message.
+    """
+    import json
+    import tomllib
+    from pathlib import Path
+
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ValueError(f"price file {p}: {exc.strerror or exc}") from None
+    try:
+        data = json.loads(text) if p.suffix.lower() == ".json" else tomllib.loads(text)
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ValueError(f"price file {p} is not valid {'JSON' if p.suffix.lower() == '.json' else 'TOML'}: {exc}") from None
+    data = data.get("models", data) if isinstance(data, dict) else data
+    if not isinstance(data, dict):
+        raise ValueError(f"price file {p}: expected a table of models")
+    out = {}
+    for model, row in data.items():
+        try:
+            prices = {k: float(row[k]) for k in ("input", "output")}
+        except (TypeError, KeyError, ValueError):
+            raise ValueError(f"price file {p}: model {model!r} needs numbers 'input' and 'output' "
+                             "(USD per million tokens)") from None
+        if min(prices.values()) < 0:
+            raise ValueError(f"price file {p}: model {model!r} has a negative price")
+        out[str(model)] = prices
+    return out
+
+
+def costs(df: pd.DataFrame, prices: dict[str, dict[str, float]]) -> dict:
+    """USD cost per interface and in total from reported tokens; models missing from ``prices``
+    are named in ``unpriced`` (their tokens are not costed) rather than guessed."""
+    per: dict = {}
+    unpriced: set[str] = set()
+    total = 0.0
+    for iface, d in df.groupby("interface", sort=False):
+        usd = 0.0
+        for model, g in d.groupby(d["model"].fillna("?")):
+            price = prices.get(str(model))
+            if price is None:
+                unpriced.add(str(model))
+                continue
+            tin = pd.to_numeric(g["input_tokens"], errors="coerce").fillna(0).sum()
+            tout = pd.to_numeric(g["output_tokens"], errors="coerce").fillna(0).sum()
+            usd += tin / 1e6 * price["input"] + tout / 1e6 * price["output"]
+        per[iface] = round(usd, 6)
+        total += usd
+    return {"usd": round(total, 6), "per_interface": per, "unpriced_models": sorted(unpriced)}
+
+
+def mcnemar_exact(b: int, c: int) -> float:
+    """Two-sided exact McNemar p-value: the binomial test of b discordant pairs against c, p = 1/2.
+
+    p = min(1, 2 * P[X <= min(b, c)]) with X ~ Binomial(b + c, 1/2); 1.0 when there is no discordant pair.
+    """
+    n = b + c
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(min(b, c) + 1)) / 2 ** n
+    return min(1.0, 2 * tail)
+
+
+def command_correct(df: pd.DataFrame) -> pd.Series:
+    """Per (interface, command): correct when more than half of its scored trials are correct."""
+    g = df[df["status"] == "ok"].groupby(["interface", "command"])["correct"]
+    return g.mean() > 0.5
+
+
+def paired_comparison(df_a: pd.DataFrame, df_b: pd.DataFrame) -> dict:
+    """Run A against run B, per interface present in both, paired by command.
+
+    A command counts as correct in a run when the majority of its trials are (more than half);
+    the four cells (both, only A, only B, neither) and McNemar's exact test on the discordant
+    cells (only A vs only B) say whether the two runs differ beyond chance.
+    """
+    a, b = command_correct(df_a), command_correct(df_b)
+    out = {}
+    for iface in dict.fromkeys(list(a.index.get_level_values(0)) + list(b.index.get_level_values(0))):
+        if iface not in a.index.get_level_values(0) or iface not in b.index.get_level_values(0):
+            continue
+        sa, sb = a[iface], b[iface]
+        common = sorted(set(sa.index) & set(sb.index))
+        if not common:
+            continue
+        pa, pb = sa[common].astype(bool), sb[common].astype(bool)
+        cells = {"both": int((pa & pb).sum()), "only_a": int((pa & ~pb).sum()),
+                 "only_b": int((~pa & pb).sum()), "neither": int((~pa & ~pb).sum())}
+        out[iface] = dict(cells, commands=len(common), only_a_ids=[int(c) for c in common if pa[c] and not pb[c]],
+                          only_b_ids=[int(c) for c in common if pb[c] and not pa[c]],
+                          mcnemar_p=round(mcnemar_exact(cells["only_a"], cells["only_b"]), 6))
+    return out
