@@ -60,6 +60,8 @@ def config_from_args(args: argparse.Namespace):
     from .providers import get_spec, names
 
     interfaces = interface_names() if args.interface == "all" else [s.strip() for s in args.interface.split(",")]
+    if args.interface == "all" and args.model.partition("/")[0] == "replay":
+        interfaces = _recorded(interfaces, args.model.partition("/")[2] or None)
     try:
         commands = tuple(c.id for c in select(args.commands))
     except (KeyError, ValueError) as exc:
@@ -87,6 +89,27 @@ def config_from_args(args: argparse.Namespace):
                            baseline=Path(args.baseline) if args.baseline else None,
                            write_baseline=Path(args.write_baseline) if args.write_baseline else None)
     return cfg, spec.options(**given), output
+
+
+def _recorded(interfaces: list[str], set_name: str | None) -> list[str]:
+    """``--interface all`` in a replay: the registered interfaces the recording set has answers for
+    (a new interface has none until someone records it); the others are named on stderr."""
+    import json
+
+    from .providers import FatalProviderError
+    from .recordings import find_set
+
+    try:
+        with open(find_set(set_name).folder / "answers.jsonl", encoding="utf-8") as fh:
+            have = {json.loads(line).get("interface") for line in fh if line.strip()}
+    except (FatalProviderError, OSError, ValueError):
+        return interfaces  # the replay provider reports a missing or broken set itself
+    missing = [i for i in interfaces if i not in have]
+    if missing:
+        print(f"saytap-eval: note: no recorded answers for interface {', '.join(missing)}; replaying "
+              f"{', '.join(i for i in interfaces if i in have)} (record with --record --model local/<name> ...)",
+              file=sys.stderr)
+    return [i for i in interfaces if i in have] or interfaces
 
 
 def cmd_run(args: argparse.Namespace) -> int:
