@@ -159,7 +159,8 @@ def realize(contacts: np.ndarray, vx: np.ndarray, T: int, fell: bool, fall_step:
         return Realized(None, None, mean, cycles, f"the rollout has {max(0, n - start)} steps after the first second, "
                         f"fewer than the template's period T = {T}: no realized template")
     snapped = snap_velocity(mean)
-    shown = snapped if snapped is not None else (mean if mean is not None else 0.0)
+    # the checker's reason quotes the velocity it saw: a raw mean is shown to the centimetre per second
+    shown = snapped if snapped is not None else (round(mean, 2) if mean is not None else 0.0)
     return Realized(Template(pattern, shown), snapped, mean, cycles)
 
 
@@ -192,8 +193,13 @@ def not_executed(reason: str) -> dict:
 # -- describing a realized motion in words (the report's extended-command table) ------------------
 
 def gait_family(t: Template) -> str:
-    """A name for a realized pattern: stand, three-legged stand, trot, pace, bound, pronk, or irregular."""
-    from .checkers.gaits import gait_reason
+    """A name for a realized pattern: stand, three-legged stand, trot, pace, bound, pronk, near-gait or irregular.
+
+    A gait passes the gait checker's own rules (``checkers/gaits.py``); a pattern that does not is
+    named after the gait whose two pairs move together most (``near-trot, pairs in phase 85%``).
+    """
+    from .checkers._rows import agreement, row
+    from .checkers.gaits import GAIT_RULES, gait_reason
 
     p = t.pattern
     moving = [f for j, f in enumerate(SAYTAP_FOOT_ORDER) if p[j].min() != p[j].max()]
@@ -205,6 +211,10 @@ def gait_family(t: Template) -> str:
             return gait.lower()
     if len(moving) == 4 and (p == p[0]).mean() >= 0.9:
         return "pronk (all feet together)"
+    paired = {g: min(agreement(row(t, a), row(t, b)) for a, b in GAIT_RULES[g][:2]) for g in ("TROT", "PACE", "BOUND")}
+    best = max(paired, key=paired.get)
+    if paired[best] >= 0.75:
+        return f"near-{best.lower()} (pairs in phase {paired[best]:.0%}, {len(moving)} feet step)"
     return f"irregular stepping ({len(moving)} feet step)"
 
 
@@ -217,7 +227,8 @@ def describe(realized: Realized) -> str:
     speed = {0.5: "slowly", 1.0: "fast"}.get(abs(realized.velocity) if realized.velocity is not None else -1.0,
                                              "at no set speed")
     where = "in place" if realized.velocity == 0.0 else f"{'forward' if v > 0 else 'backward'} {speed}"
-    parts = [f"{gait_family(t)}, {where} ({v:+.2f} m/s)"]
+    parts = [f"{gait_family(t)}, {where} ({v:+.2f} m/s)",
+             "on the ground " + ", ".join(f"{f} {t.pattern[j].mean():.0%}" for j, f in enumerate(SAYTAP_FOOT_ORDER))]
     stepping = any(row.min() != row.max() for row in t.pattern)  # in a stand every foot is still by design
     for j, f in enumerate(SAYTAP_FOOT_ORDER):
         ground = float(t.pattern[j].mean())
@@ -244,5 +255,5 @@ def describe_fields(sim: dict | None) -> str:
         return sim.get("realized_reason") or "no realized motion"
     rows = rows.split() if isinstance(rows, str) else rows
     mean, snapped = sim.get("realized_mean_vx"), sim.get("realized_velocity")
-    shown = snapped if snapped is not None else (mean if mean is not None else 0.0)
+    shown = snapped if snapped is not None else (round(mean, 2) if mean is not None else 0.0)
     return describe(Realized(Template.from_rows(rows, shown), snapped, mean, cycles=0.0))

@@ -167,3 +167,44 @@ def test_descriptions_name_gait_direction_speed_and_a_still_foot():
     text = describe(r)
     assert "forward at no set speed (+0.30 m/s)" in text and "RL barely moved (in the air 92% of the cycle)" in text
     assert describe(realize(follow(limp, 90), np.zeros(90), limp.shape[1], fell=True)).startswith("the robot fell")
+
+
+def _record(cid, trial, verdict, sim):
+    return {"interface": "ours", "command": cid, "trial": trial, "status": "ok", "verdict": verdict, "sim": sim}
+
+
+def _sim(cid, t, contacts, vx, fell=False):
+    from saytap_eval.realized import realized_fields
+
+    base = {"status": "fell" if fell else "ok", "fell": fell, "contact_agreement": 1.0,
+            "contact_agreement_per_foot": {f: 1.0 for f in ("FL", "FR", "RL", "RR")}, "mean_vx": float(np.mean(vx)),
+            "vx_error": 0.0}
+    return dict(base, **realized_fields(cid, contacts, vx, t.T, fell, contacts.shape[1]))
+
+
+def test_realized_accuracy_counts_unparsed_and_fallen_trials_as_failures():
+    from saytap_eval.harness.summary import scores_frame, summarize
+
+    t = Template.from_rows(TROT, 0.5)
+    walked = _sim(10, t, follow(t.pattern), np.full(STEPS, 0.5))
+    stiff = follow(t.pattern).copy()
+    stiff[0] = 1
+    records = [_record(10, 0, "correct", walked),                                         # passes
+               _record(10, 1, "correct", _sim(10, t, stiff, np.full(STEPS, 0.5))),       # FL never lifts
+               _record(10, 2, "correct", _sim(10, t, follow(t.pattern, 80), np.full(80, 0.5), fell=True)),
+               _record(10, 3, "noanswer", None),                                          # no template, not executed
+               _record(1, 0, "incorrect", _sim(1, t, np.ones((4, STEPS), np.uint8), np.zeros(STEPS)))]  # stood still
+    s = summarize(scores_frame(records))["interfaces"]["ours"]
+    assert s["per_command"]["10"]["realized_accuracy"] == 0.25 and s["per_command"]["10"]["accuracy"] == 0.75
+    assert s["per_command"]["1"]["realized_accuracy"] == 1.0  # a wrong template the robot still carried out right
+    assert s["basic"]["realized_accuracy"] == 0.4 and s["basic"]["accuracy"] == 0.6
+    lo, hi = s["basic"]["realized_ci95"]
+    assert 0.0 <= lo <= 0.4 <= hi <= 1.0
+
+
+def test_no_closed_loop_means_no_realized_accuracy():
+    from saytap_eval.harness.summary import format_table, scores_frame, summarize
+
+    s = summarize(scores_frame([_record(10, 0, "correct", None), _record(10, 1, "incorrect", None)]))
+    assert "realized_accuracy" not in s["interfaces"]["ours"]["basic"]
+    assert "realized" in format_table(s).splitlines()[0]

@@ -24,44 +24,63 @@ def _plt():
 
 
 def accuracy_figure(runs: list[RunData], path: Path) -> None:
-    """Overall accuracy per interface with 95% intervals, then one panel per command; paper's GPT-4 beside."""
+    """Overall accuracy per interface with 95% intervals, then one panel per command; paper's GPT-4 beside.
+
+    Each interface gets its template bar (solid: did the model write a correct template?) and, when
+    the run executed its templates, its realized bar (dotted: did the robot's motion pass the same
+    checker? ``saytap_eval/realized.py``); hatched bars are the paper's template accuracy.
+    """
     plt = _plt()
     cmds = all_commands()
     fig, axes = plt.subplots(6, 6, figsize=(15, 13))
     axes = axes.ravel()
     bars = [(run, iface) for run in runs for iface in run.summary["interfaces"]]
-    width = 0.8 / (len(bars) + 1)
+    realized = any("realized_accuracy" in run.summary["interfaces"][i]["basic"] for run, i in bars)
+    per = 2 if realized else 1
+    width = 0.8 / (per * len(bars) + 1)
 
-    def panel(ax, title, ours_vals, errs, paper_vals):
-        for j, ((run, iface), v) in enumerate(zip(bars, ours_vals)):
-            yerr = None if errs is None or errs[j] is None else np.array([[v - errs[j][0]], [errs[j][1] - v]])
-            ax.bar(j * width, 0 if v is None else v, width, color=COLORS.get(iface, "gray"), yerr=yerr, capsize=2)
-            ax.text(j * width, min(1.0, (v or 0) + 0.03), "-" if v is None else f"{v:.1f}", ha="center", fontsize=5)
+    def bar(ax, x, v, err, colour, **style):
+        yerr = None if err is None or v is None else np.array([[v - err[0]], [err[1] - v]])
+        ax.bar(x, 0 if v is None else v, width, color=colour, yerr=yerr, capsize=2, **style)
+        ax.text(x, min(1.0, (v or 0) + 0.03), "-" if v is None else f"{v:.1f}", ha="center", fontsize=5)
+
+    def panel(ax, title, vals, paper_vals):
+        for j, ((run, iface), (v, err, rv, rerr)) in enumerate(zip(bars, vals)):
+            colour = COLORS.get(iface, "gray")
+            bar(ax, per * j * width, v, err, colour)
+            if realized:
+                bar(ax, (per * j + 1) * width, rv, rerr, "white", edgecolor=colour, hatch="....")
         ifaces = list(dict.fromkeys(i for _, i in bars))
         for j, iface in enumerate(ifaces):
             pv = paper_vals.get(iface)
             if pv is not None:
-                x = (len(bars) + j * 0.6) * width
+                x = (per * len(bars) + j * 0.6) * width
                 ax.bar(x, pv, width * 0.6, color="white", edgecolor=COLORS.get(iface, "gray"), hatch="///")
         ax.set_ylim(0, 1.05)
         ax.set_xticks([])
         ax.set_title(title, fontsize=7)
         ax.tick_params(labelsize=6)
 
-    vals, errs = [], []
+    def ci(c):
+        return c if c and c[0] is not None else None
+
+    overall = []
     for run, iface in bars:
         b = run.summary["interfaces"][iface]["basic"]
-        vals.append(b["accuracy"])
-        errs.append(b["ci95"] if b["ci95"][0] is not None else None)
-    panel(axes[0], "overall (commands 1-25)", vals, errs, paper.OVERALL)
+        overall.append((b["accuracy"], ci(b["ci95"]), b.get("realized_accuracy"), ci(b.get("realized_ci95"))))
+    panel(axes[0], "overall (commands 1-25)", overall, paper.OVERALL)
     for k, c in enumerate(cmds, start=1):
-        v = [run.summary["interfaces"][i]["per_command"].get(str(c.id), {}).get("accuracy") for run, i in bars]
+        pcs = [run.summary["interfaces"][i]["per_command"].get(str(c.id), {}) for run, i in bars]
+        vals = [(pc.get("accuracy"), None, pc.get("realized_accuracy"), None) for pc in pcs]
         pv = {i: paper.PER_COMMAND[i].get(c.id) for i in paper.PER_COMMAND} if c.kind == "basic" else {}
-        panel(axes[k], f"{c.id}. {c.text[:34]}", v, None, pv)
+        panel(axes[k], f"{c.id}. {c.text[:34]}", vals, pv)
     for ax in axes[len(cmds) + 1:]:
         ax.axis("off")
     handles = [plt.Rectangle((0, 0), 1, 1, color=COLORS.get(i, "gray")) for _, i in bars]
-    labels = [f"{run.label}: {i}" for run, i in bars]
+    labels = [f"{run.label}: {i}, template" for run, i in bars]
+    if realized:
+        handles += [plt.Rectangle((0, 0), 1, 1, facecolor="white", edgecolor="k", hatch="....")]
+        labels += ["realized motion (same checker), same interface colour"]
     handles += [plt.Rectangle((0, 0), 1, 1, facecolor="white", edgecolor="k", hatch="///")]
     labels += ["paper (GPT-4), same interface colour"]
     fig.legend(handles, labels, loc="lower right", fontsize=8, ncol=1)

@@ -1,13 +1,20 @@
 """The HTML report: built from run folders, escapes model text, works offline, compares runs."""
 
+import json
 import re
 from dataclasses import replace
 
+import pandas as pd
+import pytest
+
 from fakes import FakeProvider
+from saytap_eval import paper
+from saytap_eval.cli import main
 from saytap_eval.harness.config import default_config
 from saytap_eval.harness.outputs import write_outputs
 from saytap_eval.harness.providers import Completion
 from saytap_eval.harness.run import sample_all
+from saytap_eval.paths import policy_dir
 from saytap_eval.report import write_report
 
 CFG = replace(default_config(), interfaces=("ours", "gait"), commands=(1, 6, 10, 20, 26), trials=3, simulate=False)
@@ -52,3 +59,35 @@ def test_two_runs_side_by_side(tmp_path):
     b = make_run(tmp_path / "b", Hostile())
     html = write_report([a, b], tmp_path / "rep").read_text()
     assert html.count("<h2>Run:") == 2 and "templates_r1_gait.png" in html
+
+
+def test_report_without_closed_loop_says_so_in_the_extended_table(tmp_path):
+    html = write_report([make_run(tmp_path / "run", FakeProvider())], tmp_path / "rep").read_text()
+    assert "Extended commands: what the paper" in html and "closed loop not run" in html
+    assert "Jumping up and down" in html  # the paper's Table 2 text for command 26
+
+
+def test_run_with_closed_loop_reports_realized_accuracy_and_the_extended_table(tmp_path, capsys):
+    # The real pipeline: replayed answers, the shipped controller, 3 s rollouts (the settled 2 s cover T <= 100).
+    pytest.importorskip("mujoco")
+    if not (policy_dir() / "policy.pt").exists():
+        pytest.skip("no shipped controller in policy/")
+    out = tmp_path / "run"
+    assert main(["run", "--interface", "ours", "--commands", "1,10,26-30", "--sim-seconds", "3", "--out", str(out),
+                 "--no-report"]) == 0
+    header = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("interface"))
+    assert "basic acc" in header and "realized" in header
+    summary = json.loads((out / "summary.json").read_text())["interfaces"]["ours"]
+    df = pd.read_csv(out / "scores.csv")
+    passed = df["realized_verdict"].eq("correct")
+    assert summary["basic"]["realized_accuracy"] == round(float(passed[df["kind"] == "basic"].mean()), 4)
+    assert summary["extended"]["realized_accuracy"] == round(float(passed[df["kind"] == "extended"].mean()), 4)
+    for cid in (1, 10, 26, 27, 28, 29, 30):
+        assert "realized_accuracy" in summary["per_command"][str(cid)]
+    executed = df[df["sim_status"].notna()]
+    assert executed["realized_verdict"].isin(["correct", "incorrect"]).all()
+    assert executed["realized_reason"].notna().all()
+    html = write_report([out], tmp_path / "rep").read_text()
+    assert "realized accuracy (1-25)" in html
+    for cid, text in paper.OBSERVED.items():
+        assert html.count(f"<td>{text}</td>") == 5, cid  # one row per trial, the paper's motion beside each
