@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -q -e ".[train,test]"
 	touch $(STAMP)
 
-.PHONY: setup run test bench
+.PHONY: setup run test lint wheel bench
 setup: $(STAMP)
 
 run: $(STAMP)
@@ -20,6 +20,14 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+
+# The wheel users install (dist/saytap_eval-*.whl); it carries prompts, commands, controller and recordings.
+wheel: $(STAMP)
+	rm -rf build
+	$(BIN)/python -m pip wheel -q --no-deps --no-build-isolation -w dist .
 
 bench: $(STAMP)
 	$(BIN)/python bench/harness_bench.py
