@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 
-from ..cli import EXIT_FAIL, EXIT_OK, UsageError
+from ..errors import EXIT_FAIL, EXIT_OK, UsageError
 
 NOMINAL = "nominal"
 
@@ -35,10 +36,32 @@ def check_dynamics(name: str) -> str:
     from .dynamics import get_preset
 
     try:
-        get_preset(name)
+        preset = get_preset(name)
     except KeyError as exc:
         raise UsageError(str(exc.args[0]) if exc.args else f"unknown dynamics preset {name!r}") from None
+    if preset.model_source == "menagerie":
+        # fail before minutes of sampling or simulating, not after
+        root = os.environ.get("MENAGERIE_ROOT")
+        if not root or not (Path(root) / "unitree_a1" / "scene.xml").is_file():
+            where = f"; {root}/unitree_a1/scene.xml does not exist" if root else ""
+            raise UsageError(f"--dynamics {name} needs MENAGERIE_ROOT pointing at a folder with unitree_a1/ "
+                             f"(a clone of github.com/google-deepmind/mujoco_menagerie){where}")
     return name
+
+
+def run_dynamics(args: argparse.Namespace, cfg):
+    """``run --dynamics``: None when the listing was printed, else the run config with the preset set."""
+    if args.dynamics == "list":
+        print(dynamics_listing())
+        return None
+    if args.dynamics == NOMINAL:
+        return cfg
+    check_dynamics(args.dynamics)
+    from dataclasses import fields, replace
+
+    if "sim_dynamics" not in {f.name for f in fields(cfg)}:
+        raise UsageError("run --dynamics is not wired yet: RunConfig has no sim_dynamics field")
+    return replace(cfg, sim_dynamics=args.dynamics)
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:

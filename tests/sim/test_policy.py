@@ -58,3 +58,88 @@ def test_a_templates_rollout_does_not_depend_on_its_batch():
     alone = simulate([t], ZeroPolicy(), seconds=1.0)[0]
     shared = simulate([generate_seeded("PACE", 1, 1.0), t], ZeroPolicy(), seconds=1.0)[1]
     np.testing.assert_allclose(alone.vx, shared.vx, atol=1e-9)
+
+
+class _Collapse:
+    """Folds every leg (large thigh and calf targets): the trunk drops below 0.25 m within a few steps."""
+
+    name = "collapse"
+
+    def act(self, obs):
+        a = np.zeros((len(obs), 12), dtype=np.float32)
+        a[:, 1::3] = 4.0
+        a[:, 2::3] = 4.0
+        return a
+
+
+def test_a_fall_counts_every_later_step_as_a_mismatch():
+    pytest.importorskip("mujoco")
+    from saytap_eval.sim.evaluate import simulate
+    from saytap_eval.template import Template
+
+    t = Template.from_rows(["1100"] * 4, 0.0)
+    r = simulate([t], _Collapse(), seconds=2.0)[0]
+    assert r.fell and 0 < r.steps < 100 and r.horizon_steps == 100
+    assert r.fall_time_s == pytest.approx(r.steps * 0.02)
+    matches = int((r.desired == r.realized).sum())  # the measured steps only
+    assert r.contact_agreement == pytest.approx(matches / (4 * 100), abs=1e-4)
+    assert r.contact_agreement <= r.steps / 100
+    assert r.mean_vx is None and r.heading_drift_deg is None  # fell before the first second was over
+
+
+def test_batched_and_single_runs_give_identical_numbers():
+    pytest.importorskip("mujoco")
+    from saytap_eval.generator import generate_seeded
+    from saytap_eval.sim.evaluate import simulate
+    from saytap_eval.sim.policy import ZeroPolicy
+
+    t = generate_seeded("BOUND", 2, 0.5)
+    others = [generate_seeded("PACE", 1, 1.0), generate_seeded("TROT", 5, -0.5)]
+    alone = simulate([t], ZeroPolicy(), seconds=1.5, seed=3)[0]
+    batch = simulate([others[0], t, others[1]], ZeroPolicy(), seconds=1.5, seed=3)[1]
+    assert alone.as_dict() == batch.as_dict()
+    np.testing.assert_array_equal(alone.pos, batch.pos)
+
+
+PRESET_FIELDS = {"damped": "dof_damping", "slippery": "geom_friction", "payload": "body_mass"}
+
+
+@pytest.mark.parametrize("name", sorted(PRESET_FIELDS))
+def test_each_model_preset_changes_the_simulated_model(name):
+    pytest.importorskip("mujoco")
+    from saytap_eval.sim.config import eval_config
+    from saytap_eval.sim.dynamics import get_preset
+    from saytap_eval.sim.env import A1Env
+    from saytap_eval.template import Template
+
+    t = [Template.from_rows(["1100"] * 4, 0.0)]
+    nominal = A1Env(eval_config(1), fixed_templates=t).models[0]
+    varied = A1Env(eval_config(1), fixed_templates=t, dynamics=get_preset(name)).models[0]
+    field = PRESET_FIELDS[name]
+    assert not np.allclose(getattr(nominal, field), getattr(varied, field)), field
+    others = [f for f in PRESET_FIELDS.values() if f != field]
+    for f in others:  # and only its own field
+        assert np.allclose(getattr(nominal, f), getattr(varied, f)), f
+
+
+@pytest.mark.skipif(not (policy_dir() / "policy.pt").exists(), reason="no shipped controller in policy/")
+@pytest.mark.parametrize("name", ["damped", "slippery", "payload", "push"])
+def test_each_preset_changes_the_rollout_and_is_deterministic_per_seed(name):
+    pytest.importorskip("mujoco")
+    from saytap_eval.sim.evaluate import simulate
+    from saytap_eval.sim.policy import MLPPolicy
+    from saytap_eval.sim.wide import build
+
+    policy = MLPPolicy()
+    ts = [build("TROT", 20, 0.5, 0.5), build("STAND_STILL", 20, 1.0, 0.0)]
+    seconds = 3.2 if name == "push" else 1.5  # the first kick comes 2-3 s in
+    a = simulate(ts, policy, seconds=seconds, seed=1, dynamics=name)
+    b = simulate(ts, policy, seconds=seconds, seed=1, dynamics=name)
+    nominal = simulate(ts, policy, seconds=seconds, seed=1)
+    assert [r.as_dict() for r in a] == [r.as_dict() for r in b]
+    assert all(r.dynamics == name for r in a)
+    for x, n in zip(a, nominal):
+        assert not np.allclose(x.pos[: min(len(x.pos), len(n.pos))], n.pos[: min(len(x.pos), len(n.pos))], atol=1e-4)
+    if name == "push":  # per-robot push streams: a robot's pushes do not depend on its batch
+        alone = simulate(ts[1:], policy, seconds=seconds, seed=1, dynamics=name)[0]
+        assert alone.as_dict() == a[1].as_dict()

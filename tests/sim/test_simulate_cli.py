@@ -61,3 +61,90 @@ def test_simulate_bad_input_exits_2(tmp_path, policy_file, capsys):
     bad.write_text("FL: 1102\nFR: 11")
     assert main(["simulate", "--template", str(bad), "--policy", policy_file]) == 2
     assert "not a template" in capsys.readouterr().err
+
+
+def _folder(tmp_path, rows_by_name):
+    d = tmp_path / "templates"
+    d.mkdir()
+    for name, rows in rows_by_name.items():
+        (d / name).write_text("\n".join(rows))
+    return d
+
+
+def test_simulate_folder_runs_in_one_batch_one_json_line_per_file(tmp_path, policy_file, capsys):
+    from handwritten.answers import BOUND, STAND
+
+    d = _folder(tmp_path, {"a_trot.txt": TROT, "b_bound.txt": BOUND, "c_stand.txt": STAND})
+    code = main(["simulate", "--template", str(d), "--seconds", "1", "--json", "--policy", policy_file])
+    lines = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
+    assert code in (0, 1) and [x["file"].split("/")[-1] for x in lines] == ["a_trot.txt", "b_bound.txt", "c_stand.txt"]
+    for x in lines:
+        for key in ("contact_kappa", "stance_recall", "swing_recall", "stance_recall_per_foot", "chance_agreement",
+                    "fall_time_s", "heading_drift_deg", "lateral_drift_m", "steps", "horizon_steps", "dynamics"):
+            assert key in x, key
+        assert x["horizon_steps"] == 50 and x["dynamics"] == "nominal"
+    assert lines[2]["contact_kappa"] is None and lines[2]["chance_agreement"] == 1.0  # a stand has no timing
+    assert lines[0]["chance_agreement"] == pytest.approx(34 / 52, abs=0.02)
+    # the batch gives each template the numbers it gets alone (initial noise is seeded per template)
+    assert main(["simulate", "--template", str(d / "b_bound.txt"), "--seconds", "1", "--json", "--policy", policy_file]) in (0, 1)
+    alone = json.loads(capsys.readouterr().out)
+    assert {k: v for k, v in alone.items()} == lines[1]
+
+
+def test_simulate_several_files_and_answer_folders(tmp_path, policy_file, capsys):
+    from handwritten.answers import CORRECT_OURS
+
+    d = _folder(tmp_path, {"1.txt": [CORRECT_OURS[10]], "2.txt": [CORRECT_OURS[1]]})
+    assert main(["simulate", "--response-file", str(d), "--seconds", "1", "--json", "--policy", policy_file]) in (0, 1)
+    lines = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
+    assert [x["velocity"] for x in lines] == [0.5, 0.0]
+    tpl = tmp_path / "t.txt"
+    tpl.write_text("\n".join(TROT))
+    assert main(["simulate", "--template", str(tpl), str(d / "1.txt"), "--seconds", "1", "--policy", policy_file]) in (0, 1)
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 2 and "agreement" in out[0] and "chance" in out[0]
+
+
+def test_simulate_folder_with_a_bad_file_exits_2_naming_it(tmp_path, policy_file, capsys):
+    d = _folder(tmp_path, {"good.txt": TROT, "bad.txt": ["FL: 1102"]})
+    assert main(["simulate", "--template", str(d), "--seconds", "1", "--policy", policy_file]) == 2
+    assert "bad.txt" in capsys.readouterr().err
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["simulate", "--template", str(empty), "--policy", policy_file]) == 2
+    assert main(["simulate", "--template", str(d / "good.txt"), str(d / "good.txt"), "--plot", "x.png",
+                 "--policy", policy_file]) == 2
+
+
+def test_dynamics_list_and_bad_names(tmp_path, policy_file, capsys, monkeypatch):
+    assert main(["simulate", "--dynamics", "list"]) == 0
+    out = capsys.readouterr().out
+    for name in ("nominal", "damped", "slippery", "payload", "push", "menagerie"):
+        assert name in out
+    assert "source:" in out
+    tpl = tmp_path / "t.txt"
+    tpl.write_text("\n".join(TROT))
+    assert main(["simulate", "--template", str(tpl), "--dynamics", "icy", "--policy", policy_file]) == 2
+    assert "nominal, damped" in capsys.readouterr().err
+    monkeypatch.delenv("MENAGERIE_ROOT", raising=False)
+    for argv in (["simulate", "--template", str(tpl)], ["bench-controller"]):
+        assert main(argv + ["--dynamics", "menagerie", "--policy", policy_file, "--seconds", "1"]) == 2
+        err = capsys.readouterr().err
+        assert "MENAGERIE_ROOT" in err and len(err.strip().splitlines()) == 1
+
+
+def test_menagerie_root_without_the_model_exits_2(tmp_path, policy_file, capsys, monkeypatch):
+    monkeypatch.setenv("MENAGERIE_ROOT", str(tmp_path / "nowhere"))
+    tpl = tmp_path / "t.txt"
+    tpl.write_text("\n".join(TROT))
+    assert main(["simulate", "--template", str(tpl), "--dynamics", "menagerie", "--seconds", "1",
+                 "--policy", policy_file]) == 2
+    assert "unitree_a1/scene.xml does not exist" in capsys.readouterr().err
+
+
+def test_simulate_with_a_preset(tmp_path, policy_file, capsys):
+    tpl = tmp_path / "t.txt"
+    tpl.write_text("\n".join(TROT))
+    assert main(["simulate", "--template", str(tpl), "--dynamics", "damped", "--seconds", "1", "--json",
+                 "--policy", policy_file]) in (0, 1)
+    assert json.loads(capsys.readouterr().out)["dynamics"] == "damped"
