@@ -6,8 +6,7 @@ from dataclasses import dataclass, field
 
 from .dynamics import Randomization
 
-# legged_gym's A1 default pose (SayTap inherits it), Menagerie order FR, FL, RR, RL x (hip, thigh, calf).
-DEFAULT_POSE = (-0.1, 0.8, -1.5, 0.1, 0.8, -1.5, -0.1, 1.0, -1.5, 0.1, 1.0, -1.5)
+from .a1 import DEFAULT_POSE  # noqa: F401  (re-exported: the pose is an A1 fact, see a1.py)
 
 
 @dataclass(frozen=True)

@@ -23,12 +23,12 @@ from ..constants import MENAGERIE_TO_SAYTAP, WINDOW, saytap_to_menagerie
 from ..template import Template
 from . import dynamics as dyn
 from . import rewards, wide
-from .config import DEFAULT_POSE, SimConfig
-from .mjcf import TORQUE_LIMIT
+from .a1 import CONTROL_DT, DEFAULT_POSE, OBS_SCALES, TORQUE_LIMIT
+from .config import SimConfig
 from .model import load_model
 
 MAX_T = 200
-DT = 0.02
+DT = CONTROL_DT
 NOISE = np.concatenate([np.full(3, 0.25), np.full(3, 1.0), np.zeros(3), np.full(12, 1.0), np.full(12, 0.05),
                         np.zeros(32)])  # App. D table ranges per observation entry (command, action, contacts: none)
 
@@ -209,10 +209,11 @@ class A1Env:
 
     def observe(self) -> tuple[np.ndarray, np.ndarray]:
         qpos, qvel, v_base, w_base, g_base = self._kinematics()
-        cmd = np.stack([self.cmd_vx * 2.0, np.zeros(self.N), np.zeros(self.N)], axis=1)
-        obs = np.concatenate([w_base * 0.25, g_base, cmd, qpos[:, 7:] - self.default, qvel[:, 6:] * 0.05,
-                              self.last_action, self.desired_window().reshape(self.N, 20)], axis=1)
-        critic = np.concatenate([obs, v_base * 2.0], axis=1)
+        s = OBS_SCALES
+        cmd = np.stack([self.cmd_vx * s["command"], np.zeros(self.N), np.zeros(self.N)], axis=1)
+        obs = np.concatenate([w_base * s["ang_vel"], g_base, cmd, qpos[:, 7:] - self.default, qvel[:, 6:] * s["joint_vel"],
+                              self.last_action, self.desired_window().reshape(self.N, 4 * WINDOW)], axis=1)
+        critic = np.concatenate([obs, v_base * s["critic_lin_vel"]], axis=1)
         if self.cfg.noise_level > 0:
             obs = obs + self.rng.uniform(-1, 1, obs.shape) * NOISE * self.cfg.noise_level
         return obs.astype(np.float32), critic.astype(np.float32)

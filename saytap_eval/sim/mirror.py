@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..constants import MENAGERIE_FOOT_ORDER
+from .a1 import ACT_DIM, OBS_DIM
 
 _SWAP_FEET = [MENAGERIE_FOOT_ORDER.index(f) for f in ("FL", "FR", "RL", "RR")]  # new slot i holds mirrored foot
 assert [MENAGERIE_FOOT_ORDER[i] for i in _SWAP_FEET] == ["FL", "FR", "RL", "RR"]
@@ -22,7 +23,6 @@ def _joint_perm_and_sign() -> tuple[np.ndarray, np.ndarray]:
 
 
 JOINT_PERM, JOINT_SIGN = _joint_perm_and_sign()
-OBS_DIM, ACT_DIM = 65, 12
 
 
 def _obs_perm_and_sign() -> tuple[np.ndarray, np.ndarray]:

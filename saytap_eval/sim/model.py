@@ -11,11 +11,10 @@ import os
 from pathlib import Path
 
 from ..constants import MENAGERIE_FOOT_ORDER
-from .mjcf import ASSET, TORQUE_LIMIT, build_xml
+from .a1 import TORQUE_LIMIT, TOUCH_SITES
+from .mjcf import ASSET, build_xml
 
-SITES = {"foot": ("calf", "sphere", [0.032, 0, 0], [0, 0, -0.2]),
-         "thigh": ("thigh", "box", [0.035, 0.03, 0.115], [-0.01, 0, -0.1]),
-         "calf": ("calf", "box", [0.025, 0.02, 0.08], [0.01, 0, -0.085])}
+SITES = TOUCH_SITES
 
 
 def adapt_spec(spec, kp: float = 20.0, kd: float = 0.5):

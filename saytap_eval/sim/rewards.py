@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-HIP = np.array([0, 3, 6, 9])  # hip joints in the 12-vector (Menagerie order, 3 per leg)
+from .a1 import HIP_JOINTS
+
+HIP = HIP_JOINTS  # hip-abduction joints in the 12-vector (Menagerie order, 3 per leg)
 
 
 def terms(v_base: np.ndarray, w_base: np.ndarray, cmd_vx: np.ndarray, contact: np.ndarray, desired: np.ndarray,
