@@ -28,8 +28,26 @@ def _closed_loop_rows(run: RunData) -> list[dict]:
         for cid, pc in sorted(e["per_command"].items(), key=lambda kv: int(kv[0])):
             cl = pc.get("closed_loop")
             if cl:
-                rows.append({"interface": iface, "command": int(cid), "text": get_command(int(cid)).text, **cl})
+                rows.append({"interface": iface, "command": int(cid), "text": get_command(int(cid)).text, **cl,
+                             "template_accuracy": pc.get("accuracy"), "realized_accuracy": pc.get("realized_accuracy")})
     return rows
+
+
+def _extended_rows(run: RunData) -> list[dict]:
+    """Per executed-or-not trial of the extended commands: the paper's observed motion beside what the robot did."""
+    from ..realized import describe_fields
+
+    ran = any(r.get("sim") for r in run.records)
+    rows = []
+    for r in run.records:
+        if r["command"] in paper.OBSERVED and r.get("status") == "ok":
+            sim = r.get("sim") or {}
+            robot = describe_fields(sim) if ran else "closed loop not run"
+            rows.append({"interface": r["interface"], "command": r["command"], "text": get_command(r["command"]).text,
+                         "trial": r["trial"], "paper": paper.OBSERVED[r["command"]], "verdict": r.get("verdict"),
+                         "realized_verdict": sim.get("realized_verdict") or ("incorrect" if ran else "-"),
+                         "robot": robot, "reason": sim.get("realized_reason") or ""})
+    return sorted(rows, key=lambda x: (x["command"], x["interface"], x["trial"]))
 
 
 def _sim_views(run: RunData, out: Path, tag: str) -> list[dict]:
@@ -71,7 +89,8 @@ def write_report(run_dirs: list[Path], out: Path | None = None) -> Path:
             rasters.append({"interface": iface, "png": name})
         wrong = [r for r in run.records if r.get("verdict") in ("incorrect", "noanswer") or r.get("status") == "error"]
         sections.append({"run": run, "rasters": rasters, "wrong": wrong, "sim_views": _sim_views(run, out, tag),
-                         "closed_loop": _closed_loop_rows(run), "provenance": _provenance(run)})
+                         "closed_loop": _closed_loop_rows(run), "provenance": _provenance(run),
+                         "extended": _extended_rows(run)})
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
     html = env.from_string(_TEMPLATE.read_text()).render(
         sections=sections, paper=paper, commands=all_commands(), version=__version__, get_command=get_command)
