@@ -17,7 +17,6 @@ import httpx
 
 sys.path.insert(0, str(Path(__file__).parent))
 from fake_openai import FakeOpenAI  # noqa: E402
-
 from saytap_eval import OpenAIOptions, OutputOptions, RunConfig, run_experiment  # noqa: E402
 
 

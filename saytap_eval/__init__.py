@@ -26,7 +26,8 @@ _LAZY = {
     "ToolError": "saytap_eval.errors",
 }
 
-__all__ = ["__version__", *_LAZY]
+__all__ = ["ExperimentResult", "LocalOptions", "OpenAIOptions", "OutputOptions", "ReplayOptions", "RunConfig",
+           "ToolError", "UsageError", "__version__", "load_run", "run_experiment"]
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time these load on first use
     from .errors import ToolError, UsageError
