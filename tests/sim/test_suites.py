@@ -1,0 +1,120 @@
+"""Benchmark suites, the goals and tables of the controller benchmark, and the generated card (issue 8)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from saytap_eval.sim import bench, suites
+from saytap_eval.sim.card import write_card
+
+
+def test_wide_suite_covers_the_grid_and_the_extra_gaits():
+    cs = suites.wide_cases(0)
+    grid = {(c.family, c.T, c.duty, c.velocity) for c in cs if c.family in suites.MOVING}
+    assert len(grid) == 3 * 5 * 3 * 5
+    assert {c.T for c in cs if c.family == "TROT"} == {10, 14, 20, 26, 30}
+    fams = {c.family for c in cs}
+    assert {"EXAMPLE", "STAND_STILL", "STAND_3LEGS", "WALK", "PRONK", "WALK_3LEGS", "LIMP"} <= fams
+    lifted = [c for c in cs if c.family == "STAND_3LEGS"]
+    assert sorted(int(np.flatnonzero(c.template.pattern.sum(axis=1) == 0)[0]) for c in lifted) == [0, 1, 2, 3]
+    # the duty is what the template holds: a trot at duty 0.4 keeps each foot down 40% of the cycle
+    t = next(c for c in cs if c.name == "TROT T=20 duty=0.4" and c.velocity == 0.5).template
+    assert t.pattern.mean(axis=1).tolist() == [0.4] * 4 and t.velocity == 0.5
+    walk3 = next(c for c in cs if c.family == "WALK_3LEGS" and "RR up" in c.name).template
+    assert walk3.pattern[3].sum() == 0 and all(walk3.pattern[i].any() for i in range(3))
+
+
+def test_suites_are_deterministic_and_seeded_as_documented():
+    a, b = suites.cases("wide", 2), suites.cases("wide", 2)
+    assert [c.template for c in a] == [c.template for c in b]
+    by_seed = [[c.template for c in a if c.seed == s] for s in (0, 1)]
+    assert by_seed[0] == by_seed[1]  # wide: seeds change only the initial state
+    p = suites.cases("paper", 2)
+    assert [c.template for c in p if c.seed == 0] != [c.template for c in p if c.seed == 1]  # paper: new draws
+    assert len([c for c in p if c.seed == 0]) == 20
+    with pytest.raises(ValueError, match="paper, wide"):
+        suites.cases("huge", 1)
+
+
+def _frame(rows):
+    base = dict(suite="wide", dynamics="nominal", family="TROT", case="TROT T=10 duty=0.5", T=10, duty=0.5, velocity=0.5,
+                seed=0, seconds=10.0, contact_agreement=0.95, chance_agreement=0.5, contact_kappa=0.9, stance_recall=0.95,
+                swing_recall=0.95, mean_vx=0.5, vx_error=0.05, heading_drift_deg=-4.0, lateral_drift_m=0.2,
+                fall_time_s=np.nan, steps=500, fell=False, status="ok")
+    df = pd.DataFrame([dict(base, **r) for r in rows])
+    df["goals_met"] = bench.goals_met(df)
+    return df
+
+
+def test_goals_need_agreement_velocity_and_no_fall():
+    df = _frame([{}, {"contact_agreement": 0.89}, {"vx_error": 0.11}, {"vx_error": np.nan},
+                 {"fell": True, "status": "fell", "fall_time_s": 3.0}])
+    assert df["goals_met"].tolist() == [True, False, False, False, False]
+
+
+def test_tables_by_family_and_T_show_chance_kappa_recalls_and_drift():
+    df = _frame([{}, {"T": 30, "case": "TROT T=30 duty=0.5", "contact_agreement": 0.8, "contact_kappa": 0.6,
+                      "heading_drift_deg": 10.0},
+                 {"family": "STAND_STILL", "case": "STAND_STILL", "T": 26, "duty": np.nan, "chance_agreement": 1.0,
+                  "contact_kappa": np.nan, "swing_recall": np.nan, "velocity": 0.0}])
+    text = bench.benchmark_tables(df)
+    assert "2 seed" not in text and "3 runs: 67% meet all goals" in text
+    assert "| TROT | 50% | 0.875 | 0.500 | 0.750 |" in text  # by family: mean agreement, chance, kappa
+    assert "| STAND_STILL | 100% | 0.950 | 1.000 | - |" in text  # kappa undefined on a stand
+    assert "| 10 | 100% |" in text and "| 30 | 0% |" in text  # by T, stepping gaits only
+    assert "| TROT | 50% | 0.875 | 0.500 | 0.750 | 0.950 | 0.950 | 0.050 | 7.0 | 0.20 | 0/2 |" in text
+    row = bench.summary_row(df)
+    assert row["goals_met"] == pytest.approx(2 / 3) and row["falls"] == 0
+
+
+def test_card_is_generated_from_frames_and_keeps_the_learning_curve(tmp_path):
+    pd.DataFrame({"env_steps": [1e5, 2e5], "step_reward": [0.01, 0.02], "contact_agreement": [0.6, 0.7],
+                  "mean_episode_len": [300, 600]}).to_csv(tmp_path / "progress.csv", index=False)
+    frames = {("paper", "nominal"): _frame([{"suite": "paper"}]), ("wide", "nominal"): _frame([{}, {"fell": True}]),
+              ("wide", "damped"): _frame([{"dynamics": "damped", "contact_agreement": 0.7}])}
+    card = write_card(tmp_path, frames, meta={"iterations": 3, "env_steps": 1000}, skipped={"menagerie": "no root"},
+                      command="python -m saytap_eval.sim.card X")
+    text = card.read_text()
+    assert "do not edit by hand" in text and "python -m saytap_eval.sim.card X" in text
+    assert "| wide | damped | 1 | 0% | 0.700 |" in text and "`menagerie` (no root)" in text
+    assert "Suite `paper`, nominal dynamics" in text and "dynamics `damped` (by gait family)" in text
+    assert "iterations: 3" in text and (tmp_path / "learning_curve.png").stat().st_size > 1000
+    rows = pd.read_csv(tmp_path / "benchmark.csv")
+    assert len(rows) == 4 and set(rows["dynamics"]) == {"nominal", "damped"}
+    assert len(pd.read_csv(tmp_path / "benchmark_summary.csv")) == 3
+
+
+def test_card_rebuilds_from_its_csv(tmp_path):
+    pytest.importorskip("torch")
+    from saytap_eval.sim.card import main
+    from saytap_eval.sim.policy import HIDDEN, build_mlp
+
+    import torch
+
+    torch.save({"mlp": build_mlp().state_dict(), "hidden": list(HIDDEN), "meta": {"iterations": 7}}, tmp_path / "policy.pt")
+    write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta={})
+    (tmp_path / "CARD.md").unlink()
+    assert main([str(tmp_path), "--from-csv"]) == 0
+    text = (tmp_path / "CARD.md").read_text()
+    assert "iterations: 7" in text and "| wide | nominal | 1 | 100% |" in text and "no `progress.csv`" in text
+
+
+def test_bench_controller_cli_runs_a_suite(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    torch = pytest.importorskip("torch")
+    from saytap_eval.cli import main
+    from saytap_eval.sim.policy import HIDDEN, build_mlp
+
+    mlp = build_mlp()
+    for p in mlp.parameters():
+        p.data.mul_(0.01)
+    path = tmp_path / "policy.pt"
+    torch.save({"mlp": mlp.state_dict(), "hidden": list(HIDDEN), "meta": {}}, path)
+    out, csv = tmp_path / "bench.md", tmp_path / "bench.csv"
+    assert main(["bench-controller", "--suite", "paper", "--seeds", "1", "--seconds", "1", "--policy", str(path),
+                 "--out", str(out), "--csv", str(csv)]) == 0
+    text = out.read_text()
+    assert "Suite `paper`, dynamics `nominal`, 1 seed(s), 20 runs" in text and "all-feet-down" in text
+    df = pd.read_csv(csv)
+    assert len(df) == 20 and {"contact_kappa", "chance_agreement", "goals_met", "heading_drift_deg"} <= set(df.columns)
+    assert main(["bench-controller", "--seeds", "0", "--policy", str(path)]) == 2
