@@ -45,6 +45,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--baseline", default=None, help="compare with a stored summary; exit 1 if scores fell")
     p.add_argument("--write-baseline", default=None, help="store this run's summary as a baseline")
     p.add_argument("--quiet", action="store_true")
+    p.add_argument("--structured", action="store_true",
+                   help="send each interface's JSON schema as response_format (structured output)")
     p.set_defaults(fn=cmd_run)
 
     p = sub.add_parser("recordings", help="list the recording sets --model replay/<set> can use")
@@ -68,7 +70,8 @@ def config_from_args(args: argparse.Namespace):
         raise UsageError(exc.args[0]) from None
     cfg = RunConfig(interfaces=tuple(interfaces), commands=commands, model=args.model, trials=args.trials,
                     temperature=args.temperature, max_tokens=args.max_tokens, concurrency=args.concurrency,
-                    record=args.record, simulate=not args.no_sim, sim_seconds=args.sim_seconds)
+                    record=args.record, simulate=not args.no_sim, sim_seconds=args.sim_seconds,
+                    structured=args.structured)
     if cfg.provider not in names():
         raise UsageError(f"--model {args.model!r}: use <provider>/<name> with a provider of {', '.join(names())}, "
                          "or replay")

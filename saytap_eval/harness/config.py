@@ -23,6 +23,7 @@ class RunConfig:
         record: write received answers to ./results/recordings/<model>/.
         simulate: run accepted templates in the simulator (closed loop).
         sim_seconds: seconds per closed-loop rollout.
+        structured: send each interface's JSON schema as ``response_format`` (saytap_eval/structured.py).
     """
 
     interfaces: tuple[str, ...] = ("ours",)
@@ -35,6 +36,7 @@ class RunConfig:
     record: bool = False
     simulate: bool = True
     sim_seconds: float = 10.0
+    structured: bool = False
 
     def identity(self) -> dict:
         """The fields that define the experiment; ``--resume`` refuses when any of them changed."""

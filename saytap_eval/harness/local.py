@@ -69,6 +69,8 @@ class LocalProvider(Provider):
             self.close()
             raise
         self._inner = OpenAIProvider(self.model, base_url=f"http://127.0.0.1:{self.port}/v1", api_key_env="SAYTAP_LOCAL_NO_KEY")
+        # llama-cpp-python's server takes {"type": "json_object", "schema": ...}, not OpenAI's json_schema form
+        self._inner.response_format_style = "json_object"
 
     def _wait_ready(self, timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s

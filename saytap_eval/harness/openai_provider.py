@@ -55,6 +55,8 @@ class OpenAIProvider(Provider):
     """
 
     name = "openai"
+    # how a JSON-schema response_format goes on the wire: "openai", or "json_object" for llama-cpp-python
+    response_format_style = "openai"
 
     def __init__(self, model: str, base_url: str = "https://api.openai.com/v1", api_key_env: str = "OPENAI_API_KEY",
                  timeout_s: float = 120.0, retry: RetryPolicy = RetryPolicy(), transport: httpx.BaseTransport | None = None,
@@ -76,6 +78,10 @@ class OpenAIProvider(Provider):
 
     def complete(self, request: ChatRequest) -> Completion:
         body = dict(request.canonical(), model=self.model, seed=request.seed, n=1)
+        if body.get("response_format") is not None:  # the JSON schema in the form this server takes
+            from ..structured import wire_format
+
+            body["response_format"] = wire_format(dict(body["response_format"]), self.response_format_style)
         start = time.monotonic()
         attempt = 0
         while True:

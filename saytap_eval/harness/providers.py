@@ -36,11 +36,20 @@ class ChatRequest:
     seed: int
     trial: int
     metadata: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False)
+    # the interface's JSON schema as an OpenAI ``response_format`` (``run --structured``); None = free text
+    response_format: Mapping[str, Any] | None = field(default=None, hash=False)
 
     def canonical(self) -> dict:
-        """The request's content without the model or trial: what a recording is keyed by."""
-        return {"messages": [{"role": "user", "content": self.prompt}],
+        """The request's content without the model or trial: what a recording is keyed by.
+
+        ``response_format`` is part of it only when set, so structured and free answers are keyed
+        apart and the keys of free-text recordings stay what they were.
+        """
+        body = {"messages": [{"role": "user", "content": self.prompt}],
                 "temperature": self.temperature, "max_tokens": self.max_tokens}
+        if self.response_format is not None:
+            body["response_format"] = self.response_format
+        return body
 
     def key(self) -> str:
         """Recording key: hash of the canonical request plus the trial index."""

@@ -128,7 +128,7 @@ def _redacted(cfg: RunConfig, text: str | None) -> str | None:
 def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | None, error: str | None) -> TrialRecord:
     base = dict(interface=job.interface, command=job.command, trial=job.trial, request_key=_request(cfg, job).key(),
                 model=cfg.model, provider=provider.name, temperature=cfg.temperature, seed=job.seed,
-                prompt_version=job.prompt_version)
+                prompt_version=job.prompt_version, structured=cfg.structured)
     if comp is None:
         error = cap_reason(_redacted(cfg, error))
         return TrialRecord.build(status="error", error=error, reason=error, **base)
@@ -151,7 +151,15 @@ def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | Non
 def _request(cfg: RunConfig, job: Job) -> ChatRequest:
     return ChatRequest(model=cfg.model, prompt=job.prompt, temperature=cfg.temperature, max_tokens=cfg.max_tokens,
                        seed=job.seed, trial=job.trial,
-                       metadata={"interface": job.interface, "command": job.command, "trial": job.trial})
+                       metadata={"interface": job.interface, "command": job.command, "trial": job.trial},
+                       response_format=_response_format(job.interface) if cfg.structured else None)
+
+
+def _response_format(interface: str) -> dict | None:
+    from ..interfaces import get_interface
+    from ..structured import response_format
+
+    return response_format(get_interface(interface))
 
 
 def _sample(cfg: RunConfig, provider: Provider, job: Job) -> tuple[Completion | None, str | None]:
