@@ -213,7 +213,8 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
                                        dict(desc, temperature=cfg.temperature, max_tokens=cfg.max_tokens,
                                             seeds="derive_seed(interface, command, trial)"))
         try:
-            records = sample_all(cfg, out, provider, resume=output.resume, recorder=recorder, progress=progress)
+            records = sample_all(cfg, out, provider, resume=output.resume, recorder=recorder, progress=progress,
+                                 options=opts)
         except FatalProviderError as exc:
             if (out / "responses.jsonl").exists():
                 raise ToolError(f"{exc}\nAnswers received so far are kept in {out}") from exc

@@ -14,8 +14,13 @@ from typing import Any
 from .constants import SAYTAP_FOOT_ORDER
 
 _NUM = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)"
-_OUTPUT_RE = re.compile(rf"^\W*output\W*?:?\s*\**\s*({_NUM})\b", re.IGNORECASE)
+# What may follow a velocity: the end, a space, closing markup, or sentence punctuation that ends
+# the token. Anything else (``0,5``, ``0.5e3``, ``1/2``, ``1.0.5``, ``1,000``) is not a plain decimal.
+_AFTER = r"(?=$|\s|[*`)\]]|[.,;!](?:$|\s)|m/s)"
+_OUTPUT_RE = re.compile(rf"^\W*output\W*?:?\s*\**\s*({_NUM})", re.IGNORECASE)
 _VELOCITY_RE = re.compile(rf"velocity[^\n\d+-]{{0,20}}({_NUM})", re.IGNORECASE)
+_PLAIN_RE = re.compile(rf"({_NUM}){_AFTER}")
+_TOKEN_RE = re.compile(r"[^\s*`]+")
 _LABEL_RE = re.compile(r"^[\s>*`#|-]*([A-Za-z]{1,3})\s*[:=]\s*(.*?)\s*[`*|]*\s*$")
 
 
@@ -38,14 +43,35 @@ class ParseResult:
         return self.error is None
 
 
-def find_velocity(text: str) -> float | None:
-    """The velocity from an ``Output: <v>`` line, else from a ``velocity ... <v>`` phrase."""
+def read_velocity(text: str) -> tuple[float | None, str | None]:
+    """The velocity from an ``Output: <v>`` line, else from a ``velocity ... <v>`` phrase.
+
+    Returns (velocity, None), (None, reason) when the number there is not a plain decimal
+    (``0,5``, ``0.5e3``, ``1/2``, ``1.0.5``, ``1,000`` would otherwise read as 0, 0.5, 1 or 1.0),
+    or (None, None) when there is no velocity at all.
+    """
+    found = None
     for line in text.splitlines():
         m = _OUTPUT_RE.match(line.strip())
         if m:
-            return float(m.group(1))
-    m = _VELOCITY_RE.search(text)
-    return float(m.group(1)) if m else None
+            found = (line.strip(), m)
+            break
+    if found is None:
+        m = _VELOCITY_RE.search(text)
+        if m is None:
+            return None, None
+        found = (text, m)
+    where, m = found
+    if _PLAIN_RE.match(where, m.start(1)) is None:
+        token = _TOKEN_RE.match(where, m.start(1))
+        shown = token.group(0)[:40] if token else m.group(1)
+        return None, f"velocity {shown!r} is not a plain decimal number (expected e.g. 'Output: 0.5')"
+    return float(m.group(1)), None
+
+
+def find_velocity(text: str) -> float | None:
+    """The velocity of an answer, or None when there is none or it is not a plain decimal."""
+    return read_velocity(text)[0]
 
 
 def labelled_block(text: str) -> tuple[dict[str, str], str | None]:
@@ -104,7 +130,9 @@ def parse_labelled(text: str, key: str, read_row, check=None) -> ParseResult:
 
 def with_velocity(text: str, fields: dict[str, Any]) -> ParseResult:
     """Attach the answer's velocity to parsed fields, or say that it is missing."""
-    velocity = find_velocity(text)
+    velocity, problem = read_velocity(text)
+    if problem:
+        return ParseResult(error=problem)
     if velocity is None:
         return ParseResult(error="no velocity found (expected a line 'Output: <velocity>')")
     return ParseResult(velocity=velocity, fields=fields)

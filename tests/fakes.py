@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import threading
+import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 from handwritten.answers import CORRECT_OURS, PACE, ours
@@ -38,11 +39,14 @@ class FakeProvider(Provider):
 class ScriptedServer:
     """A tiny OpenAI-compatible HTTP server on 127.0.0.1 that plays a script of responses.
 
-    Each script item is (status, headers, body-dict-or-str). The last item repeats.
+    Each script item is (status, headers, body-dict-or-str, or a callable (request body, request
+    headers) -> body, e.g. to echo the headers back). The last item repeats. ``delay_s`` stalls
+    every answer (a slow or hung server).
     """
 
-    def __init__(self, script):
+    def __init__(self, script, delay_s: float = 0.0):
         self.script = list(script)
+        self.delay_s = delay_s
         self.requests: list[dict] = []
         self.headers: list[dict] = []
         outer = self
@@ -53,6 +57,10 @@ class ScriptedServer:
                 outer.requests.append(body)
                 outer.headers.append(dict(self.headers))
                 status, headers, payload = outer.script[min(len(outer.requests) - 1, len(outer.script) - 1)]
+                if outer.delay_s:
+                    time.sleep(outer.delay_s)
+                if callable(payload):
+                    payload = payload(body, dict(self.headers))
                 data = payload if isinstance(payload, str) else json.dumps(payload)
                 self.send_response(status)
                 for k, v in headers.items():
@@ -65,6 +73,7 @@ class ScriptedServer:
                 pass
 
         self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.httpd.handle_error = lambda *a: None  # a client that gave up (timeout, Ctrl-C) is not an error here
         self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
         self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
 

@@ -1,8 +1,11 @@
 """OpenAI-compatible chat completions over httpx, with bounded, honest retries.
 
-Retried: 408, 429, 5xx, connection errors and timeouts, with exponential backoff and jitter,
-honouring ``Retry-After``, bounded by ``max_attempts`` and ``max_total_s``. 400/404 fail the trial
-at once. 401/403 and quota errors stop the run. The API key never appears in messages.
+Retried: 408, 409, 425, 429, 5xx, connection errors and timeouts, with exponential backoff and
+jitter, honouring ``Retry-After``, bounded by ``max_attempts`` and by ``max_total_s`` for the whole
+trial (each attempt's timeout is cut to what is left of it, so a stalled server costs at most
+``max_total_s``). 400/404 (and any other 4xx) fail the trial at once: retrying cannot fix them.
+401/403, quota errors and an invalid URL stop the run. The API key never appears in messages:
+error bodies are redacted before they are kept.
 """
 
 from __future__ import annotations
@@ -15,12 +18,17 @@ from dataclasses import dataclass
 import httpx
 
 from .providers import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
+from .redact import mask, redact
 
 RETRYABLE = {408, 409, 425, 429, 500, 502, 503, 504}
+DEFAULT_TIMEOUT_S = 60.0
+BODY_SNIPPET = 200
 
 
 @dataclass(frozen=True)
 class RetryPolicy:
+    """How hard one trial tries: at most ``max_attempts`` requests and ``max_total_s`` seconds in all."""
+
     max_attempts: int = 6
     base_delay_s: float = 1.0
     max_delay_s: float = 30.0
@@ -40,8 +48,33 @@ def _is_quota(resp: httpx.Response) -> bool:
         err = resp.json().get("error", {})
     except Exception:
         return False
+    if not isinstance(err, dict):
+        return False
     code = str(err.get("code", "")) + str(err.get("type", ""))
     return "insufficient_quota" in code or "billing" in code
+
+
+def content_text(content) -> tuple[str, str | None]:
+    """The answer text of a message's ``content``, and a reason when it holds no text.
+
+    Servers send a string, null, or (newer APIs) a list of parts ``{"type": "text", "text": ...}``;
+    the text parts are joined. Anything else is not an answer: ``("", reason)``.
+    """
+    if content is None:
+        return "", None
+    if isinstance(content, str):
+        return content, None
+    if isinstance(content, list):
+        texts = []
+        for part in content:
+            if isinstance(part, str):
+                texts.append(part)
+            elif isinstance(part, dict) and isinstance(part.get("text"), str):
+                texts.append(part["text"])
+        if texts or not content:
+            return "".join(texts), None
+        return "", "the server's message content is a list with no text parts"
+    return "", f"the server's message content is a {type(content).__name__}, not text"
 
 
 class OpenAIProvider(Provider):
@@ -50,7 +83,9 @@ class OpenAIProvider(Provider):
     Args:
         model: model name sent in the request (``gpt-4o``, or a local server's name).
         base_url: the server's ``/v1`` root.
-        api_key_env: the environment variable holding the key (may be unset for local servers).
+        api_key_env: the environment variable holding the key; None sends no key.
+        timeout_s: the longest one HTTP attempt may take (cut to what is left of the trial's budget).
+        retry: attempts and the per-trial time budget.
         transport: an httpx transport, for tests.
     """
 
@@ -58,23 +93,31 @@ class OpenAIProvider(Provider):
     # how a JSON-schema response_format goes on the wire: "openai", or "json_object" for llama-cpp-python
     response_format_style = "openai"
 
-    def __init__(self, model: str, base_url: str = "https://api.openai.com/v1", api_key_env: str = "OPENAI_API_KEY",
-                 timeout_s: float = 120.0, retry: RetryPolicy = RetryPolicy(), transport: httpx.BaseTransport | None = None,
-                 sleep=time.sleep):
+    def __init__(self, model: str, base_url: str = "https://api.openai.com/v1", api_key_env: str | None = "OPENAI_API_KEY",
+                 timeout_s: float = DEFAULT_TIMEOUT_S, retry: RetryPolicy = RetryPolicy(),
+                 transport: httpx.BaseTransport | None = None, sleep=time.sleep):
         self.model = model
         self.base_url = base_url.rstrip("/")
         self.api_key_env = api_key_env
+        self.timeout_s = timeout_s
         self.retry = retry
         self._sleep = sleep
-        key = os.environ.get(api_key_env)
+        key = os.environ.get(api_key_env) if api_key_env else None
+        self._secrets = [key] if key else []
         headers = {"Authorization": f"Bearer {key}"} if key else {}
-        self._client = httpx.Client(base_url=self.base_url, headers=headers, timeout=timeout_s, transport=transport)
+        try:
+            self._client = httpx.Client(base_url=self.base_url, headers=headers, timeout=timeout_s, transport=transport)
+        except (httpx.InvalidURL, ValueError, TypeError) as exc:
+            raise FatalProviderError(f"--base-url {base_url!r} is not a valid URL ({exc})") from None
 
     def describe(self) -> dict:
         return {"provider": self.name, "base_url": self.base_url, "model": self.model, "api_key_env": self.api_key_env}
 
     def _where(self) -> str:
         return f"model {self.model!r} at {self.base_url}"
+
+    def _body(self, resp: httpx.Response) -> str:
+        return redact(resp.text[:BODY_SNIPPET * 4], self._secrets)[:BODY_SNIPPET]
 
     def complete(self, request: ChatRequest) -> Completion:
         body = dict(request.canonical(), model=self.model, seed=request.seed, n=1)
@@ -87,10 +130,13 @@ class OpenAIProvider(Provider):
         while True:
             attempt += 1
             delay: float | None = None
+            left = self.retry.max_total_s - (time.monotonic() - start)
             try:
-                resp = self._client.post("/chat/completions", json=body)
+                resp = self._client.post("/chat/completions", json=body, timeout=max(0.01, min(self.timeout_s, left)))
             except httpx.TimeoutException:
                 problem = "timed out"
+            except (httpx.UnsupportedProtocol, httpx.InvalidURL) as exc:
+                raise FatalProviderError(f"{self._where()}: the URL cannot be used ({exc})") from None
             except httpx.TransportError as exc:
                 problem = f"connection error ({type(exc).__name__})"
             else:
@@ -98,30 +144,40 @@ class OpenAIProvider(Provider):
                     return self._parse(resp, attempt - 1, time.monotonic() - start)
                 if resp.status_code in (401, 403):
                     raise FatalProviderError(f"{self._where()} refused the credentials (HTTP {resp.status_code}); "
-                                             f"check the key in ${self.api_key_env}")
+                                             f"check the key in ${self.api_key_env}" if self.api_key_env else
+                                             f"{self._where()} refused the request (HTTP {resp.status_code}) and no key "
+                                             "was sent; name the variable holding it with --api-key-env")
                 if resp.status_code == 429 and _is_quota(resp):
                     raise FatalProviderError(f"{self._where()} reports the quota is exhausted (HTTP 429)")
                 if resp.status_code not in RETRYABLE:
-                    raise ProviderError(f"{self._where()} answered HTTP {resp.status_code}: {resp.text[:200]}")
+                    raise ProviderError(f"{self._where()} answered HTTP {resp.status_code}: {self._body(resp)}")
                 problem = f"HTTP {resp.status_code}"
                 delay = _retry_after(resp)
             elapsed = time.monotonic() - start
             if delay is None:
                 delay = min(self.retry.max_delay_s, self.retry.base_delay_s * 2 ** (attempt - 1))
                 delay *= random.uniform(0.5, 1.0)
-            if attempt >= self.retry.max_attempts or elapsed + delay > self.retry.max_total_s:
-                raise ProviderError(f"{self._where()}: {problem} after {attempt} attempts")
+            if attempt >= self.retry.max_attempts or elapsed + delay >= self.retry.max_total_s:
+                raise ProviderError(f"{self._where()}: {problem} after {attempt} attempts ({elapsed:.0f} s)")
             self._sleep(delay)
 
     def _parse(self, resp: httpx.Response, retries: int, latency: float) -> Completion:
         try:
             data = resp.json()
             choice = data["choices"][0]
-            text = choice["message"].get("content") or ""
+            message = choice["message"]
+            raw = message.get("content")
+            finish = choice.get("finish_reason")
+            usage = data.get("usage")
         except (ValueError, KeyError, IndexError, TypeError, AttributeError):
-            raise ProviderError(f"{self._where()} returned a body that is not a chat completion: {resp.text[:120]!r}")
-        return Completion(text=text, finish_reason=choice.get("finish_reason"), usage=data.get("usage") or {},
-                          latency_s=latency, retries=retries, model_id=data.get("model"))
+            raise ProviderError(f"{self._where()} returned a body that is not a chat completion: "
+                                f"{self._body(resp)[:120]!r}") from None
+        text, problem = content_text(raw)
+        return Completion(text=mask(text, self._secrets),
+                          finish_reason=finish if isinstance(finish, str) else None,
+                          usage=usage if isinstance(usage, dict) else {}, latency_s=latency, retries=retries,
+                          model_id=data.get("model") if isinstance(data.get("model"), str) else None,
+                          content_error=problem)
 
     def close(self) -> None:
         self._client.close()

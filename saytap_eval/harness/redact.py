@@ -33,3 +33,11 @@ def redact(text: str | None, secrets: list[str] = ()) -> str | None:
     for pat in _PATTERNS:
         text = pat.sub(lambda m: m.group(1) + MASK, text)
     return text
+
+
+def mask(text: str | None, secrets: list[str] = ()) -> str | None:
+    """``text`` with the secret values masked and nothing else changed (for model answers)."""
+    for s in secrets:
+        if text:
+            text = text.replace(s, MASK)
+    return text

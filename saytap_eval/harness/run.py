@@ -21,7 +21,7 @@ from collections import Counter
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Any, Callable, Iterable
 
 from .. import __version__
 from ..commands import get_command
@@ -32,7 +32,7 @@ from ..runfolder import (RAW_TEXT_CAP, RunFolderError, RunLock, TrialLog, TrialR
 from .config import RunConfig
 from .providers import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
 from .recordings import RecordingWriter
-from .redact import redact, secrets_from_env
+from .redact import mask, redact, secrets_from_env
 
 # Stop early when this many trials in a row failed in the tool and none succeeded: a dead endpoint
 # must not cost hours of retries (the trials are resumable).
@@ -121,8 +121,8 @@ def identity_changes(old: dict, new: dict) -> list[str]:
     return out
 
 
-def _redacted(cfg: RunConfig, text: str | None) -> str | None:
-    return redact(text, secrets_from_env(getattr(cfg, "api_key_env", None), "OPENAI_API_KEY"))
+def _secrets(provider: Provider) -> list[str]:
+    return secrets_from_env(provider.describe().get("api_key_env"), "OPENAI_API_KEY")
 
 
 def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | None, error: str | None) -> TrialRecord:
@@ -130,10 +130,11 @@ def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | Non
                 model=cfg.model, provider=provider.name, temperature=cfg.temperature, seed=job.seed,
                 prompt_version=job.prompt_version, structured=cfg.structured)
     if comp is None:
-        error = cap_reason(_redacted(cfg, error))
+        error = cap_reason(redact(error, _secrets(provider)))
         return TrialRecord.build(status="error", error=error, reason=error, **base)
-    text = _redacted(cfg, comp.text) or ""
-    problem = getattr(comp, "content_error", None)
+    text = mask(comp.text, _secrets(provider)) if isinstance(comp.text, str) else ""
+    problem = comp.content_error or (None if isinstance(comp.text, str) else
+                                     f"the provider returned a {type(comp.text).__name__}, not text")
     try:
         ev = evaluate(job.interface, get_command(job.command), "" if problem else text, seed=job.seed).as_record()
     except Exception as exc:  # a bug in a parser or checker must not lose the trial or the run
@@ -213,8 +214,11 @@ def error_digest(records: Iterable[dict | TrialRecord], top: int = 3) -> str:
 
 def sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool = False,
                recorder: RecordingWriter | None = None, progress: Callable[[int, int], None] | None = None,
-               warn: Callable[[str], None] | None = None) -> list[dict]:
+               warn: Callable[[str], None] | None = None, options: Any = None) -> list[dict]:
     """Run every pending job; return the latest record of every key (as dicts).
+
+    ``options`` (the provider's options object) is kept in config.json so ``--resume DIR`` can
+    rebuild the run without the options being given again.
 
     Raises:
         RunFolderError: the folder is refused or holds a broken file (nothing was requested).
@@ -228,12 +232,18 @@ def sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool = Fal
     with RunLock(out):
         done = prepare_out(cfg, out, resume, warn)  # again under the lock: another process may have won
         if not resume:
+            from .validate import option_dests
+
             write_config(out, {"identity": run_identity(cfg), "provider": provider.describe(),
+                               "provider_options": option_dests(options) if options is not None else {},
                                "toolkit_version": __version__, "python": platform.python_version(),
                                "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
         jobs = [j for j in plan(cfg) if j.key not in done]
         _sample_jobs(cfg, out, provider, jobs, recorder, progress)
-        return [r.to_dict() for r in latest(read_trials(out, warn=warn)).values()]
+        records = list(latest(read_trials(out, warn=warn)).values())
+        if records and all(r.status == "error" for r in records):
+            raise RunFailed(f"all {len(records)} trials failed in the tool ({error_digest(records)})")
+        return [r.to_dict() for r in records]
 
 
 def _sample_jobs(cfg: RunConfig, out: Path, provider: Provider, jobs: list[Job],
