@@ -152,7 +152,8 @@ def format_table(summary: dict) -> str:
         span = lambda c: "-" if not c or c[0] is None else f"[{c[0]:.3f}, {c[1]:.3f}]"  # noqa: E731
         ci, real = span(b["ci95"]), f"{fmt(b.get('realized_accuracy')):>8} {span(b.get('realized_ci95')):>15}"
         lines.append(f"{iface:<10} {fmt(b['accuracy']):>9} {ci:>15} {real} {fmt(b['noanswer_rate']):>8} "
-                     f"{fmt(x['accuracy']):>8} {fmt(x.get('realized_accuracy')):>8} {e['errors']:>6}" + _closed_loop_cells(e.get("closed_loop")))
+                     f"{fmt(x['accuracy']):>8} {fmt(x.get('realized_accuracy')):>8} {e['errors']:>6}"
+                     + _closed_loop_cells(e.get("closed_loop")))
     return "\n".join(lines)
 
 
