@@ -45,7 +45,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checkers import INCORRECT, Verdict, run_checker
-
 from .commands import Command
 from .constants import CONTROL_HZ, SAYTAP_FOOT_ORDER, VELOCITIES
 from .template import Template

@@ -8,8 +8,17 @@ import pytest
 from handwritten.answers import CORRECT_OURS, TROT
 from saytap_eval.checkers import run_checker
 from saytap_eval.commands import all_commands, get_command
-from saytap_eval.realized import (PHASE_OFFSET, Realized, describe, fold, judge, realize, realized_record,
-                                  settle_steps, snap_velocity)
+from saytap_eval.realized import (
+    PHASE_OFFSET,
+    Realized,
+    describe,
+    fold,
+    judge,
+    realize,
+    realized_record,
+    settle_steps,
+    snap_velocity,
+)
 from saytap_eval.template import Template
 
 STEPS = 500  # 10 s at 50 Hz, the closed loop's default

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,33 @@ from ..commands import all_commands
 from ..constants import CONTROL_HZ, SAYTAP_FOOT_ORDER
 from .load import RunData
 
-COLORS = {"ours": "#2b6cb0", "gait": "#dd6b20", "sinusoid": "#38a169"}
+PALETTE = ("#2b6cb0", "#dd6b20", "#38a169", "#805ad5", "#d53f8c", "#319795", "#b7791f", "#4a5568")
+
+
+class _RegistryColours(Mapping):
+    """Interface -> colour by its place in the interface registry (built-ins, then plugins), so no
+    interface is named here and a plugin gets a colour of its own."""
+
+    def __getitem__(self, iface: str) -> str:
+        from ..interfaces import names
+
+        order = names()
+        if iface not in order:
+            raise KeyError(iface)
+        return PALETTE[order.index(iface) % len(PALETTE)]
+
+    def __iter__(self):
+        from ..interfaces import names
+
+        return iter(names())
+
+    def __len__(self) -> int:
+        from ..interfaces import names
+
+        return len(names())
+
+
+COLORS = _RegistryColours()
 
 
 def _plt():
@@ -45,7 +72,7 @@ def accuracy_figure(runs: list[RunData], path: Path) -> None:
         ax.text(x, min(1.0, (v or 0) + 0.03), "-" if v is None else f"{v:.1f}", ha="center", fontsize=5)
 
     def panel(ax, title, vals, paper_vals):
-        for j, ((run, iface), (v, err, rv, rerr)) in enumerate(zip(bars, vals)):
+        for j, ((_run, iface), (v, err, rv, rerr)) in enumerate(zip(bars, vals)):
             colour = COLORS.get(iface, "gray")
             bar(ax, per * j * width, v, err, colour)
             if realized:
