@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import threading
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from ..paths import recordings_dir, shipped_recordings_dir
@@ -30,7 +30,7 @@ class RecordingWriter:
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         manifest = self.folder / "manifest.json"
-        meta = dict(provenance, created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        meta = dict(provenance, created=datetime.now(UTC).isoformat(timespec="seconds"),
                     note="Genuine model outputs captured by saytap-eval run --record. Do not edit by hand.")
         if manifest.exists():
             old = json.loads(manifest.read_text())
@@ -45,7 +45,7 @@ class RecordingWriter:
         line = dict(meta, key=request.key(), trial=request.trial, seed=request.seed, temperature=request.temperature,
                     max_tokens=request.max_tokens, text=completion.text, finish_reason=completion.finish_reason,
                     usage=completion.usage, model_id=completion.model_id,
-                    recorded=datetime.now(timezone.utc).isoformat(timespec="seconds"))
+                    recorded=datetime.now(UTC).isoformat(timespec="seconds"))
         with self._lock:
             self._fh.write(json.dumps(line, ensure_ascii=False) + "\n")
             self._fh.flush()
