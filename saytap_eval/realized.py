@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checkers import INCORRECT, Verdict, run_checker
-from .commands import Command
+from .commands import Command, get_command
 from .constants import CONTROL_HZ, SAYTAP_FOOT_ORDER, VELOCITIES
 from .template import Template
 
@@ -119,14 +119,12 @@ class Realized:
             the raw mean when none is valid); None when there is no realized template.
         velocity: the snapped velocity, None when the mean is not near any value of the set.
         mean_vx: the mean forward velocity after the first second (m/s), None without samples.
-        cycles: settled steps divided by T (how many cycles the majority was taken over).
         missing: why there is no realized template (None when there is one).
     """
 
     template: Template | None
     velocity: float | None
     mean_vx: float | None
-    cycles: float
     missing: str | None = None
 
     @property
@@ -149,18 +147,17 @@ def realize(contacts: np.ndarray, vx: np.ndarray, T: int, fell: bool, fall_step:
     contacts = np.asarray(contacts)
     n = contacts.shape[1]
     mean = mean_velocity(vx, start)
-    cycles = round(max(0, n - start) / T, 2)
     if fell:
         at = n if fall_step is None else fall_step
-        return Realized(None, None, mean, cycles, f"the robot fell after {at / CONTROL_HZ:.2f} s: no realized motion to judge")
+        return Realized(None, None, mean, f"the robot fell after {at / CONTROL_HZ:.2f} s: no realized motion to judge")
     pattern = fold(contacts, T, start)
     if pattern is None:
-        return Realized(None, None, mean, cycles, f"the rollout has {max(0, n - start)} steps after the first second, "
+        return Realized(None, None, mean, f"the rollout has {max(0, n - start)} steps after the first second, "
                         f"fewer than the template's period T = {T}: no realized template")
     snapped = snap_velocity(mean)
     # the checker's reason quotes the velocity it saw: a raw mean is shown to the centimetre per second
     shown = snapped if snapped is not None else (round(mean, 2) if mean is not None else 0.0)
-    return Realized(Template(pattern, shown), snapped, mean, cycles)
+    return Realized(Template(pattern, shown), snapped, mean)
 
 
 def judge(command: Command, realized: Realized) -> Verdict:
@@ -183,12 +180,6 @@ def realized_record(command: Command, realized: Realized) -> dict:
             "realized_mean_vx": None if realized.mean_vx is None else round(realized.mean_vx, 4)}
 
 
-def not_executed(reason: str) -> dict:
-    """The realized fields of a trial that was never executed (it did not parse into a template)."""
-    return {"realized_verdict": INCORRECT, "realized_reason": reason, "realized_template": None,
-            "realized_velocity": None, "realized_mean_vx": None}
-
-
 # -- describing a realized motion in words (the report's extended-command table) ------------------
 
 def gait_family(t: Template) -> str:
@@ -197,7 +188,6 @@ def gait_family(t: Template) -> str:
     A gait passes the gait checker's own rules (``checkers/gaits.py``); a pattern that does not is
     named after the gait whose two pairs move together most (``near-trot, pairs in phase 85%``).
     """
-    from .checkers._rows import agreement, row
     from .checkers.gaits import GAIT_RULES, gait_reason
 
     p = t.pattern
@@ -210,7 +200,8 @@ def gait_family(t: Template) -> str:
             return gait.lower()
     if len(moving) == 4 and (p == p[0]).mean() >= 0.9:
         return "pronk (all feet together)"
-    paired = {g: min(agreement(row(t, a), row(t, b)) for a, b in GAIT_RULES[g][:2]) for g in ("TROT", "PACE", "BOUND")}
+    idx = SAYTAP_FOOT_ORDER.index
+    paired = {g: min(float((p[idx(a)] == p[idx(b)]).mean()) for a, b in GAIT_RULES[g][:2]) for g in ("TROT", "PACE", "BOUND")}
     best = max(paired, key=paired.get)
     if paired[best] >= 0.75:
         return f"near-{best.lower()} (pairs in phase {paired[best]:.0%}, {len(moving)} feet step)"
@@ -240,8 +231,6 @@ def describe(realized: Realized) -> str:
 def realized_fields(command_id: int, contacts: np.ndarray, vx: np.ndarray, T: int, fell: bool,
                     fall_step: int | None = None) -> dict:
     """The stored realized fields of one rollout of command ``command_id`` (the closed loop's hook)."""
-    from .commands import get_command
-
     return realized_record(get_command(command_id), realize(contacts, vx, T, fell, fall_step))
 
 
@@ -255,4 +244,4 @@ def describe_fields(sim: dict | None) -> str:
     rows = rows.split() if isinstance(rows, str) else rows
     mean, snapped = sim.get("realized_mean_vx"), sim.get("realized_velocity")
     shown = snapped if snapped is not None else (round(mean, 2) if mean is not None else 0.0)
-    return describe(Realized(Template.from_rows(rows, shown), snapped, mean, cycles=0.0))
+    return describe(Realized(Template.from_rows(rows, shown), snapped, mean))
