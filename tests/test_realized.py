@@ -217,3 +217,13 @@ def test_no_closed_loop_means_no_realized_accuracy():
     s = summarize(scores_frame([_record(10, 0, "correct", None), _record(10, 1, "incorrect", None)]))
     assert "realized_accuracy" not in s["interfaces"]["ours"]["basic"]
     assert "realized" in format_table(s).splitlines()[0]
+
+
+def test_gait_family_names_pronks_and_near_gaits():
+    from saytap_eval.realized import gait_family
+
+    pronk = Template.from_rows(["11110000"] * 4, 0.0)
+    assert gait_family(pronk) == "pronk (all feet together)"
+    sloppy = np.array([[int(c) for c in r] for r in TROT], dtype=np.uint8)
+    sloppy[3, 5:8] = 0  # RR lifts early for 3 of 26 steps: the diagonals agree at 88%, under the trot's 90%
+    assert gait_family(Template(sloppy, 0.5)).startswith("near-trot (pairs in phase 88%")
