@@ -31,20 +31,35 @@ def goals_met(df: pd.DataFrame) -> pd.Series:
 def run_benchmark(policy: Policy, suite: str = "paper", seeds: int = 3, seconds: float = 10.0,
                   dynamics=None) -> pd.DataFrame:
     """One row per (case, seed) with every metric of ``SimResult`` and whether the goals are met."""
+    return run_suites(policy, (suite,), seeds, seconds, dynamics)[suite]
+
+
+def run_suites(policy: Policy, suites=("paper", "wide"), seeds: int = 3, seconds: float = 10.0,
+               dynamics=None) -> dict[str, pd.DataFrame]:
+    """``run_benchmark`` for several suites, all of a seed's templates in one batched rollout.
+
+    A template's numbers do not depend on its batch (the initial-state noise and pushes are seeded per
+    template), so batching the suites together only saves the per-step overhead of small batches.
+    """
     _, dyn_name = resolve_dynamics(dynamics)
-    cs = cases(suite, seeds)
-    rows = []
+    per_suite = {s: cases(s, seeds) for s in suites}
+    rows: dict[str, list] = {s: [] for s in suites}
     for seed in range(seeds):  # one batch per seed: the simulator seed sets the initial-state noise
-        sub = [c for c in cs if c.seed == seed]
-        for c, r in zip(sub, simulate([c.template for c in sub], policy, seconds=seconds, seed=seed, dynamics=dynamics)):
+        sub = [(s, c) for s in suites for c in per_suite[s] if c.seed == seed]
+        results = simulate([c.template for _, c in sub], policy, seconds=seconds, seed=seed, dynamics=dynamics)
+        for (s, c), r in zip(sub, results):
             d = r.as_dict()
-            rows.append({"suite": suite, "dynamics": dyn_name, "family": c.family, "case": c.name, "T": c.T,
-                         "duty": c.duty, "velocity": c.velocity, "seed": seed, "seconds": seconds, **{k: d[k] for k in METRICS}})
-    df = pd.DataFrame(rows)
-    for k in METRICS[:-3] + ("duty",):  # None (undefined) -> NaN, so that means skip it
-        df[k] = df[k].astype(float)
-    df["goals_met"] = goals_met(df)
-    return df
+            rows[s].append({"suite": s, "dynamics": dyn_name, "family": c.family, "case": c.name, "T": c.T,
+                            "duty": c.duty, "velocity": c.velocity, "seed": seed, "seconds": seconds,
+                            **{k: d[k] for k in METRICS}})
+    out = {}
+    for s in suites:
+        df = pd.DataFrame(rows[s])
+        for k in METRICS[:-3] + ("duty",):  # None (undefined) -> NaN, so that means skip it
+            df[k] = df[k].astype(float)
+        df["goals_met"] = goals_met(df)
+        out[s] = df
+    return out
 
 
 def _agg(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
@@ -99,11 +114,6 @@ def benchmark_tables(df: pd.DataFrame) -> str:
     out += ["By case and velocity:", ""]
     out += _table(df, ["case", "velocity"], ["case", "v (m/s)"]) + [_total(df, 2)]
     return "\n".join(out)
-
-
-def benchmark_table(df: pd.DataFrame) -> str:
-    """Back-compatible name: the full set of tables."""
-    return benchmark_tables(df)
 
 
 def summary_row(df: pd.DataFrame) -> dict:

@@ -8,8 +8,8 @@ and ``progress.csv`` if the controller was trained here)::
 It runs the ``paper`` and ``wide`` suites (``suites.py``) on the nominal model and on every other
 dynamics preset (``dynamics.py``; ``menagerie`` only where ``MENAGERIE_ROOT`` is set), then writes
 ``benchmark.csv`` (one row per rollout, with its suite and dynamics), ``benchmark_summary.csv``
-(one row per suite and dynamics) and ``CARD.md`` into the folder. ``write_card`` takes the frames, so the text can be rebuilt from
-stored CSVs (``--from-csv``) without simulating again.
+(one row per suite and dynamics) and ``CARD.md`` into the folder. ``write_card`` takes the frames,
+so the text can be rebuilt from the stored CSV (``--from-csv``) without simulating again.
 """
 
 from __future__ import annotations
@@ -174,9 +174,9 @@ def available_presets() -> tuple[list[str], dict[str, str]]:
 
 
 def run_all(folder: Path, seeds: int = 2, seconds: float = 10.0, suites=SUITE_ORDER, presets=None,
-            say=print) -> tuple[dict[tuple[str, str], pd.DataFrame], dict[str, str]]:
+            say=lambda msg: print(msg, flush=True)) -> tuple[dict[tuple[str, str], pd.DataFrame], dict[str, str]]:
     """Benchmark the folder's controller on every suite x preset; returns the frames and the skipped presets."""
-    from .bench import run_benchmark
+    from .bench import run_suites
     from .policy import MLPPolicy
 
     policy = MLPPolicy(Path(folder) / "policy.pt")
@@ -186,11 +186,12 @@ def run_all(folder: Path, seeds: int = 2, seconds: float = 10.0, suites=SUITE_OR
         names = [n for n in names if n in presets]
     frames = {}
     for dyn in names:
+        t0 = time.perf_counter()
+        got = run_suites(policy, tuple(suites), seeds, seconds, dynamics=None if dyn == "nominal" else dyn)
         for suite in suites:
-            t0 = time.perf_counter()
-            frames[(suite, dyn)] = run_benchmark(policy, suite=suite, seeds=seeds, seconds=seconds,
-                                                 dynamics=None if dyn == "nominal" else dyn)
-            say(f"{suite:<6} {dyn:<10} {len(frames[(suite, dyn)]):>4} runs in {time.perf_counter() - t0:.0f} s")
+            frames[(suite, dyn)] = got[suite]
+        say(f"{dyn:<10} {sum(len(df) for df in got.values()):>5} runs ({', '.join(suites)}) in "
+            f"{time.perf_counter() - t0:.0f} s")
     return frames, skipped
 
 
