@@ -297,6 +297,11 @@ def _sample_jobs(cfg: RunConfig, out: Path, provider: Provider, jobs: list[Job],
                     fatal = RunFailed(f"the first {failed_in_row} trials all failed in the tool, so the run stopped "
                                       f"({error_digest(_recent(out, failed_in_row))})")
                     deadline = time.monotonic() + DRAIN_S
+        except KeyboardInterrupt:
+            stop.set()
+            print(f"\nsaytap-eval: interrupted after {finished} of {total} answers; they are kept in {out}; "
+                  f"continue with: saytap-eval run --resume {out}", file=sys.stderr, flush=True)
+            raise
         except BaseException:
             stop.set()
             raise
