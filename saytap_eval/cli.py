@@ -73,10 +73,20 @@ def _cmd_commands(args: argparse.Namespace) -> int:
 
 
 def _cmd_interfaces(args: argparse.Namespace) -> int:
+    from .checkers import names as checker_names
+    from .harness.providers import names as provider_names
     from .interfaces import get_interface, names
+    from .plugins import load, origin
 
     for n in names():
-        print(f"{n:<10} {get_interface(n).title}")
+        iface = get_interface(n)
+        src = origin("saytap_eval.interfaces", n)
+        print(f"{n:<10} {iface.title:<42} {'plugin ' + src if src else 'built-in'}"
+              f"{'' if iface.schema else '  (no JSON schema: --structured sends none)'}")
+    checker_names(), provider_names()  # load their plugins too
+    for group, what in (("saytap_eval.checkers", "checker"), ("saytap_eval.providers", "provider")):
+        for name, p in load(group).items():
+            print(f"{what} {name:<10} plugin {p.origin} ({p.value})")
     return EXIT_OK
 
 

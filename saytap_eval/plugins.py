@@ -20,6 +20,7 @@ deep inside the toolkit. ``pyproject.toml`` of a plugin package::
 
 from __future__ import annotations
 
+import sys
 import threading
 from dataclasses import dataclass
 from importlib import metadata
@@ -146,6 +147,12 @@ def reset() -> None:
         for name, p in _loaded.pop("saytap_eval.checkers", {}).items():
             if checkers._REGISTRY.get(name) is p.obj:
                 del checkers._REGISTRY[name]
+        providers = sys.modules.get("saytap_eval.harness.providers")  # not imported here: layers point one way
+        if providers is not None:
+            for name, p in _loaded.get("saytap_eval.providers", {}).items():
+                if providers._REGISTRY.get(name) is p.obj:
+                    del providers._REGISTRY[name]
+            providers._plugins_loaded = False
         _loaded.clear()
         _registered.clear()
         from . import prompts

@@ -82,3 +82,23 @@ def test_bad_price_files_say_what_is_wrong(tmp_path, body, word):
     p.write_text(body)
     with pytest.raises(ValueError, match=word):
         load_prices(p)
+
+
+def test_report_of_two_runs_shows_the_paired_test_and_the_cost(tmp_path, capsys):
+    from saytap_eval.cli import main
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    for out, ifaces in ((a, "ours"), (b, "ours,gait")):
+        assert main(["run", "--interface", ifaces, "--commands", "1,10", "--no-sim", "--no-report", "--quiet",
+                     "--out", str(out)]) == 0
+    prices = tmp_path / "prices.toml"
+    prices.write_text('["qwen2.5-coder-1.5b-instruct-q4_k_m"]\ninput = 1.0\noutput = 2.0\n')
+    capsys.readouterr()
+    assert main(["report", str(a), str(b), "--out", str(tmp_path / "rep"), "--prices", str(prices)]) == 0
+    out = capsys.readouterr().out
+    assert "McNemar" in out and "ours" in out and "gait" not in out.split("McNemar")[1]  # only ours is in both
+    page = (tmp_path / "rep" / "index.html").read_text()
+    assert "Paired comparison by command" in page and "pass^k" in page and "(not given)" not in page
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[m]\ninput = 1\n")
+    assert main(["report", str(a), "--out", str(tmp_path / "rep2"), "--prices", str(bad)]) == 2

@@ -246,8 +246,10 @@ def load_prices(path) -> dict[str, dict[str, float]]:
         try:
             prices = {k: float(row[k]) for k in ("input", "output")}
         except (TypeError, KeyError, ValueError):
+            hint = ' (in TOML, quote a model name with dots: ["gpt-4.1"])' if isinstance(row, dict) and row and \
+                all(isinstance(v, dict) for v in row.values()) else ""
             raise ValueError(f"price file {p}: model {model!r} needs numbers 'input' and 'output' "
-                             "(USD per million tokens)") from None
+                             f"(USD per million tokens){hint}") from None
         if min(prices.values()) < 0:
             raise ValueError(f"price file {p}: model {model!r} has a negative price")
         out[str(model)] = prices
@@ -316,3 +318,47 @@ def paired_comparison(df_a: pd.DataFrame, df_b: pd.DataFrame) -> dict:
                           only_b_ids=[int(c) for c in common if pb[c] and not pa[c]],
                           mcnemar_p=round(mcnemar_exact(cells["only_a"], cells["only_b"]), 6))
     return out
+
+
+def report_tables(runs: list[tuple[str, list[dict], dict]], prices: dict | None = None) -> dict:
+    """What the report shows of issue 12's metrics, from (label, records, summary) per run.
+
+    Returns ``language``: one row per run and interface (pass^k and pass@k per kind, noanswer with
+    and without a schema, answer forms, tokens, cost when ``prices`` is given), and ``paired``:
+    the per-command comparison of the first two runs (None unless exactly two runs are given).
+    """
+    rows = []
+    frames = []
+    for label, records, summary in runs:
+        df = scores_frame(records)
+        frames.append(df)
+        cost = costs(df, prices) if prices is not None else None
+        for iface, e in summary.get("interfaces", {}).items():
+            b, x = e.get("basic", {}), e.get("extended", {})
+            rows.append({"run": label, "interface": iface, "k": b.get("k"),
+                         "pass_all_basic": b.get("pass_all_k"), "pass_any_basic": b.get("pass_any_k"),
+                         "pass_all_extended": x.get("pass_all_k"), "pass_any_extended": x.get("pass_any_k"),
+                         "noanswer_free": e.get("noanswer_rate_free"), "noanswer_structured": e.get("noanswer_rate_structured"),
+                         "answer_formats": ", ".join(f"{k} {v}" for k, v in (e.get("answer_formats") or {}).items()),
+                         "input_tokens": (e.get("tokens") or {}).get("input"),
+                         "output_tokens": (e.get("tokens") or {}).get("output"),
+                         "cost_usd": None if cost is None else cost["per_interface"].get(iface),
+                         "unpriced": "" if cost is None else ", ".join(cost["unpriced_models"])})
+    paired = None
+    if len(runs) == 2:
+        cmp = paired_comparison(*frames)
+        paired = {"a": runs[0][0], "b": runs[1][0],
+                  "rows": [dict(v, interface=k) for k, v in cmp.items()]}
+    return {"language": rows, "paired": paired, "prices_given": prices is not None}
+
+
+def format_paired(paired: dict | None) -> str:
+    """The paired comparison as a plain-text table for the terminal ('' without one)."""
+    if not paired or not paired["rows"]:
+        return ""
+    lines = [f"paired by command (A = {paired['a']}, B = {paired['b']}; correct = more than half of its trials)",
+             f"{'interface':<10} {'commands':>8} {'both':>5} {'only A':>6} {'only B':>6} {'neither':>7} {'McNemar p':>9}"]
+    for r in paired["rows"]:
+        lines.append(f"{r['interface']:<10} {r['commands']:>8} {r['both']:>5} {r['only_a']:>6} {r['only_b']:>6} "
+                     f"{r['neither']:>7} {r['mcnemar_p']:>9.4f}")
+    return "\n".join(lines)

@@ -23,7 +23,8 @@ class RunData:
     def label(self) -> str:
         prov = self.config.get("provider", {})
         model = prov.get("model") or self.config.get("identity", {}).get("model", "?")
-        return f"{model} ({'replayed' if prov.get('provider') == 'replay' else 'live'})"
+        structured = ", structured" if self.config.get("identity", {}).get("structured") else ""
+        return f"{model} ({'replayed' if prov.get('provider') == 'replay' else 'live'}{structured})"
 
 
 def load_run(path: Path) -> RunData:

@@ -72,8 +72,11 @@ def _sim_views(run: RunData, out: Path, tag: str) -> list[dict]:
     return views
 
 
-def write_report(run_dirs: list[Path], out: Path | None = None) -> Path:
-    """Write ``index.html`` and its PNGs for one or more run folders; returns the page's path."""
+def write_report(run_dirs: list[Path], out: Path | None = None, prices: dict | None = None) -> Path:
+    """Write ``index.html`` and its PNGs for one or more run folders; returns the page's path.
+
+    ``prices`` (``harness.summary.load_prices``) adds the cost of each run; two runs get a paired comparison.
+    """
     runs = [load_run(Path(p)) for p in run_dirs]
     out = Path(out) if out else reports_dir() / _slug("+".join(Path(p).name for p in run_dirs))
     out.mkdir(parents=True, exist_ok=True)
@@ -92,8 +95,12 @@ def write_report(run_dirs: list[Path], out: Path | None = None) -> Path:
                          "closed_loop": _closed_loop_rows(run), "provenance": _provenance(run),
                          "extended": _extended_rows(run)})
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
+    from ..harness.summary import report_tables  # pass^k, answer forms, tokens, cost, paired test (issue 12)
+
+    language = report_tables([(run.label, run.records, run.summary) for run in runs], prices)
     html = env.from_string(_TEMPLATE.read_text()).render(
-        sections=sections, paper=paper, commands=all_commands(), version=__version__, get_command=get_command)
+        sections=sections, paper=paper, commands=all_commands(), version=__version__, get_command=get_command,
+        language=language)
     page = out / "index.html"
     page.write_text(html, encoding="utf-8")
     return page
