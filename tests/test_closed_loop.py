@@ -35,3 +35,14 @@ def test_run_with_simulation_adds_closed_loop_results(tmp_path):
     for key in ("chance_agreement", "contact_kappa", "stance_recall", "swing_recall", "abs_heading_drift_deg",
                 "abs_lateral_drift_m"):
         assert key in cl["all"], key
+
+
+def test_run_dynamics_option_lists_and_rejects_bad_presets(tmp_path, capsys, monkeypatch):
+    assert main(["run", "--dynamics", "list", "--quiet"]) == 0
+    assert "damped" in capsys.readouterr().out
+    assert main(["run", "--dynamics", "icy", "--quiet", "--out", str(tmp_path / "a")]) == 2
+    assert "choose one of nominal" in capsys.readouterr().err
+    monkeypatch.delenv("MENAGERIE_ROOT", raising=False)
+    assert main(["run", "--dynamics", "menagerie", "--quiet", "--out", str(tmp_path / "b")]) == 2
+    assert "MENAGERIE_ROOT" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()  # refused before any sampling
