@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from checkers import run_checker
+from saytap_eval.checkers import run_checker
 from saytap_eval.commands import get_command
 from saytap_eval.constants import GAITS
 from saytap_eval.generator import generate, generate_seeded
