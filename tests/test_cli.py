@@ -73,3 +73,18 @@ def test_no_module_imports_the_command_line_back():
                 if mod in ("saytap_eval.cli", "." * (depth + 1) + "cli"):
                     offenders.append(str(path.relative_to(pkg)))
     assert not offenders, offenders
+
+
+def test_nothing_imports_a_top_level_checkers_package():
+    # The wheel ships the checkers as saytap_eval.checkers only; `import checkers` works in a checkout
+    # by accident (the folder is on sys.path) and would fail once installed.
+    root = Path(__file__).parents[1]
+    offenders = []
+    for path in [*root.glob("saytap_eval/**/*.py"), *root.glob("checkers/*.py"), *root.glob("tests/**/*.py"),
+                 *root.glob("bench/*.py")]:
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
+            if any(n == "checkers" or n.startswith("checkers.") for n in names):
+                offenders.append(str(path.relative_to(root)))
+    assert not offenders, offenders
