@@ -27,6 +27,13 @@ def test_pass_all_and_pass_any():
     assert got["pass_all_k"] == 0.25 and got["pass_any_k"] == 0.75
 
 
+def test_per_command_scores_carry_the_pass_k_shares():
+    from saytap_eval.harness.summary import per_command
+
+    pc = per_command(frame({1: "CCCCC", 2: "CICCC", 3: "IIIII"})).set_index("command")
+    assert pc["all_correct"].tolist() == [True, False, False] and pc["any_correct"].tolist() == [True, True, False]
+
+
 def test_pass_k_leaves_out_commands_with_fewer_scored_trials():
     got = pass_k(frame({1: "CCC", 2: "CC"}))
     assert got == {"k": 3, "pass_all_k": 1.0, "pass_any_k": 1.0, "commands": 1, "commands_short": 1}

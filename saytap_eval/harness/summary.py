@@ -95,7 +95,9 @@ def closed_loop(df: pd.DataFrame) -> dict | None:
 def per_command(df: pd.DataFrame) -> pd.DataFrame:
     ok = df[df["status"] == "ok"]
     g = ok.groupby(["interface", "command", "kind"])
-    return g.agg(trials=("correct", "size"), accuracy=("correct", "mean"), noanswer_rate=("noanswer", "mean")).reset_index()
+    # all_correct / any_correct: the command's share in pass^k and pass@k (issue 12)
+    return g.agg(trials=("correct", "size"), accuracy=("correct", "mean"), noanswer_rate=("noanswer", "mean"),
+                 all_correct=("correct", "all"), any_correct=("correct", "any")).reset_index()
 
 
 def summarize(df: pd.DataFrame) -> dict:

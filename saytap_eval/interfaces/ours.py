@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..constants import SAYTAP_FOOT_ORDER, VELOCITIES
+from ..constants import MAX_T, SAYTAP_FOOT_ORDER, VELOCITIES
 from ..parsing import ParseResult, parse_labelled
 from ..template import Template
 from . import Interface, register
@@ -46,7 +46,8 @@ def build(result: ParseResult, seed: int = 0) -> Template:
 
 SCHEMA = {"type": "object", "additionalProperties": False, "required": ["velocity", *SAYTAP_FOOT_ORDER],
           "properties": {"velocity": {"type": "number", "enum": list(VELOCITIES)},
-                         **{f: {"type": "string", "pattern": "^[01]+$"} for f in SAYTAP_FOOT_ORDER}}}
+                         # the length bound keeps a grammar-constrained decoder from writing bits until max_tokens
+                         **{f: {"type": "string", "pattern": f"^[01]{{1,{MAX_T}}}$"} for f in SAYTAP_FOOT_ORDER}}}
 
 
 def from_json(obj: dict) -> str:
