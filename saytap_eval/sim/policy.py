@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import UsageError
 from ..paths import policy_dir
 from .mirror import ACT_DIM, JOINT_PERM, JOINT_SIGN, OBS_DIM, OBS_PERM, OBS_SIGN
 
@@ -62,6 +63,46 @@ def double_pass(mlp, obs):
     return 0.5 * (mlp(obs) + mirrored[..., perm_a] * sign_a)
 
 
+class PolicyLoadError(UsageError):
+    """A ``--policy`` file that is not controller weights (exit 2; the message names the file)."""
+
+
+def load_weights(path: Path) -> dict:
+    """A controller file's content, loaded without running any code.
+
+    ``torch.load(weights_only=True)`` unpickles only tensors and plain containers, so a crafted
+    pickle cannot run code; anything else in the file is refused with a PolicyLoadError. The file
+    is ``{"mlp": state_dict, "hidden": [512, 256, 128], "meta": {...plain values...}}``.
+    """
+    import pickle
+
+    import torch
+
+    try:
+        blob = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as exc:
+        # torch's message is a page long; its "WeightsUnpickler error:" line says what was refused
+        why = next((ln.split("WeightsUnpickler error:", 1)[1].strip() for ln in str(exc).splitlines()
+                    if "WeightsUnpickler error:" in ln), "")
+        if "Unsupported global" in why or "Unsupported operand" in why:
+            raise PolicyLoadError(f"{path}: refused: it holds objects other than weights, and loading them could "
+                                  f"run code ({why.split('. ')[0][:160]})") from None
+        raise PolicyLoadError(f"{path}: not a controller weights file (unpickling failed"
+                              f"{': ' + why[:160] if why else ''})") from None
+    except Exception as exc:  # a truncated, empty or foreign file: torch raises many kinds
+        raise PolicyLoadError(f"{path}: not a controller weights file ({type(exc).__name__}: "
+                              f"{str(exc).splitlines()[0][:160] if str(exc) else 'unreadable'})") from None
+    if not isinstance(blob, dict) or not isinstance(blob.get("mlp"), dict) or not all(
+            isinstance(v, torch.Tensor) for v in blob["mlp"].values()):
+        raise PolicyLoadError(f"{path}: not a controller weights file (expected a dict with an 'mlp' state dict)")
+    hidden = blob.get("hidden", HIDDEN)
+    if not isinstance(hidden, (list, tuple)) or not all(isinstance(h, int) and h > 0 for h in hidden):
+        raise PolicyLoadError(f"{path}: 'hidden' must be a list of layer sizes, found {hidden!r}")
+    if not isinstance(blob.get("meta", {}), dict):
+        raise PolicyLoadError(f"{path}: 'meta' must be a dict")
+    return blob
+
+
 class MLPPolicy(Policy):
     """The trained controller shipped in ``policy/policy.pt`` (weights of the MLP only)."""
 
@@ -73,10 +114,14 @@ class MLPPolicy(Policy):
         self.path = Path(path or policy_dir() / "policy.pt")
         if not self.path.exists():
             raise FileNotFoundError(f"no trained controller at {self.path}; train one with `saytap-eval train`")
-        blob = torch.load(self.path, map_location="cpu", weights_only=False)
+        blob = load_weights(self.path)
         self.meta = blob.get("meta", {})
         self.mlp = build_mlp(hidden=tuple(blob.get("hidden", HIDDEN)))
-        self.mlp.load_state_dict(blob["mlp"])
+        try:
+            self.mlp.load_state_dict(blob["mlp"])
+        except (RuntimeError, TypeError, ValueError) as exc:
+            raise PolicyLoadError(f"{self.path}: the weights do not fit the controller MLP "
+                                  f"({str(exc).splitlines()[0][:200]})") from None
         self.mlp.eval()
         self._torch = torch
 
