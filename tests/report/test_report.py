@@ -10,10 +10,9 @@ import pytest
 from fakes import FakeProvider
 from saytap_eval import paper
 from saytap_eval.cli import main
+from saytap_eval.experiment import OutputOptions, run_experiment
 from saytap_eval.harness.config import default_config
-from saytap_eval.harness.outputs import write_outputs
 from saytap_eval.harness.providers import Completion
-from saytap_eval.harness.run import sample_all
 from saytap_eval.paths import policy_dir
 from saytap_eval.report import write_report
 
@@ -30,9 +29,7 @@ class Hostile(FakeProvider):
 
 
 def make_run(path, provider):
-    recs = sample_all(CFG, path, provider)
-    write_outputs(path, recs, {"identity": CFG.identity(), "provider": provider.describe(), "toolkit_version": "test"})
-    return path
+    return run_experiment(CFG, provider=provider, output=OutputOptions(out=path, report=False)).out
 
 
 def test_report_escapes_model_text_and_loads_nothing_external(tmp_path):
