@@ -130,3 +130,18 @@ def test_a_structured_run_records_the_form_and_the_summary_compares(tmp_path):
     assert {r.response_format is not None for r in prov.requests} == {False, True}
     e = summarize(scores_frame(free + structured))["interfaces"]["gait"]
     assert e["noanswer_rate_free"] == 0.0 and e["noanswer_rate_structured"] == 0.5
+
+
+def test_replaying_all_interfaces_takes_those_the_set_has_recorded(tmp_path, capsys):
+    from saytap_eval.cli import main
+
+    out = tmp_path / "free"
+    assert main(["run", "--interface", "all", "--commands", "1", "--trials", "1", "--no-sim", "--no-report",
+                 "--quiet", "--out", str(out)]) == 0
+    assert "no recorded answers for interface phase" in capsys.readouterr().err
+    assert list(json.loads((out / "summary.json").read_text())["interfaces"]) == ["ours", "gait", "sinusoid"]
+    # nothing structured is recorded yet: the run stops (exit 3) naming the missing request
+    assert main(["run", "--interface", "all", "--structured", "--commands", "1", "--trials", "1", "--no-sim",
+                 "--no-report", "--quiet", "--out", str(tmp_path / "structured")]) == 3
+    err = capsys.readouterr().err
+    assert "no recorded structured answers" in err and "no recorded answer for key" in err

@@ -63,7 +63,7 @@ def config_from_args(args: argparse.Namespace):
 
     interfaces = interface_names() if args.interface == "all" else [s.strip() for s in args.interface.split(",")]
     if args.interface == "all" and args.model.partition("/")[0] == "replay":
-        interfaces = _recorded(interfaces, args.model.partition("/")[2] or None)
+        interfaces = _recorded(interfaces, args.model.partition("/")[2] or None, args.structured)
     try:
         commands = tuple(c.id for c in select(args.commands))
     except (KeyError, ValueError) as exc:
@@ -94,9 +94,10 @@ def config_from_args(args: argparse.Namespace):
     return cfg, spec.options(**given), output
 
 
-def _recorded(interfaces: list[str], set_name: str | None) -> list[str]:
-    """``--interface all`` in a replay: the registered interfaces the recording set has answers for
-    (a new interface has none until someone records it); the others are named on stderr."""
+def _recorded(interfaces: list[str], set_name: str | None, structured: bool = False) -> list[str]:
+    """``--interface all`` in a replay: the registered interfaces the recording set has answers for,
+    free or ``--structured`` as asked (a new interface has none until someone records it); the
+    others are named on stderr."""
     import json
 
     from .providers import FatalProviderError
@@ -104,12 +105,14 @@ def _recorded(interfaces: list[str], set_name: str | None) -> list[str]:
 
     try:
         with open(find_set(set_name).folder / "answers.jsonl", encoding="utf-8") as fh:
-            have = {json.loads(line).get("interface") for line in fh if line.strip()}
+            have = {r.get("interface") for r in map(json.loads, filter(str.strip, fh))
+                    if bool(r.get("structured", False)) == structured}
     except (FatalProviderError, OSError, ValueError):
         return interfaces  # the replay provider reports a missing or broken set itself
     missing = [i for i in interfaces if i not in have]
     if missing:
-        print(f"saytap-eval: note: no recorded answers for interface {', '.join(missing)}; replaying "
+        print(f"saytap-eval: note: no recorded {'structured ' if structured else ''}answers for interface "
+              f"{', '.join(missing)}; replaying "
               f"{', '.join(i for i in interfaces if i in have)} (record with --record --model local/<name> ...)",
               file=sys.stderr)
     return [i for i in interfaces if i in have] or interfaces

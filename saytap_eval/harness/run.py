@@ -286,7 +286,8 @@ def _sample_jobs(cfg: RunConfig, out: Path, provider: Provider, jobs: list[Job],
                 log.write(_record(cfg, job, provider, comp, err))
                 if recorder is not None and comp is not None and not comp.replayed:
                     recorder.write(_request(cfg, job), comp, {"interface": job.interface, "command": job.command,
-                                                              "prompt_version": job.prompt_version})
+                                                              "prompt_version": job.prompt_version,
+                                                              "structured": cfg.structured})
                 finished += 1
                 ok += comp is not None
                 failed_in_row = 0 if comp is not None else failed_in_row + 1
