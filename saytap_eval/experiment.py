@@ -199,7 +199,10 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
         _check_closed_loop()
     baseline = _read_baseline(output.baseline) if output.baseline else None
     out = Path(output.out) if output.out else default_out()
-    _say_start(cfg, opts, say)
+    if provider is None:
+        _say_start(cfg, opts, say)
+    else:
+        say(f"Sampling from the given provider {provider.name!r}")
     owned = provider is None
     provider = provider or make_provider(cfg, opts)
     recorder = None
@@ -231,8 +234,9 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
             say: Callable[..., None]) -> ExperimentResult:
     from .harness.outputs import baseline_body, compare_baseline, write_outputs
     from .harness.summary import format_table
+    from .runfolder import read_config
 
-    provenance = json.loads((out / "config.json").read_text())
+    provenance = read_config(out)
     if cfg.simulate:
         from .closed_loop import add_closed_loop
 
