@@ -158,3 +158,34 @@ def test_ctrl_c_stops_within_2_s_keeps_answers_and_resume_finishes(tmp_path):
     recs = read_trials(out)
     assert sorted((r.command, r.trial) for r in recs) == [(c, t) for c in range(1, 5) for t in range(5)]
     assert json.loads((out / "summary.json").read_text())["interfaces"]["ours"]["basic"]["trials"] == 20
+
+
+# 12. regression failures say what moved -------------------------------------------------------
+
+def test_a_replay_miss_names_the_trial_and_the_prompt_version_that_changed(tmp_path, capsys, monkeypatch):
+    import saytap_eval.harness.run as run_mod
+
+    real = run_mod.render
+    monkeypatch.setattr(run_mod, "render",
+                        lambda iface, text: real(iface, text) + ("Be brief.\n" if "Trot" in text else ""))
+    code = main(REPLAY + ["--interface", "ours", "--commands", "6-8", "--concurrency", "1", "--out", str(tmp_path / "r")])
+    assert code == 3
+    err = no_traceback(capsys).err
+    assert "no recorded answer for ours command" in err and "trial 0" in err
+    assert "the ours prompt changed (recorded with prompt version" in err
+    assert "re-record with" in err and "re-baseline with" in err
+
+
+def test_a_broken_recording_line_is_named(tmp_path, capsys):
+    import shutil
+
+    from saytap_eval.harness.recordings import ReplayProvider, find_set
+    from saytap_eval.harness.providers import FatalProviderError
+
+    src = find_set(None).folder
+    dst = tmp_path / "set"
+    shutil.copytree(src, dst)
+    with open(dst / "answers.jsonl", "a") as fh:
+        fh.write("{torn\n")
+    with pytest.raises(FatalProviderError, match=r"answers.jsonl:\d+: not a recorded answer line"):
+        ReplayProvider(folder=dst)

@@ -28,6 +28,8 @@ def test_replay_matches_the_baseline(tmp_path, no_network, capsys):
     out = tmp_path / "run"
     code = main(["run", "--interface", "all", "--no-sim", "--no-report", "--quiet", "--out", str(out),
                  "--baseline", str(BASELINE)])
+    # a replay miss stops the run before summary.json: show its message (trial, prompt version, fix)
+    assert (out / "summary.json").exists(), "the replay did not finish:\n" + capsys.readouterr().err
     summary = json.loads((out / "summary.json").read_text())
     fell, moved = compare_baseline(summary, json.loads(BASELINE.read_text()))
     assert not fell and not moved, "replayed scores drifted from tests/baselines/replay_summary.json:\n" + \

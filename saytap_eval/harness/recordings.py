@@ -122,14 +122,23 @@ class ReplayProvider(Provider):
 
     def __init__(self, name: str | None = None, folder: Path | None = None):
         self.folder = Path(folder) if folder is not None else find_set(name).folder
-        self.manifest = json.loads((self.folder / "manifest.json").read_text())
+        try:
+            self.manifest = json.loads((self.folder / "manifest.json").read_text())
+        except (OSError, ValueError) as exc:
+            raise FatalProviderError(f"{self.folder / 'manifest.json'}: unreadable recording manifest ({exc})") from None
         self.model = self.manifest.get("model", self.folder.name)
         self._answers: dict[str, dict] = {}
+        self._by_trial: dict[tuple, dict] = {}  # (interface, command, trial) -> record, to explain a miss
         with open(self.folder / "answers.jsonl", encoding="utf-8") as fh:
-            for raw in fh:
+            for lineno, raw in enumerate(fh, start=1):
                 if raw.strip():
-                    rec = json.loads(raw)
-                    self._answers[rec["key"]] = rec
+                    try:
+                        rec = json.loads(raw)
+                        self._answers[rec["key"]] = rec
+                    except (ValueError, KeyError, TypeError):
+                        raise FatalProviderError(f"{self.folder / 'answers.jsonl'}:{lineno}: not a recorded answer "
+                                                 "line; recordings are written by run --record only") from None
+                    self._by_trial[(rec.get("interface"), rec.get("command"), rec.get("trial"))] = rec
 
     def __len__(self) -> int:
         return len(self._answers)
@@ -137,9 +146,11 @@ class ReplayProvider(Provider):
     def complete(self, request: ChatRequest) -> Completion:
         rec = self._answers.get(request.key())
         if rec is None:
-            raise FatalProviderError(
-                f"no recorded answer for key {request.key()} in {self.folder} (the prompt, temperature, max_tokens "
-                f"or trial differ from the recording); record it with `saytap-eval run --record --model <model> ...`")
+            from .validate import replay_miss_message
+
+            meta = request.metadata or {}
+            old = self._by_trial.get((meta.get("interface"), meta.get("command"), meta.get("trial")))
+            raise FatalProviderError(replay_miss_message(request, old, self.folder))
         return Completion(text=rec["text"], finish_reason=rec.get("finish_reason"), usage=rec.get("usage") or {},
                           model_id=rec.get("model_id"), replayed=True)
 

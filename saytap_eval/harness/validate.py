@@ -202,3 +202,32 @@ def option_dests(options: Any) -> dict[str, Any]:
         if flag:
             out[flag.lstrip("-").replace("-", "_")] = getattr(options, f.name)
     return out
+
+
+# --- what a replay miss says ---------------------------------------------------------------------
+
+REPLAY_FIX = ("If the change is intended: re-record with `saytap-eval run --record --model local/<name> --gguf FILE "
+              "--interface all --commands all`, or re-baseline with `saytap-eval run --interface all --no-sim "
+              "--write-baseline tests/baselines/replay_summary.json`.")
+
+
+def replay_miss_message(request: Any, recorded: dict | None, folder: Path) -> str:
+    """Why a request has no recorded answer: which trial, and what differs from the recording."""
+    from ..prompts import version
+
+    meta = request.metadata or {}
+    which = (f"{meta.get('interface')} command {meta.get('command')} trial {meta.get('trial')}"
+             if meta.get("interface") else f"trial {request.trial}")
+    what = []
+    if recorded is None:
+        what.append("the recording has no answer for this trial at all")
+    else:
+        if recorded.get("prompt_version") and recorded["prompt_version"] != version(request.prompt):
+            what.append(f"the {meta.get('interface')} prompt changed (recorded with prompt version "
+                        f"{recorded['prompt_version']}, this run's is {version(request.prompt)})")
+        for k in ("temperature", "max_tokens"):
+            if k in recorded and recorded[k] != getattr(request, k):
+                what.append(f"{k} is {getattr(request, k)} (recorded at {recorded[k]})")
+        if not what:
+            what.append("the request differs from the recorded one (e.g. --structured)")
+    return (f"no recorded answer for {which} (key {request.key()}) in {folder}: {'; '.join(what)}. " + REPLAY_FIX)
