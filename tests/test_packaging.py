@@ -47,7 +47,10 @@ def test_wheel_carries_the_data_and_nothing_generic_at_top_level(wheel):
         data + "policy/benchmark.csv",
         data + f"recordings/{DEFAULT_SET}/answers.jsonl", data + f"recordings/{DEFAULT_SET}/manifest.json",
     }
-    # every prompt, command table and shipped recording of the repository is in the wheel
+    # every module (a new sub-package must be listed in pyproject.toml), prompt, command table and
+    # shipped recording of the repository is in the wheel
+    expected |= {p.relative_to(ROOT).as_posix() for p in (ROOT / "saytap_eval").rglob("*.py")}
+    expected |= {"saytap_eval/checkers/" + p.name for p in (ROOT / "checkers").glob("*.py")}
     for folder, inside in (("prompts", "prompts"), ("commands", "commands"), ("results/recordings", "recordings")):
         expected |= {data + inside + "/" + p.relative_to(ROOT / folder).as_posix()
                      for p in (ROOT / folder).rglob("*") if p.is_file()}
