@@ -189,3 +189,39 @@ def test_a_broken_recording_line_is_named(tmp_path, capsys):
         fh.write("{torn\n")
     with pytest.raises(FatalProviderError, match=r"answers.jsonl:\d+: not a recorded answer line"):
         ReplayProvider(folder=dst)
+
+
+# 10. simulate checks its numbers and --plot path first, and prints the result when the plot fails
+
+@pytest.mark.parametrize("opts,needle", [
+    (["--seconds", "nan"], "--seconds nan: must be a finite number"),
+    (["--seconds", "1e8"], "must be in (0, 600]"),
+    (["--seconds", "0"], "--seconds"),
+    (["--plot", "/no/such/folder/x.png"], "does not exist"),
+    (["--plot", "fig.txt"], "use one of .png"),
+])
+def test_simulate_refuses_bad_options_before_simulating(tmp_path, capsys, opts, needle, monkeypatch):
+    import saytap_eval.sim.evaluate as ev
+
+    monkeypatch.setattr(ev, "simulate", lambda *a, **k: pytest.fail("simulated before checking its options"))
+    t = tmp_path / "t.txt"
+    t.write_text("\n".join(["1" * 26] * 4))
+    assert main(["simulate", "--template", str(t)] + opts) == 2
+    assert needle in no_traceback(capsys).err
+
+
+def test_simulate_prints_the_result_when_the_plot_fails(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("mujoco")
+    pytest.importorskip("torch")
+    import saytap_eval.sim.evaluate as ev
+
+    def broken(*a, **k):
+        raise RuntimeError("no display")
+
+    monkeypatch.setattr(ev, "plot", broken)
+    t = tmp_path / "t.txt"
+    t.write_text("\n".join(["1" * 26] * 4))
+    code = main(["simulate", "--template", str(t), "--seconds", "0.5", "--plot", str(tmp_path / "p.png")])
+    printed = no_traceback(capsys)
+    assert code in (0, 1) and "contact" in printed.out
+    assert "could not be written (RuntimeError: no display)" in printed.err

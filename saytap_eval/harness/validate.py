@@ -132,6 +132,25 @@ def check_baseline_paths(baseline: str | None, write_baseline: str | None) -> No
             raise UsageError(f"--write-baseline {p}: not writable")
 
 
+PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
+
+
+def check_output_file(path: str | None, flag: str, suffixes: tuple[str, ...] = ()) -> None:
+    """A file the command will write: not a folder, in an existing writable folder, a known suffix."""
+    if not path:
+        return
+    p = Path(path)
+    if p.is_dir():
+        raise UsageError(f"{flag} {p}: is a folder; give a file name")
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise UsageError(f"{flag} {p}: use one of {', '.join(suffixes)}")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise UsageError(f"{flag} {p}: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise UsageError(f"{flag} {p}: not writable")
+
+
 def check_run_args(args: argparse.Namespace) -> None:
     """Every numeric option and path of ``run``, before sampling (raises UsageError)."""
     from ..runfolder import check_out_folder
