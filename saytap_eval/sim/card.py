@@ -117,7 +117,8 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
     if meta is None:
         meta = _read_meta(folder)
     pd.concat(list(frames.values()), ignore_index=True).to_csv(folder / "benchmark.csv", index=False)
-    pd.DataFrame([summary_row(df) for df in frames.values() if len(df)]).to_csv(folder / "benchmark_summary.csv", index=False)
+    summary = pd.DataFrame([summary_row(df) for df in frames.values() if len(df)])
+    summary.to_csv(folder / "benchmark_summary.csv", index=False)
     seeds = sorted({int(s) for df in frames.values() for s in df["seed"].unique()})
     parts = [
         "# Controller card", "",

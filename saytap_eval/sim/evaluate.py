@@ -110,7 +110,8 @@ def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, se
     vx = np.full((n, H), np.nan)
     pos = np.full((n, H, 3), np.nan)
     yaw = np.full((n, H), np.nan)
-    desired = np.stack([M.desired_series(t.pattern, H) for t in templates]).astype(np.uint8) if n else np.zeros((0, 4, H), np.uint8)
+    desired = (np.stack([M.desired_series(t.pattern, H) for t in templates]).astype(np.uint8) if n
+               else np.zeros((0, 4, H), np.uint8))
     realized = np.zeros((n, 4, H), dtype=np.uint8)
     steps = np.zeros(n, dtype=int)
     obs, _ = env.observe()

@@ -86,9 +86,10 @@ def test_simulate_folder_runs_in_one_batch_one_json_line_per_file(tmp_path, poli
     assert lines[2]["contact_kappa"] is None and lines[2]["chance_agreement"] == 1.0  # a stand has no timing
     assert lines[0]["chance_agreement"] == pytest.approx(34 / 52, abs=0.02)
     # the batch gives each template the numbers it gets alone (initial noise is seeded per template)
-    assert main(["simulate", "--template", str(d / "b_bound.txt"), "--seconds", "1", "--json", "--policy", policy_file]) in (0, 1)
+    assert main(["simulate", "--template", str(d / "b_bound.txt"), "--seconds", "1", "--json",
+                 "--policy", policy_file]) in (0, 1)
     alone = json.loads(capsys.readouterr().out)
-    assert {k: v for k, v in alone.items()} == lines[1]
+    assert alone == lines[1]
 
 
 def test_simulate_several_files_and_answer_folders(tmp_path, policy_file, capsys):
