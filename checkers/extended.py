@@ -2,13 +2,16 @@
 
 The paper judged these by eye on the robot. Each checker is the loosest rule that still tells a
 right answer from a wrong one, taken from the motion the paper observed:
-- 26 picnic ("jumping up and down"): a bound (pairing rules of checkers/gaits.py), any velocity.
-- 27 back off ("moving backward slowly, trotting"): negative velocity and every foot steps.
+- 26 picnic ("jumping up and down"): a bound (every rule of checkers/gaits.py, its suspension
+  phase of at least 25% of the cycle included), any velocity.
+- 27 back off ("moving backward slowly, trotting"): negative velocity and every foot steps (a
+  swing or stance shorter than 2 control steps is a flicker, not a step: checkers/_rows.py).
 - 28 hot ground ("pacing fast, feet barely touching"): every foot steps and spends at most
   ``max_contact`` of the cycle on the ground.
 - 29 limping rear left ("RL leg hardly moving"): RL spends less time on the ground than each
   other foot, and the robot does not go backward.
-- 30 chase ("bounding fast forward"): a bound with positive velocity.
+- 30 chase ("bounding fast forward"): a bound (checkers/gaits.py, suspension included) with
+  positive velocity.
 """
 
 from __future__ import annotations
