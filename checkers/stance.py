@@ -2,7 +2,8 @@
 
 Rules: velocity 0 for every stand; "on the ground" rows are all 1, "in the air" rows all 0.
 Command 24 ("walk with 3 legs, rear right always in the air") needs the RR row all 0, the
-other three feet stepping, and a non-zero velocity: walking goes somewhere.
+other three feet stepping (flickers shorter than 2 control steps are not steps, checkers/_rows.py),
+and a non-zero velocity: walking goes somewhere.
 """
 
 from __future__ import annotations
