@@ -24,7 +24,7 @@ class Interface:
     """One language-to-gait interface.
 
     Attributes:
-        name: registry key (``ours``, ``gait``, ``sinusoid``).
+        name: registry key (``ours``, ``gait``, ``sinusoid``, ``phase``, or a plugin's).
         title: human label used in reports.
         prompt: file name of the Jinja template in ``prompts/``.
         parse: model text -> ParseResult.
