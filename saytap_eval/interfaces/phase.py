@@ -36,7 +36,7 @@ DEFAULT_T = 26
 MAX_HZ = CONTROL_HZ / 2  # a cycle shorter than two control steps cannot hold a swing and a stance
 
 # The prompt's three examples in these units (reference sheet section 2 templates, T = 26):
-# 1.92 Hz = 50/26 steps; duty = ones/26; offset = first step on the ground / 26 (pace: period 13, 3.85 Hz).
+# 1.92 Hz = 50 Hz / 26 steps; duty = ones / 26; offset = first step on the ground / 26 (pace: period 13 steps, 3.85 Hz).
 EXAMPLES = [
     {"input": "Trot slowly", "velocity": 0.5, "params": {
         "FL": "1.92 0 0.65", "FR": "1.92 0.34 0.65", "RL": "1.92 0.34 0.65", "RR": "1.92 0 0.65"}},
