@@ -8,8 +8,8 @@ into a temporary folder, then times
    of them (default 5), extrapolated linearly to N (each process pays the same start-up:
    Python, torch, mujoco, the model and the policy, then a one-robot rollout).
 
-Both include process start-up, as a user would see it. Reported: rollouts per second of each,
-and their ratio. Example: ``nice -n 19 python bench/simulate_bench.py --templates 100 --seconds 10``.
+Both include process start-up, as a user would see it; the batched run is timed before and after
+the single runs and averaged. Reported: rollouts per second of each, and their ratio. Example: ``nice -n 19 python bench/simulate_bench.py --templates 100 --seconds 10``.
 """
 
 from __future__ import annotations
@@ -61,9 +61,10 @@ def main() -> None:
     base = cli() + ["simulate", "--json", "--seconds", f"{args.seconds:g}", "--template"]
     with tempfile.TemporaryDirectory() as d:
         paths = write_templates(Path(d), args.templates)
-        batched = timed(base + [d])
+        first = timed(base + [d])
         k = min(args.single, len(paths))
         singles = [timed(base + [str(p)]) for p in paths[:k]]
+        batched = (first + timed(base + [d])) / 2  # before and after the single runs: load drifts on a shared machine
     per = sum(singles) / len(singles)
     one_each = per * args.templates
     n = args.templates
