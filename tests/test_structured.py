@@ -144,4 +144,4 @@ def test_replaying_all_interfaces_takes_those_the_set_has_recorded(tmp_path, cap
     assert main(["run", "--interface", "all", "--structured", "--commands", "1", "--trials", "1", "--no-sim",
                  "--no-report", "--quiet", "--out", str(tmp_path / "structured")]) == 3
     err = capsys.readouterr().err
-    assert "no recorded structured answers" in err and "no recorded answer for key" in err
+    assert "no recorded structured answers for interface ours, gait, sinusoid, phase" in err

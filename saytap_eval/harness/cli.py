@@ -111,9 +111,9 @@ def _recorded(interfaces: list[str], set_name: str | None, structured: bool = Fa
         return interfaces  # the replay provider reports a missing or broken set itself
     missing = [i for i in interfaces if i not in have]
     if missing:
+        kept = ", ".join(i for i in interfaces if i in have) or "all of them (the replay names what is missing)"
         print(f"saytap-eval: note: no recorded {'structured ' if structured else ''}answers for interface "
-              f"{', '.join(missing)}; replaying "
-              f"{', '.join(i for i in interfaces if i in have)} (record with --record --model local/<name> ...)",
+              f"{', '.join(missing)}; replaying {kept} (record with --record --model local/<name> ...)",
               file=sys.stderr)
     return [i for i in interfaces if i in have] or interfaces
 
