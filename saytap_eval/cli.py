@@ -93,7 +93,11 @@ def _cmd_interfaces(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from .interfaces import names
 
-    p = argparse.ArgumentParser(prog="saytap-eval", description=__doc__.splitlines()[0])
+    from .harness.validate import EXIT_CODES_HELP
+
+    # plain text for the terminal: the docstring's reST markup would show as ``...``
+    p = argparse.ArgumentParser(prog="saytap-eval", description="Evaluate language-to-gait interfaces the way "
+                                "SayTap does.", epilog=EXIT_CODES_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"saytap-eval {__version__}")
     sub = p.add_subparsers(dest="cmd", required=True)
 

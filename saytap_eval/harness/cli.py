@@ -19,8 +19,10 @@ RERECORD_HINT = ("If the change is intended: re-record with `saytap-eval run --r
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
     from .providers import get_spec, names
+    from .validate import EXIT_CODES_HELP
 
-    p = sub.add_parser("run", help="run the experiment (replays the shipped recordings when no --model is given)")
+    p = sub.add_parser("run", help="run the experiment (replays the shipped recordings when no --model is given)",
+                       epilog=EXIT_CODES_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--interface", default="ours", help="ours, gait, sinusoid, a comma list, or all")
     p.add_argument("--model", default="replay",
                    help=f"<provider>/<name> with a provider of {', '.join(names())}; replay = the shipped recordings, "
@@ -48,6 +50,7 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--structured", action="store_true",
                    help="send each interface's JSON schema as response_format (structured output)")
     p.set_defaults(fn=cmd_run)
+    p.set_defaults(run_defaults=vars(p.parse_args([])))  # --resume DIR fills the options left at these
 
     p = sub.add_parser("recordings", help="list the recording sets --model replay/<set> can use")
     p.set_defaults(fn=cmd_recordings)
@@ -120,9 +123,12 @@ def _recorded(interfaces: list[str], set_name: str | None, structured: bool = Fa
 
 def cmd_run(args: argparse.Namespace) -> int:
     from ..experiment import run_experiment
-
     from ..sim.cli import run_dynamics
+    from .validate import check_run_args, resume_args
 
+    if args.resume:  # the run's own options, unless given again (then they must match)
+        args = resume_args(args, args.run_defaults)
+    check_run_args(args)  # every number and path, before any request or simulation
     cfg, options, output = config_from_args(args)
     cfg = run_dynamics(args, cfg)
     if cfg is None:  # --dynamics list

@@ -69,6 +69,8 @@ class Completion:
     model_id: str | None = None
     replayed: bool = False
     provenance: dict = field(default_factory=dict)
+    # why the server's answer held no text (content that was not a string): a noanswer with this reason
+    content_error: str | None = None
 
 
 class ProviderError(Exception):
@@ -92,10 +94,10 @@ class Provider(abc.ABC):
         """Provenance of this provider (never secrets)."""
         return {"provider": self.name}
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027  (a no-op default: not every provider holds resources)
         """Release connections or processes."""
 
-    def __enter__(self) -> "Provider":
+    def __enter__(self) -> Provider:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -115,7 +117,16 @@ class OpenAIOptions:
     """Options of the ``openai`` provider (any OpenAI-compatible chat-completions server)."""
 
     base_url: str = option("https://api.openai.com/v1", "--base-url", "OpenAI-compatible endpoint (its /v1 root)")
-    api_key_env: str = option("OPENAI_API_KEY", "--api-key-env", "environment variable holding the API key")
+    # None: $OPENAI_API_KEY, but only for OpenAI's own URL; another endpoint gets a key only when named
+    api_key_env: str | None = option(None, "--api-key-env", "environment variable holding the API key; with "
+                                     "--base-url a key is sent only when this names it (None: $OPENAI_API_KEY "
+                                     "for api.openai.com)")
+    timeout: float = option(60.0, "--timeout", "seconds one HTTP request may take; each trial gets at most 180 s")
+
+    def check(self) -> None:
+        from .validate import check_openai_options
+
+        check_openai_options(self)
 
 
 @dataclass(frozen=True)
@@ -214,8 +225,10 @@ def option_flags() -> dict[str, tuple[str, str, Any]]:
 
 def _make_openai(model: str, opts: OpenAIOptions) -> Provider:
     from .openai_provider import OpenAIProvider
+    from .validate import openai_key_env
 
-    return OpenAIProvider(model, base_url=opts.base_url, api_key_env=opts.api_key_env)
+    return OpenAIProvider(model, base_url=opts.base_url, api_key_env=openai_key_env(opts.base_url, opts.api_key_env),
+                          timeout_s=float(opts.timeout))
 
 
 def _make_local(model: str, opts: LocalOptions) -> Provider:
