@@ -114,7 +114,7 @@ class TrialRecord:
         return dict(d.pop("extra"), id=self.key, **d)
 
     @classmethod
-    def build(cls, **values: Any) -> "TrialRecord":
+    def build(cls, **values: Any) -> TrialRecord:
         """A record from named values; names that are not fields go to ``extra``."""
         names = {f.name for f in fields(cls)} - {"extra"}
         extra = dict(values.pop("extra", None) or {})
@@ -122,7 +122,7 @@ class TrialRecord:
         return cls(extra=extra, **values)
 
     @classmethod
-    def from_dict(cls, data: Any, where: str = "record") -> "TrialRecord":
+    def from_dict(cls, data: Any, where: str = "record") -> TrialRecord:
         """Check and build a record; ``where`` (file:line) names it in the error."""
         if not isinstance(data, dict):
             raise RunFolderError(f"{where}: not a JSON object (found {type(data).__name__})")
@@ -181,7 +181,7 @@ class TrialLog:
     def close(self) -> None:
         self._fh.close()
 
-    def __enter__(self) -> "TrialLog":
+    def __enter__(self) -> TrialLog:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -356,7 +356,7 @@ class RunLock:
         self.folder = Path(folder)
         self._key = str(self.folder.resolve())
 
-    def __enter__(self) -> "RunLock":
+    def __enter__(self) -> RunLock:
         held = RunLock._held.get(self._key)
         if held is not None:
             held[1] += 1

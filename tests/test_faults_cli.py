@@ -171,7 +171,7 @@ def test_a_replay_miss_names_the_trial_and_the_prompt_version_that_changed(tmp_p
     code = main(REPLAY + ["--interface", "ours", "--commands", "6-8", "--concurrency", "1", "--out", str(tmp_path / "r")])
     assert code == 3
     err = no_traceback(capsys).err
-    assert "no recorded answer for ours command" in err and "trial 0" in err
+    assert "no recorded answer for key" in err and "(ours command" in err and "trial 0" in err
     assert "the ours prompt changed (recorded with prompt version" in err
     assert "re-record with" in err and "re-baseline with" in err
 
@@ -179,8 +179,8 @@ def test_a_replay_miss_names_the_trial_and_the_prompt_version_that_changed(tmp_p
 def test_a_broken_recording_line_is_named(tmp_path, capsys):
     import shutil
 
-    from saytap_eval.harness.recordings import ReplayProvider, find_set
     from saytap_eval.harness.providers import FatalProviderError
+    from saytap_eval.harness.recordings import ReplayProvider, find_set
 
     src = find_set(None).folder
     dst = tmp_path / "set"

@@ -14,8 +14,20 @@ from saytap_eval.harness.config import default_config
 from saytap_eval.harness.outputs import write_outputs
 from saytap_eval.harness.run import sample_all
 from saytap_eval.report.load import load_run
-from saytap_eval.runfolder import (RESPONSES, SCHEMA_VERSION, TORN, RunFolderError, RunLock, TrialRecord,
-                                   check_out_folder, read_config, read_summary, read_trials, trial_key, write_trials)
+from saytap_eval.runfolder import (
+    RESPONSES,
+    SCHEMA_VERSION,
+    TORN,
+    RunFolderError,
+    RunLock,
+    TrialRecord,
+    check_out_folder,
+    read_config,
+    read_summary,
+    read_trials,
+    trial_key,
+    write_trials,
+)
 
 CFG = replace(default_config(), interfaces=("ours", "gait", "sinusoid"), commands=(1, 7, 10, 23, 26, 28), trials=5,
               simulate=False, concurrency=2)

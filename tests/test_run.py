@@ -1,6 +1,5 @@
 """The run loop with a fake provider: distinct trials, tidy files, kill-and-resume, config checks."""
 
-import json
 from dataclasses import replace
 
 import pandas as pd

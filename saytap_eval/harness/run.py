@@ -19,7 +19,7 @@ import threading
 import time
 from collections import Counter
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
@@ -27,8 +27,21 @@ from .. import __version__
 from ..commands import get_command
 from ..evaluate import derive_seed, evaluate
 from ..prompts import render, version
-from ..runfolder import (RAW_TEXT_CAP, RunFolderError, RunLock, TrialLog, TrialRecord, cap_reason, cap_text,
-                         check_out_folder, latest, read_config, read_trials, trial_key, write_config)
+from ..runfolder import (
+    RAW_TEXT_CAP,
+    RunFolderError,
+    RunLock,
+    TrialLog,
+    TrialRecord,
+    cap_reason,
+    cap_text,
+    check_out_folder,
+    latest,
+    read_config,
+    read_trials,
+    trial_key,
+    write_config,
+)
 from .config import RunConfig
 from .providers import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
 from .recordings import RecordingWriter
@@ -188,7 +201,7 @@ def _json_roundtrip(d: dict) -> dict:
     return json.loads(json.dumps(d))
 
 
-def _worker(jobs: "queue.Queue[Job]", results: queue.Queue, stop: threading.Event, cfg: RunConfig,
+def _worker(jobs: queue.Queue[Job], results: queue.Queue, stop: threading.Event, cfg: RunConfig,
             provider: Provider) -> None:
     while not stop.is_set():
         try:
@@ -237,7 +250,7 @@ def sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool = Fal
             write_config(out, {"identity": run_identity(cfg), "provider": provider.describe(),
                                "provider_options": option_dests(options) if options is not None else {},
                                "toolkit_version": __version__, "python": platform.python_version(),
-                               "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+                               "started": datetime.now(UTC).isoformat(timespec="seconds")})
         jobs = [j for j in plan(cfg) if j.key not in done]
         _sample_jobs(cfg, out, provider, jobs, recorder, progress)
         records = list(latest(read_trials(out, warn=warn)).values())

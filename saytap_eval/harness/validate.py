@@ -249,4 +249,4 @@ def replay_miss_message(request: Any, recorded: dict | None, folder: Path) -> st
                 what.append(f"{k} is {getattr(request, k)} (recorded at {recorded[k]})")
         if not what:
             what.append("the request differs from the recorded one (e.g. --structured)")
-    return (f"no recorded answer for {which} (key {request.key()}) in {folder}: {'; '.join(what)}. " + REPLAY_FIX)
+    return (f"no recorded answer for key {request.key()} ({which}) in {folder}: {'; '.join(what)}. " + REPLAY_FIX)
