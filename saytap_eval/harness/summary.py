@@ -37,6 +37,7 @@ def scores_frame(records: list[dict]) -> pd.DataFrame:
         rows.append({"interface": r["interface"], "command": r["command"], "trial": r["trial"],
                      "kind": get_command(r["command"]).kind, "status": r["status"], "verdict": r.get("verdict"),
                      "correct": r.get("verdict") == "correct", "noanswer": r.get("verdict") == "noanswer",
+                     "truncated": r.get("finish_reason") == "length",  # the answer hit max_tokens
                      **_language_columns(r), **_sim_columns(r.get("sim"))})
     return pd.DataFrame(rows, columns=COLUMNS)
 
@@ -51,7 +52,8 @@ METRIC_COLUMNS = ["chance_agreement", "contact_kappa", "stance_recall", "swing_r
 SIM_COLUMNS += METRIC_COLUMNS
 # tokens, model, answer form and whether the request carried a JSON schema (issue 12)
 LANGUAGE_COLUMNS = ["model", "input_tokens", "output_tokens", "structured", "answer_format"]
-COLUMNS = ["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer"] + LANGUAGE_COLUMNS \
+COLUMNS = ["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer", "truncated"] \
+    + LANGUAGE_COLUMNS \
     + SIM_COLUMNS
 
 
@@ -105,7 +107,8 @@ def summarize(df: pd.DataFrame) -> dict:
     out: dict = {"interfaces": {}}
     for iface, d in df.groupby("interface", sort=False):
         scored = d[d["status"] == "ok"]
-        entry: dict = {"trials": int(len(d)), "errors": int((d["status"] != "ok").sum())}
+        entry: dict = {"trials": int(len(d)), "errors": int((d["status"] != "ok").sum()),
+                       "truncated": int(scored["truncated"].astype(bool).sum())}
         for kind in ("basic", "extended"):
             k = scored[scored["kind"] == kind]
             acc, lo, hi = clustered_interval(k)
