@@ -8,7 +8,9 @@ still cover the whole requested horizon, counting the cells after a fall as mism
 
 from __future__ import annotations
 
+import contextlib
 import math
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -95,6 +97,26 @@ def resolve_dynamics(dynamics):
     return dynamics, dynamics.name
 
 
+@contextlib.contextmanager
+def _one_torch_thread():
+    """Run the policy on one torch thread, then restore the caller's setting.
+
+    The controller's MLP is small: on the 2-core machine a second torch thread only fights MuJoCo's
+    rollout threads and other work (measured: 3.4 ms vs 25 ms per step for 265 robots with the machine
+    busy; the 265-robot benchmark batch 2.8-5.2 s vs 9.2 s for 2 simulated seconds).
+    """
+    torch = sys.modules.get("torch")
+    if torch is None:
+        yield
+        return
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
 def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0, dynamics=None) -> dict:
     """Run the batch and return the raw (N, ...) arrays: desired/realized (SayTap order), vx, pos, yaw, steps, status.
 
@@ -102,6 +124,11 @@ def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, se
     qpos[0:3] position, qpos[3:7] quaternion w, x, y, z), so a robot's last pose is never the pose the
     environment resets a fallen robot to.
     """
+    with _one_torch_thread():
+        return _rollout(templates, policy, seconds, seed, dynamics)
+
+
+def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: int, dynamics) -> dict:
     preset, _ = resolve_dynamics(dynamics)
     n, H = len(templates), int(round(seconds * CONTROL_HZ))
     env = _make_env(eval_config(num_envs=n, seed=seed), list(templates), preset)
