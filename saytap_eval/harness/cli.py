@@ -33,9 +33,12 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-tokens", type=int, default=256)
     p.add_argument("--concurrency", type=int, default=4)
     # Each provider's own options, named by its options object (flag -> field); None = not given.
+    # A numeric option parses as its default's type, so the options object holds a number, not text.
     for name in names():
         for f in fields(get_spec(name).options):
-            p.add_argument(f.metadata["flag"], default=None, help=f"[{name}] {f.metadata['help']} (default {f.default})")
+            kind = type(f.default) if isinstance(f.default, (int, float)) and not isinstance(f.default, bool) else str
+            p.add_argument(f.metadata["flag"], default=None, type=kind,
+                           help=f"[{name}] {f.metadata['help']} (default {f.default})")
     p.add_argument("--out", default=None, help="run folder (default: a new folder under ./results/)")
     p.add_argument("--resume", default=None, metavar="DIR", help="continue an interrupted run in DIR")
     p.add_argument("--record", action="store_true", help="write received answers to ./results/recordings/<model>/")
