@@ -18,12 +18,11 @@ Decisions (documented in README "Simulation"):
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from ..constants import MENAGERIE_FOOT_ORDER
+from ..paths import a1_asset
 from .a1 import TORQUE_LIMIT  # noqa: F401  (used in the template below; re-exported)
 
-ASSET = Path(__file__).parent / "assets" / "a1.xml"
+ASSET = a1_asset()
 HIP_X, HIP_Y, THIGH_Y = 0.183, 0.047, 0.08505
 HIP_QUAT = {"FR": "0.507528 0.506268 0.491507 0.494499", "FL": "0.494499 0.491507 0.506268 0.507528",
             "RR": "0.491507 0.494499 0.507528 0.506268", "RL": "0.506268 0.507528 0.494499 0.491507"}
