@@ -10,12 +10,13 @@ import jinja2
 
 from .. import __version__, paper
 from ..commands import all_commands, get_command
-from ..paths import reports_dir
+from ..paths import report_template, reports_dir
+from ..runfolder import trial_key
 from . import figures
 from .load import RunData, load_run
 
 SIM_EXAMPLES = (10, 6, 20)  # the prompt's three examples as commands: trot slowly, bound in place, pace backward fast
-_TEMPLATE = Path(__file__).with_name("report.html.j2")
+_TEMPLATE = report_template()
 
 
 def _slug(text: str) -> str:
@@ -57,7 +58,7 @@ def _sim_views(run: RunData, out: Path, tag: str) -> list[dict]:
     for iface in run.summary["interfaces"]:
         for cid in SIM_EXAMPLES:
             executed = [r for r in run.records if r["interface"] == iface and r["command"] == cid
-                        and f"{iface}:{cid}:{r['trial']}" in run.series]
+                        and trial_key(iface, cid, r['trial']) in run.series]
             # show a correct answer when there is one, else whatever was executed
             cands = sorted(executed, key=lambda r: r.get("verdict") != "correct")
             if not cands:
@@ -67,7 +68,7 @@ def _sim_views(run: RunData, out: Path, tag: str) -> list[dict]:
             sim = r.get("sim_row", {})
             title = (f"{iface}, \"{get_command(cid).text}\" (trial {r['trial']}, {r['verdict']}): contact "
                      f"{sim.get('contact_agreement', float('nan')):.2f}, status {sim.get('sim_status', '?')}")
-            figures.sim_view(run.series[f"{iface}:{cid}:{r['trial']}"], r["velocity"], out / name, title)
+            figures.sim_view(run.series[trial_key(iface, cid, r['trial'])], r["velocity"], out / name, title)
             views.append({"png": name, "title": title})
     return views
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 from pathlib import Path
 
 from ..errors import EXIT_FAIL, EXIT_OK, UsageError
@@ -97,6 +98,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-dynamics-randomization", action="store_true",
                    help="train on the nominal model with gain buckets only (the paper's App. D)")
     p.add_argument("--bf16", action="store_true", help="PPO update under CPU bf16 autocast (fp32 master weights)")
+    p.add_argument("--entropy-coef", type=float, default=None,
+                   help="PPO entropy bonus (default: legged_gym's 0.01; controller v2 was fine-tuned with 0.003)")
     p.add_argument("--init-from", default=None, metavar="CHECKPOINT", help="start a new run from this checkpoint.pt")
     p.set_defaults(fn=cmd_train)
 
@@ -171,8 +174,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         return EXIT_OK
     if not (args.template or args.response_file):
         raise UsageError("give --template or --response-file (files or folders), or --dynamics list")
-    if args.seconds <= 0:
-        raise UsageError("--seconds must be positive")
+    from ..harness.validate import MAX_SIM_SECONDS, PLOT_SUFFIXES, check_output_file, number
+
+    number(args.seconds, "--seconds", 0, MAX_SIM_SECONDS, lo_open=True)  # nan or 1e8: exit 2, not MemoryError
+    check_output_file(args.plot, "--plot", PLOT_SUFFIXES)  # before minutes of simulation, not after
     dynamics = check_dynamics(args.dynamics)
     paths = expand_paths(args.template or args.response_file)
     if args.plot and len(paths) > 1:
@@ -188,9 +193,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         results = simulate(templates, policy, seconds=args.seconds, seed=args.seed, dynamics=dynamics)
     except FileNotFoundError as exc:  # the menagerie preset without MENAGERIE_ROOT
         raise UsageError(str(exc)) from None
+    plot_error = None
     if args.plot:
         t = templates[0]
-        plot(results[0], args.plot, title=f"template T={t.T}, command {t.velocity:g} m/s")
+        try:
+            plot(results[0], args.plot, title=f"template T={t.T}, command {t.velocity:g} m/s")
+        except Exception as exc:  # the result is worth printing even when the figure cannot be drawn
+            plot_error = f"{type(exc).__name__}: {str(exc).splitlines()[0][:200] if str(exc) else ''}"
     for path, t, res in zip(paths, templates, results):
         if args.json:
             print(json.dumps(dict(file=str(path), **res.as_dict(), template=t.rows(), velocity=t.velocity)))
@@ -198,7 +207,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             _print_result(t, res, args.seconds)
         else:
             print(_one_line(path, t, res))
-    if args.plot and not args.json:
+    if plot_error:
+        print(f"saytap-eval: warning: the plot {args.plot} could not be written ({plot_error})", file=sys.stderr)
+    elif args.plot and not args.json:
         print(f"plot       {args.plot}")
     return EXIT_OK if all(r.status == "ok" for r in results) else EXIT_FAIL
 
@@ -229,9 +240,11 @@ def _one_line(path: Path, t, res) -> str:
 def cmd_train(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
+    from ..errors import require
     from .config import PPOConfig, default_config
     from .train import train
 
+    require("rsl_rl", "train", "saytap-eval train")  # one line naming the extra, before any simulation
     if args.envs < 1 or args.iterations < 1:
         raise UsageError("--envs and --iterations must be at least 1")
     if args.init_from and not Path(args.init_from).is_file():
@@ -240,7 +253,7 @@ def cmd_train(args: argparse.Namespace) -> int:
                   dynamics_randomization=not args.no_dynamics_randomization)
     train(Path(args.out), args.envs, args.iterations, resume=args.resume, torch_threads=args.torch_threads,
           say=lambda msg: print(msg, flush=True), sim=sim, max_minutes=args.max_minutes,
-          checkpoint_every=args.checkpoint_every, ppo=PPOConfig(bf16=args.bf16),
+          checkpoint_every=args.checkpoint_every, ppo=replace(PPOConfig(bf16=args.bf16), **({} if args.entropy_coef is None else {"entropy_coef": args.entropy_coef})),
           init_from=Path(args.init_from) if args.init_from else None)
     return EXIT_OK
 

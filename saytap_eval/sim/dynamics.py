@@ -120,10 +120,16 @@ class Randomization:
     Defaults cover every preset above: damping 0-2.5 N m s/rad (hip abduction gets half, as in
     Menagerie), friction 0.3-1.25, payload -1..+3 kg, CoM +-5 cm, motor strength +-10%, pushes of up
     to 1 m/s every 4-8 s, and up to one control step (4 substeps) of latency.
+
+    Damping is drawn as lo + (hi - lo) * u ** damping_power: with kp 20 servos, Menagerie's 2 N m s/rad
+    nearly stalls a fast swing, and a first run that drew it uniformly (mean 1.25) lost the paper
+    controller's gaits within 350 iterations (wide-suite agreement 0.83 -> 0.81, pace 0.86 -> 0.76)
+    instead of learning the damped ones; power 2 keeps the whole range with a median of 0.6.
     """
 
     bank: int = 48
     damping: tuple[float, float] = (0.0, 2.5)
+    damping_power: float = 2.0
     friction: tuple[float, float] = (0.3, 1.25)
     payload_kg: tuple[float, float] = (-1.0, 3.0)
     com_shift_m: float = 0.05
@@ -131,12 +137,13 @@ class Randomization:
     push: tuple[float, float] = (0.0, 1.0)
     push_interval_s: tuple[float, float] = (4.0, 8.0)
     max_latency_substeps: int = 4
-    nominal_share: float = 0.25
+    nominal_share: float = 0.3
 
 
 def draw(rng: np.random.Generator, r: Randomization, kp: float, kd: float) -> Dynamics:
     """One random variant (gains included through kp/kd offsets chosen by the caller)."""
-    d = float(rng.uniform(*r.damping))
+    lo, hi = r.damping
+    d = float(lo + (hi - lo) * rng.uniform() ** r.damping_power)
     return Dynamics(
         name="random", joint_damping=(0.5 * d, d, d), friction=float(rng.uniform(*r.friction)),
         payload_kg=float(rng.uniform(*r.payload_kg)),
