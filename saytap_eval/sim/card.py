@@ -31,7 +31,8 @@ def learning_curve(progress: pd.DataFrame, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(1, 3, figsize=(12, 3.2))
+    families = [c for c in progress.columns if c.startswith("contact_") and c != "contact_agreement"]
+    fig, ax = plt.subplots(1, 4 if families else 3, figsize=(16 if families else 12, 3.2))
     x = progress["env_steps"] / 1e6
     for a, col, label in ((ax[0], "step_reward", "reward per step"), (ax[1], "contact_agreement", "contact agreement"),
                           (ax[2], "mean_episode_len", "mean episode length (steps)")):
@@ -41,6 +42,12 @@ def learning_curve(progress: pd.DataFrame, path: Path) -> None:
         a.plot(x, progress[col].rolling(20, min_periods=1).mean(), lw=2)
         a.set_xlabel("environment steps (millions)")
         a.set_title(label, fontsize=10)
+    if families:  # the per-family curve (issue 9): which gait families the training is still learning
+        for col in families:
+            ax[3].plot(x, progress[col].rolling(20, min_periods=1).mean(), lw=1.2, label=col[len("contact_"):])
+        ax[3].set_xlabel("environment steps (millions)")
+        ax[3].set_title("contact agreement by family (20-it mean)", fontsize=10)
+        ax[3].legend(fontsize=6, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -76,6 +83,47 @@ def _training_section(folder: Path, meta: dict) -> str:
     return "\n".join(lines)
 
 
+def _changes_section(meta: dict) -> str:
+    """What this controller's training changed from the paper's configuration (read from its metadata)."""
+    from dataclasses import asdict
+
+    from .config import PPOConfig, default_config
+
+    lines = []
+    for label, got, base in (("environment", meta.get("config") or {}, asdict(default_config())),
+                             ("PPO", meta.get("ppo") or {}, asdict(PPOConfig()))):
+        for k, v in got.items():
+            if k in base and json.dumps(base[k], sort_keys=True) != json.dumps(v, sort_keys=True) and k != "num_envs":
+                lines.append(f"- {label} `{k}`: `{json.dumps(v)}` (paper configuration: `{json.dumps(base[k])}`)")
+    start = meta.get("init_from") or {}
+    if start.get("checkpoint"):
+        lines.append(f"- started from `{start['checkpoint']}` (iteration {start.get('iterations')}, "
+                     f"{start.get('env_steps', 0):,} environment steps of that run)")
+    if not lines:
+        return ""
+    return "\n".join(["## Changes from the paper's configuration", ""] + lines)
+
+
+def _comparison(frames: dict[tuple[str, str], pd.DataFrame], other: Path) -> str:
+    """This controller beside another one's ``benchmark_summary.csv`` (the measured effect of the changes)."""
+    from .bench import summary_row
+
+    path = Path(other) / "benchmark_summary.csv"
+    if not path.exists():
+        return ""
+    theirs = {(r["suite"], r["dynamics"]): r for r in pd.read_csv(path).to_dict("records")}
+    lines = [f"## Compared with `{other}`", "",
+             "| suite | dynamics | goals met (this / that) | agreement | kappa | swing recall | falls |", "|---|---|---|---|---|---|---|"]
+    for key, df in frames.items():
+        if not len(df) or key not in theirs:
+            continue
+        a, b = summary_row(df), theirs[key]
+        lines.append(f"| {key[0]} | {key[1]} | {a['goals_met']:.0%} / {b['goals_met']:.0%} | {a['agreement']:.3f} / "
+                     f"{b['agreement']:.3f} | {a['kappa']:.3f} / {b['kappa']:.3f} | {a['swing_recall']:.3f} / "
+                     f"{b['swing_recall']:.3f} | {a['falls']}/{a['runs']} / {b['falls']}/{b['runs']} |")
+    return "\n".join(lines)
+
+
 def _overview(frames: dict[tuple[str, str], pd.DataFrame]) -> str:
     from .bench import summary_row
 
@@ -99,7 +147,8 @@ def _by_family(df: pd.DataFrame) -> str:
 
 
 def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: dict | None = None,
-               seconds: float = 10.0, skipped: dict[str, str] | None = None, command: str = "") -> Path:
+               seconds: float = 10.0, skipped: dict[str, str] | None = None, command: str = "",
+               compare: Path | None = None) -> Path:
     """Write ``CARD.md`` and the CSVs into ``folder`` from benchmark frames keyed by (suite, dynamics).
 
     Args:
@@ -110,6 +159,7 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         seconds: the rollout length the frames were run with.
         skipped: presets not run, with the reason (e.g. menagerie without ``MENAGERIE_ROOT``).
         command: the command line that produced the frames, quoted in the card.
+        compare: another controller's folder whose ``benchmark_summary.csv`` is shown beside this one.
     """
     from .bench import GOAL_CONTACT, GOAL_VX, benchmark_tables, summary_row
 
@@ -125,7 +175,7 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         "Generated by `saytap_eval/sim/card.py` from the benchmark runs below; do not edit by hand.", "",
         "PPO-trained contact-pattern controller for the toolkit's simulated Unitree A1 (paper Sec. 3.2, App. B-D).",
         "Weights: `policy.pt` (actor MLP 65 -> [512, 256, 128] -> 12, ELU, used through the double pass).", "",
-        _training_section(folder, meta), "",
+        _training_section(folder, meta), "", _changes_section(meta), "",
         "## Benchmark", "",
         f"Deterministic policy, seeds {', '.join(map(str, seeds))}, {seconds:g} s per rollout"
         + (f"; regenerate with `{command}`" if command else "") + ".",
@@ -142,6 +192,8 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         "### Overview", "", _overview(frames), ""]
     if skipped:
         parts += ["Not run: " + "; ".join(f"`{k}` ({v})" for k, v in skipped.items()) + ".", ""]
+    if compare is not None:
+        parts += [_comparison(frames, compare), ""]
     for suite in SUITE_ORDER:
         df = frames.get((suite, "nominal"))
         if df is not None and len(df):
@@ -204,6 +256,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--suites", nargs="+", choices=SUITE_ORDER, default=list(SUITE_ORDER))
     ap.add_argument("--dynamics", nargs="+", default=None, metavar="NAME", help="presets to run (default: all)")
     ap.add_argument("--from-csv", action="store_true", help="rebuild CARD.md from the folder's benchmark.csv")
+    ap.add_argument("--compare", default=None, metavar="FOLDER",
+                    help="show another controller's benchmark_summary.csv beside this one (e.g. policy/paper)")
     args = ap.parse_args(argv)
     folder = Path(args.folder)
     if not (folder / "policy.pt").exists():
@@ -224,7 +278,8 @@ def main(argv: list[str] | None = None) -> int:
         if unknown:
             ap.error(f"unknown dynamics preset {', '.join(unknown)}; choose from {', '.join(preset_names())}")
         frames, skipped = run_all(folder, args.seeds, args.seconds, args.suites, args.dynamics)
-    print(write_card(folder, frames, seconds=args.seconds, skipped=skipped, command=cmd))
+    print(write_card(folder, frames, seconds=args.seconds, skipped=skipped, command=cmd,
+                     compare=Path(args.compare) if args.compare else None))
     return 0
 
 

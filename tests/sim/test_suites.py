@@ -118,3 +118,23 @@ def test_bench_controller_cli_runs_a_suite(tmp_path, capsys):
     df = pd.read_csv(csv)
     assert len(df) == 20 and {"contact_kappa", "chance_agreement", "goals_met", "heading_drift_deg"} <= set(df.columns)
     assert main(["bench-controller", "--seeds", "0", "--policy", str(path)]) == 2
+
+
+def test_card_lists_config_changes_per_family_curve_and_comparison(tmp_path):
+    from dataclasses import asdict
+
+    from saytap_eval.sim.config import PPOConfig, wide_config
+
+    pd.DataFrame({"env_steps": [1e5, 2e5], "step_reward": [0.01, 0.02], "contact_agreement": [0.6, 0.7],
+                  "mean_episode_len": [300, 600], "contact_bound": [0.5, 0.6], "contact_trot": [0.7, 0.8]}
+                 ).to_csv(tmp_path / "progress.csv", index=False)
+    other = tmp_path / "paper"
+    other.mkdir()
+    frames = {("wide", "nominal"): _frame([{}, {"fell": True}])}
+    write_card(other, {("wide", "nominal"): _frame([{"fell": True}, {"fell": True}])}, meta={})
+    meta = {"config": asdict(wide_config()), "ppo": asdict(PPOConfig(entropy_coef=0.003)),
+            "init_from": {"checkpoint": "policy/paper/training/checkpoint.pt", "iterations": 1400, "env_steps": 17203200}}
+    text = write_card(tmp_path, frames, meta=meta, compare=other).read_text()
+    assert '`distribution`: `"wide"` (paper configuration: `"paper"`)' in text
+    assert "`entropy_coef`: `0.003` (paper configuration: `0.01`)" in text and "iteration 1400" in text
+    assert "| wide | nominal | 50% / 0% |" in text and "1/2 / 2/2" in text
