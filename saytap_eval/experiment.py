@@ -240,7 +240,7 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
     if cfg.simulate:
         from .closed_loop import add_closed_loop
 
-        records = add_closed_loop(records, out, cfg.sim_seconds, say=say)
+        records = add_closed_loop(records, out, cfg.sim_seconds, say=say, dynamics=cfg.sim_dynamics)
     summary = write_outputs(out, records, provenance)
     say(format_table(summary))
     say(f"results: {out}")

@@ -50,12 +50,6 @@ def test_run_dynamics_option_lists_and_rejects_bad_presets(tmp_path, capsys, mon
 
 def test_run_dynamics_reaches_the_closed_loop(tmp_path):
     pytest.importorskip("mujoco")
-    from dataclasses import fields
-
-    from saytap_eval.harness.config import RunConfig
-
-    if "sim_dynamics" not in {f.name for f in fields(RunConfig)}:
-        pytest.skip("RunConfig.sim_dynamics is not wired yet (harness/config.py, experiment.py)")
     out = tmp_path / "run"
     assert main(["run", "--interface", "ours", "--commands", "10", "--trials", "1", "--sim-seconds", "1",
                  "--dynamics", "damped", "--quiet", "--out", str(out), "--no-report"]) == 0

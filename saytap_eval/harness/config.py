@@ -24,6 +24,7 @@ class RunConfig:
         simulate: run accepted templates in the simulator (closed loop).
         sim_seconds: seconds per closed-loop rollout.
         structured: send each interface's JSON schema as ``response_format`` (saytap_eval/structured.py).
+        sim_dynamics: the closed loop's dynamics preset (saytap_eval/sim/dynamics.py).
     """
 
     interfaces: tuple[str, ...] = ("ours",)
@@ -37,6 +38,7 @@ class RunConfig:
     simulate: bool = True
     sim_seconds: float = 10.0
     structured: bool = False
+    sim_dynamics: str = "nominal"
 
     def identity(self) -> dict:
         """The fields that define the experiment; ``--resume`` refuses when any of them changed."""

@@ -58,10 +58,8 @@ def run_dynamics(args: argparse.Namespace, cfg):
     if args.dynamics == NOMINAL:
         return cfg
     check_dynamics(args.dynamics)
-    from dataclasses import fields, replace
+    from dataclasses import replace
 
-    if "sim_dynamics" not in {f.name for f in fields(cfg)}:
-        raise UsageError("run --dynamics is not wired yet: RunConfig has no sim_dynamics field")
     return replace(cfg, sim_dynamics=args.dynamics)
 
 
