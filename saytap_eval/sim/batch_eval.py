@@ -7,12 +7,35 @@ trials and over all executed ones. Time series go to ``sim_series.npz`` for the 
 
 from __future__ import annotations
 
+import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 from ..runfolder import trial_key
 from ..template import Template
+
+
+@contextmanager
+def _progress_bar():
+    """A bar over simulated control steps on an interactive stderr (the batch runs all templates at once)."""
+    if not sys.stderr.isatty():
+        yield None
+        return
+    from tqdm import tqdm
+
+    bar = tqdm(desc="closed loop", unit="step", file=sys.stderr, leave=False)
+
+    def update(done: int, horizon: int) -> None:
+        bar.total = horizon
+        bar.n = done
+        bar.refresh()
+
+    try:
+        yield update
+    finally:
+        bar.close()
 
 
 def simulate_records(records: list[dict], out: Path, seconds: float, say=print, policy=None, seed: int = 0,
@@ -27,8 +50,9 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
         f", dynamics {dynamics or 'nominal'}")
     templates = [Template.from_rows(records[i]["template"], records[i]["velocity"]) for i in todo]
     # one batched rollout (dynamics: a preset name of sim/dynamics.py; None or nominal is the toolkit's model)
-    results = simulate(templates, policy, seconds=seconds, seed=seed,
-                       dynamics=None if dynamics in (None, "nominal") else dynamics) if templates else []
+    with _progress_bar() as progress:
+        results = simulate(templates, policy, seconds=seconds, seed=seed, progress=progress,
+                           dynamics=None if dynamics in (None, "nominal") else dynamics) if templates else []
     steps = int(round(seconds * 50))
     vx = np.full((len(todo), steps), np.nan, dtype=np.float32)
     desired = np.zeros((len(todo), 4, steps), dtype=np.uint8)

@@ -117,18 +117,20 @@ def _one_torch_thread():
         torch.set_num_threads(before)
 
 
-def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0, dynamics=None) -> dict:
+def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0, dynamics=None,
+            progress=None) -> dict:
     """Run the batch and return the raw (N, ...) arrays: desired/realized (SayTap order), vx, pos, yaw, steps, status.
 
     Poses are read from ``env.state`` at the start of each step (FULLPHYSICS layout: time, qpos, qvel, ...;
     qpos[0:3] position, qpos[3:7] quaternion w, x, y, z), so a robot's last pose is never the pose the
-    environment resets a fallen robot to.
+    environment resets a fallen robot to. ``progress(done_steps, horizon)`` is called once a second of
+    simulated time, for a progress bar.
     """
     with _one_torch_thread():
-        return _rollout(templates, policy, seconds, seed, dynamics)
+        return _rollout(templates, policy, seconds, seed, dynamics, progress)
 
 
-def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: int, dynamics) -> dict:
+def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: int, dynamics, progress=None) -> dict:
     preset, _ = resolve_dynamics(dynamics)
     n, H = len(templates), int(round(seconds * CONTROL_HZ))
     env = _make_env(eval_config(num_envs=n, seed=seed), list(templates), preset)
@@ -159,6 +161,8 @@ def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: in
         status[live & info["unstable"]] = "unstable"
         status[live & info["fell"] & ~info["unstable"]] = "fell"
         alive &= ~info["fell"]
+        if progress is not None and ((k + 1) % CONTROL_HZ == 0 or k + 1 == H):
+            progress(k + 1, H)
         if not alive.any():
             break
     return {"desired": desired, "realized": realized, "vx": vx, "pos": pos, "yaw": yaw, "steps": steps,
@@ -197,7 +201,7 @@ def measure(raw: dict, templates: list[Template], dynamics_name: str = "nominal"
 
 
 def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0,
-             dynamics=None) -> list[SimResult]:
+             dynamics=None, progress=None) -> list[SimResult]:
     """Roll out every template at once (one robot each) for ``seconds``; never raises on a bad template.
 
     Args:
@@ -206,11 +210,12 @@ def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, s
         seconds: the horizon; contact metrics cover all of it.
         seed: initial-state noise (and the push schedule of the ``push`` preset).
         dynamics: a preset name or ``dynamics.Preset`` (None: the nominal model).
+        progress: called as ``progress(done_steps, horizon)`` once per simulated second.
     """
     preset, name = resolve_dynamics(dynamics)
     if not templates:
         return []
-    return measure(rollout(templates, policy, seconds, seed, preset), templates, name)
+    return measure(rollout(templates, policy, seconds, seed, preset, progress), templates, name)
 
 
 def plot(result: SimResult, path, title: str = "") -> None:

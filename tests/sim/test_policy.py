@@ -143,3 +143,13 @@ def test_each_preset_changes_the_rollout_and_is_deterministic_per_seed(name):
     if name == "push":  # per-robot push streams: a robot's pushes do not depend on its batch
         alone = simulate(ts[1:], policy, seconds=seconds, seed=1, dynamics=name)[0]
         assert alone.as_dict() == a[1].as_dict()
+
+
+def test_rollout_reports_progress_once_per_simulated_second():
+    from saytap_eval.sim.evaluate import simulate
+    from saytap_eval.sim.policy import MLPPolicy
+    from saytap_eval.sim.wide import build
+
+    calls = []
+    simulate([build("STAND_STILL", 20, 1.0)], MLPPolicy(), seconds=2.5, progress=lambda k, h: calls.append((k, h)))
+    assert calls == [(50, 125), (100, 125), (125, 125)]
