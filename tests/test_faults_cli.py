@@ -128,7 +128,7 @@ def test_ctrl_c_stops_within_2_s_keeps_answers_and_resume_finishes(tmp_path):
     ok = (200, {}, chat_body(CORRECT_OURS[1]))
     with ScriptedServer([ok], delay_s=0.4) as server:
         cmd = [sys.executable, "-m", "saytap_eval.cli", "run", "--model", "openai/fake", "--base-url", server.url,
-               "--commands", "1-4", "--trials", "5", "--concurrency", "2", "--no-sim", "--no-report", "--quiet",
+               "--commands", "1-8", "--trials", "5", "--concurrency", "2", "--no-sim", "--no-report", "--quiet",
                "--out", str(out)]
         env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
@@ -150,14 +150,14 @@ def test_ctrl_c_stops_within_2_s_keeps_answers_and_resume_finishes(tmp_path):
         assert took < 2.0, f"Ctrl-C took {took:.1f} s"
         assert "Traceback" not in err and f"--resume {out}" in err
         kept = read_trials(out)
-        assert 3 <= len(kept) < 20 and all(r.status == "ok" for r in kept)
+        assert 3 <= len(kept) < 40 and all(r.status == "ok" for r in kept)
         server.delay_s = 0
         server.requests.clear()
         assert main(["run", "--quiet", "--no-report", "--resume", str(out)]) == 0
-        assert len(server.requests) == 20 - len(kept)
+        assert len(server.requests) == 40 - len(kept)
     recs = read_trials(out)
-    assert sorted((r.command, r.trial) for r in recs) == [(c, t) for c in range(1, 5) for t in range(5)]
-    assert json.loads((out / "summary.json").read_text())["interfaces"]["ours"]["basic"]["trials"] == 20
+    assert sorted((r.command, r.trial) for r in recs) == [(c, t) for c in range(1, 9) for t in range(5)]
+    assert json.loads((out / "summary.json").read_text())["interfaces"]["ours"]["basic"]["trials"] == 40
 
 
 # 12. regression failures say what moved -------------------------------------------------------

@@ -197,8 +197,13 @@ def test_a_stalled_server_costs_at_most_the_trial_budget():
 
 @pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "1e9", "soon"])
 def test_bad_timeout_is_exit_2(tmp_path, capsys, value):
-    assert main(live("http://127.0.0.1:9/v1", tmp_path / "r", "--timeout", value)) == 2
+    try:
+        code = main(live("http://127.0.0.1:9/v1", tmp_path / "r", "--timeout", value))
+    except SystemExit as exc:  # not a number at all: argparse's own usage error, also exit 2
+        code = exc.code
+    assert code == 2
     assert "--timeout" in no_traceback(capsys).err
+    assert not (tmp_path / "r").exists()
 
 
 def test_timeout_reaches_the_provider(tmp_path):
