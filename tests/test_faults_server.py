@@ -93,7 +93,8 @@ def test_404_on_every_request_exits_3_with_a_summary_and_is_not_retried(tmp_path
     assert f"the first {STOP_AFTER_FAILURES} trials all failed" in err and "HTTP 404" in err
     # one request per trial (no retries), then the run stops; the one worker may have begun one more
     assert STOP_AFTER_FAILURES <= sent <= STOP_AFTER_FAILURES + 1
-    assert len(records(tmp_path / "r")) == sent
+    # every finished trial is kept; a request still in flight when the run stopped is not a trial yet
+    assert STOP_AFTER_FAILURES <= len(records(tmp_path / "r")) <= sent
 
 
 def test_a_short_run_whose_every_trial_failed_exits_3(tmp_path, capsys):
