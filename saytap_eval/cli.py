@@ -91,9 +91,8 @@ def _cmd_interfaces(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .interfaces import names
-
     from .harness.validate import EXIT_CODES_HELP
+    from .interfaces import names
 
     # plain text for the terminal: the docstring's reST markup would show as ``...``
     p = argparse.ArgumentParser(prog="saytap-eval", description="Evaluate language-to-gait interfaces the way "
@@ -142,7 +141,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"saytap-eval: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except (ToolError, PluginError) as exc:
-        print(f"\nsaytap-eval: error: {exc}", file=sys.stderr)
+        # on a terminal a progress bar may hold the line: start a fresh one
+        print(f"{chr(10) if sys.stderr.isatty() else ''}saytap-eval: error: {exc}", file=sys.stderr)
         return EXIT_TOOL
     except KeyboardInterrupt:
         print("saytap-eval: interrupted; results written so far are kept", file=sys.stderr)
