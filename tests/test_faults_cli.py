@@ -126,7 +126,7 @@ def test_run_identity_holds_the_versions(tmp_path):
 def test_ctrl_c_stops_within_2_s_keeps_answers_and_resume_finishes(tmp_path):
     out = tmp_path / "r"
     ok = (200, {}, chat_body(CORRECT_OURS[1]))
-    with ScriptedServer([ok], delay_s=0.4) as server:
+    with ScriptedServer([ok], delay_s=1.0) as server:
         cmd = [sys.executable, "-m", "saytap_eval.cli", "run", "--model", "openai/fake", "--base-url", server.url,
                "--commands", "1-8", "--trials", "5", "--concurrency", "2", "--no-sim", "--no-report", "--quiet",
                "--out", str(out)]
