@@ -9,7 +9,8 @@ into a temporary folder, then times
    Python, torch, mujoco, the model and the policy, then a one-robot rollout).
 
 Both include process start-up, as a user would see it; the batched run is timed before and after
-the single runs and averaged. Reported: rollouts per second of each, and their ratio. Example: ``nice -n 19 python bench/simulate_bench.py --templates 100 --seconds 10``.
+the single runs and averaged. Reported: rollouts per second of each, and their ratio. Example:
+``nice -n 19 python bench/simulate_bench.py --templates 100 --seconds 10``.
 """
 
 from __future__ import annotations

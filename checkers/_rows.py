@@ -97,7 +97,8 @@ def all_step(t, feet=SAYTAP_FOOT_ORDER) -> str | None:
     still = [f for f in feet if not steps(row(t, f))]
     if not still:
         return None
-    return f"{', '.join(still)} never {'lift' if len(still) > 1 else 'lifts'} and {'land' if len(still) > 1 else 'lands'}: every foot must step in this gait"
+    lift, land = ("lift", "land") if len(still) > 1 else ("lifts", "lands")
+    return f"{', '.join(still)} never {lift} and {land}: every foot must step in this gait"
 
 
 def liftoffs(r: np.ndarray) -> int:

@@ -21,8 +21,7 @@ whole cycle; a suspension run counts only when it lasts at least 2 steps.
 from __future__ import annotations
 
 from . import Verdict, bad, checker, ok
-from ._rows import (all_step, apart, first, interleaved, same_step_count, suspension_share, together,
-                    velocity_is)
+from ._rows import all_step, apart, first, interleaved, same_step_count, suspension_share, together, velocity_is
 
 BOUND_SUSPENSION = 0.25
 """Least share of a bound's cycle with all four feet off the ground (the prompt's definition)."""

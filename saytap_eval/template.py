@@ -44,7 +44,7 @@ class Template:
         object.__setattr__(self, "velocity", float(self.velocity))
 
     @classmethod
-    def from_rows(cls, rows: list[str] | tuple[str, ...], velocity: float = 0.0) -> "Template":
+    def from_rows(cls, rows: list[str] | tuple[str, ...], velocity: float = 0.0) -> Template:
         """Build from four strings of '0'/'1' in FL, FR, RL, RR order."""
         if len(rows) != 4:
             raise TemplateError(f"expected 4 rows, got {len(rows)}")

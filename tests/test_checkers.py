@@ -2,8 +2,8 @@
 
 import pytest
 
-from saytap_eval.checkers import names, run_checker
 from handwritten.answers import BOUND, ONE, PACE, STAND, TROT, ZERO, lift
+from saytap_eval.checkers import names, run_checker
 from saytap_eval.commands import all_commands, get_command
 from saytap_eval.template import Template
 
@@ -135,8 +135,9 @@ def test_bound_needs_a_quarter_of_the_cycle_in_flight():
 
 
 def test_one_column_blips_are_not_steps():
-    from saytap_eval.checkers._rows import debounce, liftoffs, steps
     import numpy as np
+
+    from saytap_eval.checkers._rows import debounce, liftoffs, steps
 
     blip = np.array([1] * 12 + [0] + [1] * 13)
     assert not steps(blip) and liftoffs(blip) == 0

@@ -2,7 +2,7 @@
 
 import pytest
 
-from handwritten.answers import CORRECT_OURS, GAIT_ANSWERS, MALFORMED, PHASE_ANSWERS, SINUSOID_ANSWERS, ours, TROT
+from handwritten.answers import CORRECT_OURS, GAIT_ANSWERS, MALFORMED, PHASE_ANSWERS, SINUSOID_ANSWERS, TROT, ours
 from saytap_eval import interfaces
 from saytap_eval.commands import all_commands, get_command
 from saytap_eval.evaluate import derive_seed, evaluate
@@ -85,7 +85,8 @@ def test_malformed_reasons_say_what_is_wrong():
 
 def test_parser_reads_fenced_and_bare_answers_alike():
     cmd = get_command(10)
-    assert evaluate("ours", cmd, ours(0.5, TROT, prose=True)).template == evaluate("ours", cmd, ours(0.5, TROT, prose=False)).template
+    with_prose = evaluate("ours", cmd, ours(0.5, TROT, prose=True)).template
+    assert with_prose == evaluate("ours", cmd, ours(0.5, TROT, prose=False)).template
 
 
 @pytest.mark.parametrize("cid,text,expected", PHASE_ANSWERS)
@@ -98,7 +99,8 @@ def test_phase_examples_compile_to_the_prompt_templates():
     """The phase prompt's three examples are the SayTap examples in Hz / offset / duty (issue 12)."""
     import numpy as np
 
-    from saytap_eval.interfaces import ours as ours_iface, phase
+    from saytap_eval.interfaces import ours as ours_iface
+    from saytap_eval.interfaces import phase
 
     for ex, saytap in zip(phase.EXAMPLES, ours_iface.EXAMPLES):
         assert ex["input"] == saytap["input"] and ex["velocity"] == saytap["velocity"]

@@ -5,8 +5,15 @@ import json
 import pandas as pd
 import pytest
 
-from saytap_eval.harness.summary import (costs, load_prices, mcnemar_exact, paired_comparison, pass_k, scores_frame,
-                                         summarize)
+from saytap_eval.harness.summary import (
+    costs,
+    load_prices,
+    mcnemar_exact,
+    paired_comparison,
+    pass_k,
+    scores_frame,
+    summarize,
+)
 
 
 def rec(iface, cid, trial, verdict, tokens=(100, 10), model="m1", **extra):

@@ -113,7 +113,8 @@ def _comparison(frames: dict[tuple[str, str], pd.DataFrame], other: Path) -> str
         return ""
     theirs = {(r["suite"], r["dynamics"]): r for r in pd.read_csv(path).to_dict("records")}
     lines = [f"## Compared with `{other}`", "",
-             "| suite | dynamics | goals met (this / that) | agreement | kappa | swing recall | falls |", "|---|---|---|---|---|---|---|"]
+             "| suite | dynamics | goals met (this / that) | agreement | kappa | swing recall | falls |",
+             "|---|---|---|---|---|---|---|"]
     for key, df in frames.items():
         if not len(df) or key not in theirs:
             continue

@@ -243,15 +243,24 @@ def cmd_train(args: argparse.Namespace) -> int:
     from .train import train
 
     require("rsl_rl", "train", "saytap-eval train")  # one line naming the extra, before any simulation
-    if args.envs < 1 or args.iterations < 1:
-        raise UsageError("--envs and --iterations must be at least 1")
+    from ..harness.validate import number
+
+    number(args.envs, "--envs", 1, 65536, integer=True)
+    number(args.iterations, "--iterations", 1, 10**7, integer=True)
+    if args.max_minutes is not None:
+        number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
+    if args.entropy_coef is not None:
+        number(args.entropy_coef, "--entropy-coef", 0, 1)
     if args.init_from and not Path(args.init_from).is_file():
         raise UsageError(f"--init-from: no checkpoint at {args.init_from}")
+    ppo = PPOConfig(bf16=args.bf16)
+    if args.entropy_coef is not None:
+        ppo = replace(ppo, entropy_coef=args.entropy_coef)
     sim = replace(default_config(), seed=args.seed, distribution=args.distribution,
                   dynamics_randomization=not args.no_dynamics_randomization)
     train(Path(args.out), args.envs, args.iterations, resume=args.resume, torch_threads=args.torch_threads,
           say=lambda msg: print(msg, flush=True), sim=sim, max_minutes=args.max_minutes,
-          checkpoint_every=args.checkpoint_every, ppo=replace(PPOConfig(bf16=args.bf16), **({} if args.entropy_coef is None else {"entropy_coef": args.entropy_coef})),
+          checkpoint_every=args.checkpoint_every, ppo=ppo,
           init_from=Path(args.init_from) if args.init_from else None)
     return EXIT_OK
 
@@ -263,9 +272,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
         print(dynamics_listing())
         return EXIT_OK
     dynamics = check_dynamics(args.dynamics)
+    from ..harness.validate import MAX_SIM_SECONDS, number
+
     seeds = DEFAULT_SEEDS[args.suite] if args.seeds is None else args.seeds
-    if seeds < 1 or args.seconds <= 0:
-        raise UsageError("--seeds must be at least 1 and --seconds positive")
+    number(seeds, "--seeds", 1, 100, integer=True)
+    number(args.seconds, "--seconds", 0, MAX_SIM_SECONDS, lo_open=True)  # nan or 1e8: exit 2, not MemoryError
     policy = load_policy(args.policy)
     try:
         df = run_benchmark(policy, suite=args.suite, seeds=seeds, seconds=args.seconds, dynamics=dynamics)

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .dynamics import Randomization
-
 from .a1 import DEFAULT_POSE  # noqa: F401  (re-exported: the pose is an A1 fact, see a1.py)
+from .dynamics import Randomization
 
 
 @dataclass(frozen=True)
@@ -58,7 +57,7 @@ class SimConfig:
     distribution: str = "paper"
     dynamics_randomization: bool = False
     randomization: Randomization = field(default_factory=Randomization)
-    rewards: "RewardScales" = field(default_factory=lambda: RewardScales())
+    rewards: RewardScales = field(default_factory=lambda: RewardScales())
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..constants import MENAGERIE_FOOT_ORDER
-from .a1 import ACT_DIM, OBS_DIM
+from .a1 import ACT_DIM, OBS_DIM  # noqa: F401  (ACT_DIM re-exported for policy.py)
 
 _SWAP_FEET = [MENAGERIE_FOOT_ORDER.index(f) for f in ("FL", "FR", "RL", "RR")]  # new slot i holds mirrored foot
 assert [MENAGERIE_FOOT_ORDER[i] for i in _SWAP_FEET] == ["FL", "FR", "RL", "RR"]

@@ -149,3 +149,15 @@ def test_simulate_with_a_preset(tmp_path, policy_file, capsys):
     assert main(["simulate", "--template", str(tpl), "--dynamics", "damped", "--seconds", "1", "--json",
                  "--policy", policy_file]) in (0, 1)
     assert json.loads(capsys.readouterr().out)["dynamics"] == "damped"
+
+
+@pytest.mark.parametrize("argv", [["bench-controller", "--seconds", "nan"], ["bench-controller", "--seconds", "1e8"],
+                                  ["bench-controller", "--seeds", "0"], ["train", "--envs", "0"],
+                                  ["train", "--iterations", "-3"], ["train", "--max-minutes", "inf"]])
+def test_bench_and_train_numbers_are_checked_before_any_work(argv, capsys, tmp_path):
+    from saytap_eval.cli import main
+
+    assert main(argv + (["--out", str(tmp_path / "t")] if argv[0] == "train" else [])) == 2
+    err = capsys.readouterr().err
+    assert argv[1] in err and "Traceback" not in err
+    assert not (tmp_path / "t").exists()

@@ -86,10 +86,10 @@ def test_card_is_generated_from_frames_and_keeps_the_learning_curve(tmp_path):
 
 def test_card_rebuilds_from_its_csv(tmp_path):
     pytest.importorskip("torch")
+    import torch
+
     from saytap_eval.sim.card import main
     from saytap_eval.sim.policy import HIDDEN, build_mlp
-
-    import torch
 
     torch.save({"mlp": build_mlp().state_dict(), "hidden": list(HIDDEN), "meta": {"iterations": 7}}, tmp_path / "policy.pt")
     write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta={})
