@@ -80,4 +80,4 @@ def run_checker(name: str, template: Any, params: dict[str, Any] | None = None) 
     return get_checker(name)(template, **(params or {}))
 
 
-from . import extended, gaits, special, stance  # noqa: E402,F401  (registration side effect)
+from . import gaits, stance, special, extended  # noqa: E402,F401,I001  (registration side effect, in registry order)

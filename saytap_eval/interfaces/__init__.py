@@ -80,4 +80,4 @@ def _load_plugins() -> None:
     load_interfaces()
 
 
-from . import gait, ours, phase, sinusoid  # noqa: E402,F401  (registration side effect)
+from . import ours, gait, sinusoid, phase  # noqa: E402,F401,I001  (registration side effect, in registry order)
