@@ -140,8 +140,8 @@ class Randomization:
     nominal_share: float = 0.3
 
 
-def draw(rng: np.random.Generator, r: Randomization, kp: float, kd: float) -> Dynamics:
-    """One random variant (gains included through kp/kd offsets chosen by the caller)."""
+def draw(rng: np.random.Generator, r: Randomization) -> Dynamics:
+    """One random variant of the physics; the caller draws the servo gains (App. D ranges)."""
     lo, hi = r.damping
     d = float(lo + (hi - lo) * rng.uniform() ** r.damping_power)
     return Dynamics(

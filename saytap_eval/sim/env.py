@@ -123,7 +123,7 @@ class A1Env:
         r, g = cfg.randomization, np.random.default_rng([cfg.seed, 1])
         models, variants = [], []
         for k in range(r.bank):
-            v = dyn.PRESETS["nominal"] if k < round(r.nominal_share * r.bank) else dyn.draw(g, r, cfg.kp, cfg.kd)
+            v = dyn.PRESETS["nominal"] if k < round(r.nominal_share * r.bank) else dyn.draw(g, r)
             kp, kd = cfg.kp + g.uniform(*cfg.kp_range), cfg.kd + g.uniform(*cfg.kd_range)
             models.append(dyn.apply(copy.copy(self.model), v, kp, kd, TORQUE_LIMIT))
             variants.append(v)
