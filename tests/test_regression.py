@@ -20,7 +20,7 @@ def test_shipped_recordings_cover_the_whole_experiment():
     assert manifest["provider"] == "local" and len(manifest["gguf_sha256"]) == 64 and manifest["temperature"] == 0.5
     lines = [json.loads(x) for x in (folder / "answers.jsonl").read_text().splitlines()]
     keys = {(r["interface"], r["command"], r["trial"]) for r in lines}
-    assert len(keys) == 3 * 30 * 5
+    assert len(keys) == 4 * 30 * 5  # ours, gait, sinusoid, phase
     assert len({r["seed"] for r in lines}) == len(lines)  # five trials = five distinct requests
 
 
