@@ -138,8 +138,8 @@ def test_replaying_all_interfaces_takes_those_the_set_has_recorded(tmp_path, cap
     out = tmp_path / "free"
     assert main(["run", "--interface", "all", "--commands", "1", "--trials", "1", "--no-sim", "--no-report",
                  "--quiet", "--out", str(out)]) == 0
-    assert "no recorded answers for interface phase" in capsys.readouterr().err
-    assert list(json.loads((out / "summary.json").read_text())["interfaces"]) == ["ours", "gait", "sinusoid"]
+    assert "no recorded answers for interface" not in capsys.readouterr().err  # the set has all four
+    assert list(json.loads((out / "summary.json").read_text())["interfaces"]) == ["ours", "gait", "sinusoid", "phase"]
     # nothing structured is recorded yet: the run stops (exit 3) naming the missing request
     assert main(["run", "--interface", "all", "--structured", "--commands", "1", "--trials", "1", "--no-sim",
                  "--no-report", "--quiet", "--out", str(tmp_path / "structured")]) == 3
