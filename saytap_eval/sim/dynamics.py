@@ -182,5 +182,3 @@ class Pushes:
             self.timers[i] = g.uniform(*self.interval_s)
         return out
 
-
-Preset = Dynamics  # the name the measurement code uses for a named variant

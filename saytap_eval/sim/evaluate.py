@@ -209,7 +209,7 @@ def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, s
         policy: the controller.
         seconds: the horizon; contact metrics cover all of it.
         seed: initial-state noise (and the push schedule of the ``push`` preset).
-        dynamics: a preset name or ``dynamics.Preset`` (None: the nominal model).
+        dynamics: a preset name or ``dynamics.Dynamics`` (None: the nominal model).
         progress: called as ``progress(done_steps, horizon)`` once per simulated second.
     """
     preset, name = resolve_dynamics(dynamics)

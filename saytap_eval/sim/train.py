@@ -4,7 +4,8 @@ PPO settings are legged_gym's (``config.PPOConfig``: lr 1e-3 adaptive with desir
 4 mini-batches, 24 steps per env, gamma 0.99, lambda 0.95, clip 0.2, entropy 0.01, value coef 1,
 grad norm 1, init std 1). torch's threads are set explicitly: with torch's default 2 threads a PPO
 update slowed 15-50x here whenever the other core was busy. ``PPOConfig.bf16`` runs the update under
-CPU bf16 autocast (fp32 master weights and optimizer; the CPU's AMX units make it about 2x faster).
+CPU bf16 autocast (fp32 master weights and optimizer); measured here it was slower (2.9 s vs 1.2 s
+per update at 512 robots, bench/RESULTS.md), so it is off by default.
 A run may start from another run's checkpoint (``init_from``: controller v2 is fine-tuned from the
 paper controller); progress.csv then counts this run's iterations and meta.json names the start.
 """
