@@ -102,6 +102,20 @@ def labelled_block(text: str) -> tuple[dict[str, str], str | None]:
     return dict(block), None
 
 
+_NUMBER_RE = re.compile(rf"{_NUM}(?:[eE][-+]?\d+)?")
+
+
+def read_numbers(foot: str, raw: str, names: str) -> tuple[list[float], str | None]:
+    """The numbers of one labelled row (commas count as spaces): exactly one per word of ``names``.
+
+    Returns the values and None, or ([], a reason naming the row and the expected form).
+    """
+    nums = _NUMBER_RE.findall(raw.replace(",", " "))
+    if len(nums) != len(names.split()):
+        return [], f"row {foot} needs {len(names.split())} numbers {names!r}; got {raw!r}"
+    return [float(x) for x in nums], None
+
+
 def parse_labelled(text: str, key: str, read_row, check=None) -> ParseResult:
     """The shape every row-per-foot format shares: four labelled rows, then the velocity.
 

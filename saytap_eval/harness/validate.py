@@ -121,15 +121,7 @@ def check_baseline_paths(baseline: str | None, write_baseline: str | None) -> No
             raise UsageError(f"--baseline {p}:{exc.lineno}: not valid JSON ({exc.msg})") from None
         if not isinstance(body, dict) or not isinstance(body.get("interfaces"), dict):
             raise UsageError(f"--baseline {p}: not a baseline (no 'interfaces' object); write one with --write-baseline")
-    if write_baseline:
-        p = Path(write_baseline)
-        if p.is_dir():
-            raise UsageError(f"--write-baseline {p}: is a folder; give a file name")
-        parent = p.parent if str(p.parent) else Path(".")
-        if not parent.is_dir():
-            raise UsageError(f"--write-baseline {p}: the folder {parent} does not exist")
-        if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
-            raise UsageError(f"--write-baseline {p}: not writable")
+    check_output_file(write_baseline, "--write-baseline")
 
 
 PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg")

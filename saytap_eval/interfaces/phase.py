@@ -23,12 +23,11 @@ Compilation into a 4 x T template at 50 Hz (paper Sec. 3: one column per control
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 
 from ..constants import CONTROL_HZ, MAX_T, SAYTAP_FOOT_ORDER, VELOCITIES
-from ..parsing import ParseResult, parse_labelled
+from ..parsing import ParseResult, parse_labelled, read_numbers
 from ..template import Template, TemplateError
 from . import Interface, register
 
@@ -45,7 +44,6 @@ EXAMPLES = [
     {"input": "Pace backward fast", "velocity": -1.0, "params": {
         "FL": "3.85 0 0.69", "FR": "3.85 0.3 0.69", "RL": "3.85 0 0.69", "RR": "3.85 0.3 0.69"}},
 ]
-_NUM = re.compile(r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?")
 
 
 def check_params(foot: str, freq: float, offset: float, duty: float) -> str | None:
@@ -62,11 +60,8 @@ def check_params(foot: str, freq: float, offset: float, duty: float) -> str | No
 
 
 def _read_row(foot: str, raw: str) -> tuple[list[float], str | None]:
-    nums = _NUM.findall(raw.replace(",", " "))
-    if len(nums) != 3:
-        return [], f"row {foot} needs three numbers 'frequency offset duty'; got {raw!r}"
-    values = [float(x) for x in nums]
-    return values, check_params(foot, *values)
+    values, error = read_numbers(foot, raw, "frequency offset duty")
+    return values, error or check_params(foot, *values)
 
 
 def parse(text: str) -> ParseResult:

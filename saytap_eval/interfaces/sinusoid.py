@@ -8,12 +8,10 @@ example parameters approximately. It is configurable through ``SINUSOID_T``.
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 
 from ..constants import SAYTAP_FOOT_ORDER, VELOCITIES
-from ..parsing import ParseResult, parse_labelled
+from ..parsing import ParseResult, parse_labelled, read_numbers
 from ..template import Template
 from . import Interface, register
 
@@ -26,14 +24,12 @@ EXAMPLES = [
     {"input": "Pace backward fast", "velocity": -1.0, "params": {
         "FL": "0.5 8.9 0.58", "FR": "0.5 7 0.58", "RL": "0.5 8.9 0.58", "RR": "0.5 7 0.58"}},
 ]
-_NUM = re.compile(r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?")
 
 
 def _read_row(foot: str, raw: str) -> tuple[list[float], str | None]:
-    nums = _NUM.findall(raw.replace(",", " "))
-    if len(nums) != 3:
-        return [], f"row {foot} needs three numbers 'a b c'; got {raw!r}"
-    values = [float(x) for x in nums]
+    values, error = read_numbers(foot, raw, "a b c")
+    if error:
+        return values, error
     if not np.isfinite(values).all():
         return values, f"row {foot}: sinusoid parameters must be finite numbers"
     return values, None

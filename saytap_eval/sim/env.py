@@ -159,12 +159,13 @@ class A1Env:
             counts[g] += 1
             self._assign(int(i), wide.draw(self.cfg.distribution, self.families[g], self.rng), g)
 
-    def _reset_rngs(self, idx: np.ndarray):
-        """Initial-state noise: one stream in training; per template in evaluation, so that a template's
-        rollout does not depend on which other templates share its batch."""
+    def _reset_rngs(self, idx: np.ndarray, *stream: int):
+        """Initial-state noise (and, with ``stream`` 2, push schedules): one generator in training; per
+        template in evaluation, so that a template's rollout does not depend on which other templates
+        share its batch."""
         if self.fixed is None:
             return [self.rng] * len(idx)
-        return [np.random.default_rng([self.cfg.seed, _template_seed(self.fixed[int(i)])]) for i in idx]
+        return [np.random.default_rng([self.cfg.seed, _template_seed(self.fixed[int(i)]), *stream]) for i in idx]
 
     def reset(self, idx: np.ndarray) -> None:
         if len(idx) == 0:
@@ -185,12 +186,7 @@ class A1Env:
                 self.model_idx[int(i)] = int(p)
         self._resample(idx)
         if self.pushes is not None:
-            self.pushes.reset(idx, self._push_rngs(idx))
-
-    def _push_rngs(self, idx: np.ndarray):
-        if self.fixed is None:
-            return [self.rng] * len(idx)
-        return [np.random.default_rng([self.cfg.seed, _template_seed(self.fixed[int(i)]), 2]) for i in idx]
+            self.pushes.reset(idx, self._reset_rngs(idx, 2))
 
     # -- observation --------------------------------------------------------------------------
     def _kinematics(self):
