@@ -49,3 +49,30 @@ def test_missing_file_and_dead_server_are_fatal(tmp_path, fake_llama):
     gguf.write_bytes(b"x")
     with pytest.raises(FatalProviderError, match="exited with status 7"):
         LocalProvider(gguf, startup_timeout_s=30)
+
+
+def test_native_llama_server_gets_the_python_servers_sampling_and_openai_schema_form(tmp_path):
+    """``--llama-server PATH``: the binary's flags, llama-cpp-python's defaults on the wire, its version in describe()."""
+    import json
+
+    from saytap_eval.harness.local import PY_SERVER_SAMPLING
+
+    gguf = tmp_path / "tiny.gguf"
+    gguf.write_bytes(b"GGUF fake weights")
+    schema = {"type": "json_schema", "json_schema": {"name": "x", "schema": {"type": "object"}}}
+    with LocalProvider(gguf, startup_timeout_s=30, server=str(Path(FAKE) / "llama-server")) as p:
+        pid = p._proc.pid
+        echo = json.loads(p.complete(ChatRequest("m", "Input: Trot", 0.5, 32, seed=5, trial=0, response_format=schema)).text)
+        desc = p.describe()
+    assert echo["seed"] == 5 and echo["repeat_penalty"] == PY_SERVER_SAMPLING["repeat_penalty"] == 1.1
+    assert echo["response_format"]["type"] == "json_schema"  # llama-server takes OpenAI's form
+    assert "llama-server, version: 9999 (fake)" in desc["endpoint"] and desc["sampling"] == PY_SERVER_SAMPLING
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)
+
+
+def test_native_server_that_is_not_executable_is_fatal(tmp_path):
+    gguf = tmp_path / "x.gguf"
+    gguf.write_bytes(b"x")
+    with pytest.raises(FatalProviderError, match="--llama-server .* not an executable file"):
+        LocalProvider(gguf, server=str(tmp_path / "nope"))

@@ -92,3 +92,13 @@ def test_request_carries_seed_temperature_and_prompt():
     body = json.loads(calls[0].content)
     assert body["seed"] == 11 and body["temperature"] == 0.5 and body["max_tokens"] == 64
     assert body["messages"] == [{"role": "user", "content": "Input: Trot"}]
+
+
+def test_extra_body_goes_on_the_wire_but_never_replaces_the_requests_fields():
+    import json
+
+    p, calls = provider([httpx.Response(200, json=chat_body("ok"))], extra_body={"top_k": 40, "temperature": 9.0})
+    p.complete(REQ)
+    body = json.loads(calls[0].content)
+    assert body["top_k"] == 40 and body["temperature"] == 0.5 and body["seed"] == 11
+    assert p.describe()["extra_body"] == {"top_k": 40, "temperature": 9.0}

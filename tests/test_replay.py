@@ -50,6 +50,24 @@ def test_empty_answers_are_never_recorded(tmp_path):
     assert len(ReplayProvider(folder=tmp_path / "rec")) == 1
 
 
+def test_a_later_session_with_other_provenance_is_added_to_the_manifest_not_over_it(tmp_path):
+    first = {"model": "m", "endpoint": "llama_cpp.server", "gguf_sha256": "abc"}
+    later = dict(first, endpoint="llama-server, version: 1")
+    RecordingWriter(tmp_path / "rec", first).close()
+    same = RecordingWriter(tmp_path / "rec", first)  # same provenance: the manifest is unchanged, lines unmarked
+    same.write(ChatRequest("m", "p", 0.5, 256, 1, 0), Completion(text="Output: 0"), {})
+    same.close()
+    for _ in range(2):  # the second time reuses addition 1 instead of appending it again
+        rec = RecordingWriter(tmp_path / "rec", later)
+        rec.write(ChatRequest("m", "p", 0.5, 256, 1, 1), Completion(text="Output: 1"), {})
+        rec.close()
+    manifest = json.loads((tmp_path / "rec" / "manifest.json").read_text())
+    assert manifest["endpoint"] == "llama_cpp.server" and len(manifest["additions"]) == 1
+    assert manifest["additions"][0]["endpoint"] == "llama-server, version: 1"
+    lines = [json.loads(x) for x in (tmp_path / "rec" / "answers.jsonl").read_text().splitlines()]
+    assert [ln.get("provenance") for ln in lines] == [None, 1, 1]
+
+
 def _user_set(cwd, name):
     """A user's recording set under ./results/recordings, recorded from the fake (sorts before the shipped one)."""
     from saytap_eval.paths import recordings_dir

@@ -87,6 +87,9 @@ class OpenAIProvider(Provider):
         timeout_s: the longest one HTTP attempt may take (cut to what is left of the trial's budget).
         retry: attempts and the per-trial time budget.
         transport: an httpx transport, for tests.
+        extra_body: server-specific sampling fields sent with every request (llama.cpp's ``top_k``,
+            ``repeat_penalty``...); they never replace the request's own fields and are not part of
+            the recording key, so a provider that sets them says so in :meth:`describe`.
     """
 
     name = "openai"
@@ -95,8 +98,9 @@ class OpenAIProvider(Provider):
 
     def __init__(self, model: str, base_url: str = "https://api.openai.com/v1", api_key_env: str | None = "OPENAI_API_KEY",
                  timeout_s: float = DEFAULT_TIMEOUT_S, retry: RetryPolicy = RetryPolicy(),
-                 transport: httpx.BaseTransport | None = None, sleep=time.sleep):
+                 transport: httpx.BaseTransport | None = None, sleep=time.sleep, extra_body: dict | None = None):
         self.model = model
+        self.extra_body = dict(extra_body or {})
         self.base_url = base_url.rstrip("/")
         self.api_key_env = api_key_env
         self.timeout_s = timeout_s
@@ -111,7 +115,10 @@ class OpenAIProvider(Provider):
             raise FatalProviderError(f"--base-url {base_url!r} is not a valid URL ({exc})") from None
 
     def describe(self) -> dict:
-        return {"provider": self.name, "base_url": self.base_url, "model": self.model, "api_key_env": self.api_key_env}
+        out = {"provider": self.name, "base_url": self.base_url, "model": self.model, "api_key_env": self.api_key_env}
+        if self.extra_body:
+            out["extra_body"] = dict(self.extra_body)
+        return out
 
     def _where(self) -> str:
         return f"model {self.model!r} at {self.base_url}"
@@ -120,7 +127,8 @@ class OpenAIProvider(Provider):
         return redact(resp.text[:BODY_SNIPPET * 4], self._secrets)[:BODY_SNIPPET]
 
     def complete(self, request: ChatRequest) -> Completion:
-        body = dict(request.canonical(), model=self.model, seed=request.seed, n=1)
+        body = dict(self.extra_body)
+        body.update(request.canonical(), model=self.model, seed=request.seed, n=1)
         if body.get("response_format") is not None:  # the JSON schema in the form this server takes
             from ..structured import wire_format
 

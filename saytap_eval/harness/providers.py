@@ -13,6 +13,7 @@ from __future__ import annotations
 import abc
 import hashlib
 import json
+import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable, Mapping
@@ -135,10 +136,14 @@ class LocalOptions:
 
     gguf: str | None = option(None, "--gguf", "GGUF file for --model local/<name>")
     log_path: str = option("llama_server.log", "--server-log", "where the llama.cpp server's output goes")
+    server: str | None = option(None, "--llama-server", "llama.cpp's llama-server binary to serve the GGUF "
+                                "(None: python -m llama_cpp.server); much faster with --structured")
 
     def check(self) -> None:
         if not self.gguf:
             raise ValueError("--model local/<name> needs --gguf FILE")
+        if self.server is not None and not (os.path.isfile(self.server) and os.access(self.server, os.X_OK)):
+            raise ValueError(f"--llama-server {self.server}: not an executable file")
 
 
 @dataclass(frozen=True)
@@ -234,7 +239,7 @@ def _make_openai(model: str, opts: OpenAIOptions) -> Provider:
 def _make_local(model: str, opts: LocalOptions) -> Provider:
     from .local import LocalProvider
 
-    return LocalProvider(opts.gguf, log_path=Path(opts.log_path))
+    return LocalProvider(opts.gguf, log_path=Path(opts.log_path), server=opts.server)
 
 
 def _make_replay(name: str, opts: ReplayOptions) -> Provider:

@@ -22,6 +22,29 @@ from pathlib import Path
 from ..paths import recordings_dir, shipped_recordings_dir
 from .providers import ChatRequest, Completion, FatalProviderError, Provider
 
+MANIFEST_NOTE = "Genuine model outputs captured by saytap-eval run --record. Do not edit by hand."
+_BOOKKEEPING = ("created", "note", "additions")
+
+
+def _merge_manifest(old: dict, provenance: dict, now: str) -> tuple[dict, int]:
+    """Add a later recording session's provenance to a set's manifest without losing the first one.
+
+    The top level stays the provenance of the set's first answers. A session whose provenance
+    differs (another server build, say) is appended to ``additions`` once, and its answer lines
+    carry ``provenance: i`` (the i-th addition, from 1); lines without the field are the top level's.
+
+    Returns:
+        The manifest to write and the index the new answer lines get (0: the top level).
+    """
+    if {k: v for k, v in old.items() if k not in _BOOKKEEPING} == provenance:
+        return old, 0
+    additions = list(old.get("additions", []))
+    for i, add in enumerate(additions, start=1):
+        if {k: v for k, v in add.items() if k != "created"} == provenance:
+            return old, i
+    additions.append(dict(provenance, created=now))
+    return dict(old, additions=additions), len(additions)
+
 
 class RecordingWriter:
     """Appends answers to a recording set, one flushed line each."""
@@ -30,11 +53,11 @@ class RecordingWriter:
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         manifest = self.folder / "manifest.json"
-        meta = dict(provenance, created=datetime.now(UTC).isoformat(timespec="seconds"),
-                    note="Genuine model outputs captured by saytap-eval run --record. Do not edit by hand.")
+        now = datetime.now(UTC).isoformat(timespec="seconds")
+        meta = dict(provenance, created=now, note=MANIFEST_NOTE)
+        self.provenance_index = 0
         if manifest.exists():
-            old = json.loads(manifest.read_text())
-            meta["created"] = old.get("created", meta["created"])
+            meta, self.provenance_index = _merge_manifest(json.loads(manifest.read_text()), dict(provenance), now)
         manifest.write_text(json.dumps(meta, indent=2) + "\n")
         self._fh = open(self.folder / "answers.jsonl", "a", encoding="utf-8")
         self._lock = threading.Lock()
@@ -42,6 +65,8 @@ class RecordingWriter:
     def write(self, request: ChatRequest, completion: Completion, meta: dict) -> None:
         if not completion.text.strip():
             return
+        if self.provenance_index:
+            meta = dict(meta, provenance=self.provenance_index)
         line = dict(meta, key=request.key(), trial=request.trial, seed=request.seed, temperature=request.temperature,
                     max_tokens=request.max_tokens, text=completion.text, finish_reason=completion.finish_reason,
                     usage=completion.usage, model_id=completion.model_id,
