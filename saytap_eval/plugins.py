@@ -6,8 +6,11 @@ Groups:
   after the built-in interfaces, in entry-point name order.
 - ``saytap_eval.checkers``: the entry point names a checker function ``(template, **params) ->
   Verdict``; it is registered under the entry point's name.
-- ``saytap_eval.providers``: the entry point names a provider factory; the provider registry
-  (saytap_eval/harness/providers.py) calls :func:`load` with this group and decides how to use it.
+- ``saytap_eval.providers``: the entry point names a
+  :class:`saytap_eval.harness.providers.ProviderSpec` whose ``name`` equals the entry point's name.
+
+Each extension point's registry calls :func:`register_group` with its own check, so the loading,
+clash and error rules are the same for all three.
 
 A plugin is loaded once per process, the first time its registry is asked for names. A plugin
 that fails to import, names the wrong kind of object or clashes with a registered name stops
@@ -20,11 +23,10 @@ deep inside the toolkit. ``pyproject.toml`` of a plugin package::
 
 from __future__ import annotations
 
-import sys
 import threading
 from dataclasses import dataclass
 from importlib import metadata
-from typing import Any
+from typing import Any, Callable
 
 GROUPS = ("saytap_eval.interfaces", "saytap_eval.checkers", "saytap_eval.providers")
 
@@ -52,7 +54,7 @@ class Plugin:
 _lock = threading.RLock()
 _loaded: dict[str, dict[str, Plugin]] = {}
 _loading: set[str] = set()
-_registered: set[str] = set()  # groups whose plugins are in their registry
+_registered: dict[str, dict[str, Any]] = {}  # group -> the registry its plugins were added to
 
 
 def _dist(ep: metadata.EntryPoint) -> tuple[str, str]:
@@ -87,47 +89,58 @@ def load(group: str) -> dict[str, Plugin]:
             _loading.discard(group)
 
 
+def register_group(group: str, registry: dict[str, Any], kind: str,
+                   check: Callable[[Plugin], str | None]) -> dict[str, Plugin]:
+    """Load ``group``'s plugins into ``registry`` under their entry-point names (once; idempotent).
+
+    Args:
+        group: one of :data:`GROUPS`.
+        registry: the extension point's registry (name -> object); built-ins are already in it.
+        kind: what one entry is called in messages ("interface", "checker", "provider").
+        check: ``plugin -> None``, or why the named object cannot be registered.
+
+    Raises:
+        PluginError: a plugin fails ``check`` or clashes with a registered name.
+    """
+    with _lock:
+        if group in _registered or group in _loading:
+            return _loaded.get(group, {})
+        plugins = load(group)
+        _registered[group] = registry  # set first: a failure below is reported once, not on every lookup
+        for p in plugins.values():
+            why = check(p)
+            if why:
+                _fail(p, why)
+            if registry.get(p.name) is p.obj:
+                continue  # the plugin module registered itself on import
+            if p.name in registry:
+                _fail(p, f"clashes with a {kind} that is already registered")
+            registry[p.name] = p.obj
+        return plugins
+
+
 def load_interfaces() -> dict[str, Plugin]:
     """Register the interface plugins (idempotent)."""
     from . import interfaces
 
-    with _lock:
-        if "saytap_eval.interfaces" in _registered or "saytap_eval.interfaces" in _loading:
-            return _loaded.get("saytap_eval.interfaces", {})
-        plugins = load("saytap_eval.interfaces")
-        _registered.add("saytap_eval.interfaces")  # set first: a failure below is reported once, not on every lookup
-        for p in plugins.values():
-            iface = p.obj
-            if not isinstance(iface, interfaces.Interface):
-                _fail(p, f"names a {type(iface).__name__}, not a saytap_eval.interfaces.Interface")
-            if iface.name != p.name:
-                _fail(p, f"names the interface {iface.name!r}; the entry point must carry the same name")
-            if interfaces._REGISTRY.get(p.name) is iface:
-                continue  # the plugin module registered itself on import
-            if p.name in interfaces._REGISTRY:
-                _fail(p, "clashes with an interface that is already registered")
-            interfaces._REGISTRY[p.name] = iface
-        return plugins
+    def check(p: Plugin) -> str | None:
+        if not isinstance(p.obj, interfaces.Interface):
+            return f"names a {type(p.obj).__name__}, not a saytap_eval.interfaces.Interface"
+        if p.obj.name != p.name:
+            return f"names the interface {p.obj.name!r}; the entry point must carry the same name"
+        return None
+
+    return register_group("saytap_eval.interfaces", interfaces._REGISTRY, "interface", check)
 
 
 def load_checkers() -> dict[str, Plugin]:
     """Register the checker plugins (idempotent)."""
     from . import checkers
 
-    with _lock:
-        if "saytap_eval.checkers" in _registered or "saytap_eval.checkers" in _loading:
-            return _loaded.get("saytap_eval.checkers", {})
-        plugins = load("saytap_eval.checkers")
-        _registered.add("saytap_eval.checkers")  # set first: a failure below is reported once, not on every lookup
-        for p in plugins.values():
-            if not callable(p.obj):
-                _fail(p, f"names a {type(p.obj).__name__}, not a checker function")
-            if checkers._REGISTRY.get(p.name) is p.obj:
-                continue
-            if p.name in checkers._REGISTRY:
-                _fail(p, "clashes with a checker that is already registered")
-            checkers._REGISTRY[p.name] = p.obj
-        return plugins
+    def check(p: Plugin) -> str | None:
+        return None if callable(p.obj) else f"names a {type(p.obj).__name__}, not a checker function"
+
+    return register_group("saytap_eval.checkers", checkers._REGISTRY, "checker", check)
 
 
 def origin(group: str, name: str) -> str | None:
@@ -138,21 +151,11 @@ def origin(group: str, name: str) -> str | None:
 
 def reset() -> None:
     """Forget loaded plugins and unregister what they added (tests install and remove plugins)."""
-    from . import checkers, interfaces
-
     with _lock:
-        for name, p in _loaded.pop("saytap_eval.interfaces", {}).items():
-            if interfaces._REGISTRY.get(name) is p.obj:
-                del interfaces._REGISTRY[name]
-        for name, p in _loaded.pop("saytap_eval.checkers", {}).items():
-            if checkers._REGISTRY.get(name) is p.obj:
-                del checkers._REGISTRY[name]
-        providers = sys.modules.get("saytap_eval.harness.providers")  # not imported here: layers point one way
-        if providers is not None:
-            for name, p in _loaded.get("saytap_eval.providers", {}).items():
-                if providers._REGISTRY.get(name) is p.obj:
-                    del providers._REGISTRY[name]
-            providers._plugins_loaded = False
+        for group, registry in _registered.items():
+            for name, p in _loaded.get(group, {}).items():
+                if registry.get(name) is p.obj:
+                    del registry[name]
         _loaded.clear()
         _registered.clear()
         from . import prompts

@@ -102,13 +102,13 @@ def test_provider_plugins_come_from_the_entry_point_group(tmp_path, monkeypatch,
     spec = providers.ProviderSpec("plugged", providers.ReplayOptions, lambda name, opts: FakeProvider())
     found = {"plugged": plugins.Plugin("saytap_eval.providers", "plugged", "pkg:SPEC", "pkg", "1.0", spec)}
     monkeypatch.setattr(plugins, "load", lambda group: found if group == "saytap_eval.providers" else {})
-    monkeypatch.setattr(providers, "_plugins_loaded", False)
+    plugins.reset()  # forget what an earlier test loaded
     monkeypatch.setattr(providers, "_REGISTRY", dict(providers._REGISTRY))
     assert providers.names()[-1] == "plugged"
     assert main(REPLAY + ["--model", "plugged/x", "--commands", "1", "--out", str(tmp_path / "r")]) == 0
 
     found["plugged"] = plugins.Plugin("saytap_eval.providers", "plugged", "pkg:OOPS", "pkg", "1.0", object())
-    monkeypatch.setattr(providers, "_plugins_loaded", False)
+    plugins.reset()
     monkeypatch.setattr(providers, "_REGISTRY", {k: v for k, v in providers._REGISTRY.items() if k != "plugged"})
     assert main(REPLAY + ["--commands", "1", "--out", str(tmp_path / "s")]) == 3
     assert "plugin 'plugged'" in capsys.readouterr().err

@@ -173,7 +173,6 @@ class ProviderSpec:
 
 
 _REGISTRY: dict[str, ProviderSpec] = {}
-_plugins_loaded = False
 
 
 def register(spec: ProviderSpec) -> ProviderSpec:
@@ -188,21 +187,16 @@ def _load_plugins() -> None:
 
     The entry point names a :class:`ProviderSpec` whose ``name`` equals the entry point's name.
     """
-    global _plugins_loaded
-    if _plugins_loaded:
-        return
-    _plugins_loaded = True  # set first: a failure below is reported once, not on every lookup
-    from ..plugins import PluginError, load
+    from ..plugins import register_group
 
-    for p in load("saytap_eval.providers").values():
-        spec = p.obj
-        if not isinstance(spec, ProviderSpec):
-            raise PluginError(f"plugin {p.name!r} (saytap_eval.providers, from {p.origin}, {p.value}) names a "
-                              f"{type(spec).__name__}, not a saytap_eval.harness.providers.ProviderSpec")
-        if spec.name != p.name or _REGISTRY.get(spec.name, spec) is not spec:
-            raise PluginError(f"plugin {p.name!r} (saytap_eval.providers, from {p.origin}, {p.value}) names the "
-                              f"provider {spec.name!r}, which clashes or differs from the entry point's name")
-        _REGISTRY[spec.name] = spec
+    def check(p) -> str | None:
+        if not isinstance(p.obj, ProviderSpec):
+            return f"names a {type(p.obj).__name__}, not a saytap_eval.harness.providers.ProviderSpec"
+        if p.obj.name != p.name:
+            return f"names the provider {p.obj.name!r}; the entry point must carry the same name"
+        return None
+
+    register_group("saytap_eval.providers", _REGISTRY, "provider", check)
 
 
 def names() -> list[str]:
