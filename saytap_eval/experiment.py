@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -257,6 +257,54 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
     return ExperimentResult(out, summary, records, report, tuple(fell), tuple(moved))
 
 
+ANSWER_FORMATS = ("free", "structured", "both")
+"""``run --answer-format``: free text (the paper's setting), JSON-schema structured output, or both."""
+
+
+def structured_sibling(out: Path) -> Path:
+    """Where ``--answer-format both`` puts the structured run: beside the free one, ``<out>-structured``."""
+    out = Path(out)
+    return out.with_name(out.name + "-structured")
+
+
+def run_answer_formats(config: RunConfig | None = None, *, options: Any = None, output: OutputOptions | None = None,
+                       say: Callable[..., None] | None = None,
+                       progress: Callable[[int, int], None] | None = None) -> tuple[ExperimentResult, ExperimentResult]:
+    """Run the experiment in free text, then with structured output, and write one report over both.
+
+    Each answer format is its own run folder (a run has one request format, so its identity and
+    resume stay simple): ``out`` for free text and :func:`structured_sibling` for structured. The
+    report shows both runs side by side and pairs them per command (issue 12: free vs structured is
+    a paired comparison of the same model on the same prompts).
+
+    Raises:
+        UsageError: ``resume`` or a baseline was asked for (resume each run folder on its own, and
+            compare each with its own baseline), or the configuration cannot run.
+    """
+    from .harness.run import default_out
+
+    cfg = config or RunConfig()
+    output = output or OutputOptions()
+    if output.resume or output.baseline or output.write_baseline:
+        raise UsageError("--answer-format both makes two run folders: resume each with --resume DIR, and compare "
+                         "each with its own --baseline (give --answer-format free or structured)")
+    check_config(cfg)
+    base = Path(output.out) if output.out else default_out()
+    if structured_sibling(base).exists():
+        raise UsageError(f"{structured_sibling(base)} exists already; choose another --out")
+    free = run_experiment(replace(cfg, structured=False), options=options, say=say, progress=progress,
+                          output=replace(output, out=base, report=False))
+    structured = run_experiment(replace(cfg, structured=True), options=options, say=say, progress=progress,
+                                output=replace(output, out=structured_sibling(base), report=False))
+    report = None
+    if output.report:
+        from .report import write_report
+
+        report = write_report([free.out, structured.out], Path(output.report_out) if output.report_out else None)
+        (say or (lambda *a: None))(f"report: {report}")
+    return replace(free, report=report), replace(structured, report=report)
+
+
 def load_run(path: str | Path):
     """Read a finished run folder back (records, summary, provenance, closed-loop series).
 
@@ -271,5 +319,5 @@ def load_run(path: str | Path):
         raise UsageError(str(exc)) from None
 
 
-__all__ = ["RunConfig", "OutputOptions", "ExperimentResult", "run_experiment", "load_run", "check_config",
-           "make_provider", "provider_options"]
+__all__ = ["RunConfig", "OutputOptions", "ExperimentResult", "run_experiment", "run_answer_formats", "load_run",
+           "check_config", "make_provider", "provider_options"]

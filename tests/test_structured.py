@@ -132,16 +132,43 @@ def test_a_structured_run_records_the_form_and_the_summary_compares(tmp_path):
     assert e["noanswer_rate_free"] == 0.0 and e["noanswer_rate_structured"] == 0.5
 
 
-def test_replaying_all_interfaces_takes_those_the_set_has_recorded(tmp_path, capsys):
+def _fake_set(cwd, name="fake-json"):
+    """A user recording set from JsonProvider: free answers for ours and gait, structured ones for gait only."""
+    from saytap_eval.harness.recordings import RecordingWriter
+    from saytap_eval.paths import recordings_dir
+
+    rec = RecordingWriter(recordings_dir() / name, {"model": name, "provider": "json-fake"})
+    cfg = replace(default_config(), interfaces=("ours", "gait"), commands=(10, 11), trials=2, simulate=False)
+    sample_all(cfg, cwd / "live-free", JsonProvider(), recorder=rec)
+    sample_all(replace(cfg, interfaces=("gait",), structured=True), cwd / "live-structured", JsonProvider(), recorder=rec)
+    rec.close()
+    return ["--model", f"replay/{name}", "--commands", "10,11", "--trials", "2", "--no-sim", "--quiet"]
+
+
+def test_replaying_all_interfaces_takes_those_the_set_has_recorded_in_each_format(tmp_path, monkeypatch, capsys):
     from saytap_eval.cli import main
 
-    out = tmp_path / "free"
-    assert main(["run", "--interface", "all", "--commands", "1", "--trials", "1", "--no-sim", "--no-report",
-                 "--quiet", "--out", str(out)]) == 0
-    assert "no recorded answers for interface" not in capsys.readouterr().err  # the set has all four
-    assert list(json.loads((out / "summary.json").read_text())["interfaces"]) == ["ours", "gait", "sinusoid", "phase"]
-    # nothing structured is recorded yet: the run stops (exit 3) naming the missing request
-    assert main(["run", "--interface", "all", "--structured", "--commands", "1", "--trials", "1", "--no-sim",
-                 "--no-report", "--quiet", "--out", str(tmp_path / "structured")]) == 3
-    err = capsys.readouterr().err
-    assert "no recorded structured answers for interface ours, gait, sinusoid, phase" in err
+    monkeypatch.chdir(tmp_path)
+    args = _fake_set(tmp_path) + ["--no-report", "--interface", "all"]
+    assert main(["run", *args, "--out", "free"]) == 0
+    assert "no recorded answers for interface sinusoid, phase; replaying ours, gait" in capsys.readouterr().err
+    assert list(json.loads((tmp_path / "free" / "summary.json").read_text())["interfaces"]) == ["ours", "gait"]
+    assert main(["run", *args, "--structured", "--out", "structured"]) == 0
+    assert "no recorded structured answers for interface ours, sinusoid, phase; replaying gait" in capsys.readouterr().err
+    assert list(json.loads((tmp_path / "structured" / "summary.json").read_text())["interfaces"]) == ["gait"]
+
+
+def test_answer_format_both_makes_two_runs_and_one_paired_report(tmp_path, monkeypatch, capsys):
+    from saytap_eval.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    args = _fake_set(tmp_path) + ["--interface", "gait", "--answer-format", "both"]
+    assert main(["run", *args, "--out", "r"]) == 0
+    free, structured = (json.loads((tmp_path / d / "summary.json").read_text()) for d in ("r", "r-structured"))
+    assert free["interfaces"]["gait"]["noanswer_rate_free"] == 0.0
+    assert structured["interfaces"]["gait"]["noanswer_rate_structured"] == 0.5  # odd trials answer without JSON
+    page = next((tmp_path / "reports").glob("*/index.html")).read_text()
+    assert "(replayed)" in page and "(replayed, structured)" in page and "McNemar" in page
+    assert main(["run", *args, "--out", "r"]) == 2  # the folders exist: nothing is overwritten
+    assert main(["run", *args, "--out", "s", "--write-baseline", "b.json"]) == 2
+    assert "its own --baseline" in capsys.readouterr().err

@@ -7,14 +7,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 from ..errors import EXIT_FAIL, EXIT_OK, UsageError
-
-RERECORD_HINT = ("If the change is intended: re-record with `saytap-eval run --record --model local/<name> --gguf FILE "
-                 "--interface all --commands all`, or re-baseline with `saytap-eval run --interface all --no-sim "
-                 "--write-baseline tests/baselines/replay_summary.json`.")
+from .validate import REPLAY_FIX as RERECORD_HINT  # re-exported: the regression test names it
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
@@ -50,8 +47,11 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--baseline", default=None, help="compare with a stored summary; exit 1 if scores fell")
     p.add_argument("--write-baseline", default=None, help="store this run's summary as a baseline")
     p.add_argument("--quiet", action="store_true")
-    p.add_argument("--structured", action="store_true",
-                   help="send each interface's JSON schema as response_format (structured output)")
+    p.add_argument("--answer-format", choices=("free", "structured", "both"), default="free",
+                   help="free text (the paper's setting); structured: send each interface's JSON schema as "
+                        "response_format; both: a free run and a structured run (<out>-structured), one report")
+    p.add_argument("--structured", dest="answer_format", action="store_const", const="structured",
+                   help="the same as --answer-format structured")
     p.set_defaults(fn=cmd_run)
     p.set_defaults(run_defaults=vars(p.parse_args([])))  # --resume DIR fills the options left at these
 
@@ -68,8 +68,9 @@ def config_from_args(args: argparse.Namespace):
     from .providers import get_spec, names
 
     interfaces = interface_names() if args.interface == "all" else [s.strip() for s in args.interface.split(",")]
+    formats = {"free": (False,), "structured": (True,), "both": (False, True)}[args.answer_format]
     if args.interface == "all" and args.model.partition("/")[0] == "replay":
-        interfaces = _recorded(interfaces, args.model.partition("/")[2] or None, args.structured)
+        interfaces = _recorded(interfaces, args.model.partition("/")[2] or None, formats)
     try:
         commands = tuple(c.id for c in select(args.commands))
     except (KeyError, ValueError) as exc:
@@ -77,7 +78,7 @@ def config_from_args(args: argparse.Namespace):
     cfg = RunConfig(interfaces=tuple(interfaces), commands=commands, model=args.model, trials=args.trials,
                     temperature=args.temperature, max_tokens=args.max_tokens, concurrency=args.concurrency,
                     record=args.record, simulate=not args.no_sim, sim_seconds=args.sim_seconds,
-                    structured=args.structured)
+                    structured=args.answer_format == "structured")
     if cfg.provider not in names():
         raise UsageError(f"--model {args.model!r}: use <provider>/<name> with a provider of {', '.join(names())}, "
                          "or replay")
@@ -100,10 +101,10 @@ def config_from_args(args: argparse.Namespace):
     return cfg, spec.options(**given), output
 
 
-def _recorded(interfaces: list[str], set_name: str | None, structured: bool = False) -> list[str]:
-    """``--interface all`` in a replay: the registered interfaces the recording set has answers for,
-    free or ``--structured`` as asked (a new interface has none until someone records it); the
-    others are named on stderr."""
+def _recorded(interfaces: list[str], set_name: str | None, formats: tuple[bool, ...] = (False,)) -> list[str]:
+    """``--interface all`` in a replay: the registered interfaces the recording set has answers for
+    in every asked format (free, ``--structured`` or both; a new interface has none until someone
+    records it); the others are named on stderr."""
     import json
 
     from .providers import FatalProviderError
@@ -111,14 +112,15 @@ def _recorded(interfaces: list[str], set_name: str | None, structured: bool = Fa
 
     try:
         with open(find_set(set_name).folder / "answers.jsonl", encoding="utf-8") as fh:
-            have = {r.get("interface") for r in map(json.loads, filter(str.strip, fh))
-                    if bool(r.get("structured", False)) == structured}
+            lines = [(r.get("interface"), bool(r.get("structured", False))) for r in map(json.loads, filter(str.strip, fh))]
     except (FatalProviderError, OSError, ValueError):
         return interfaces  # the replay provider reports a missing or broken set itself
+    have = set.intersection(*({i for i, s in lines if s == structured} for structured in formats))
     missing = [i for i in interfaces if i not in have]
     if missing:
         kept = ", ".join(i for i in interfaces if i in have) or "all of them (the replay names what is missing)"
-        print(f"saytap-eval: note: no recorded {'structured ' if structured else ''}answers for interface "
+        what = {(False,): "", (True,): "structured ", (False, True): "free and structured "}[formats]
+        print(f"saytap-eval: note: no recorded {what}answers for interface "
               f"{', '.join(missing)}; replaying {kept} (record with --record --model local/<name> ...)",
               file=sys.stderr)
     return [i for i in interfaces if i in have] or interfaces
@@ -126,19 +128,26 @@ def _recorded(interfaces: list[str], set_name: str | None, structured: bool = Fa
 
 def cmd_run(args: argparse.Namespace) -> int:
     from ..experiment import run_experiment
-    from ..sim.cli import run_dynamics
+    from ..sim.dynamics import check_dynamics, dynamics_listing
     from .validate import check_run_args, resume_args
 
     if args.resume:  # the run's own options, unless given again (then they must match)
         args = resume_args(args, args.run_defaults)
     check_run_args(args)  # every number and path, before any request or simulation
-    cfg, options, output = config_from_args(args)
-    cfg = run_dynamics(args, cfg)
-    if cfg is None:  # --dynamics list
+    if args.dynamics == "list":
+        print(dynamics_listing())
         return EXIT_OK
+    cfg, options, output = config_from_args(args)
+    if check_dynamics(args.dynamics) is not None:
+        cfg = replace(cfg, sim_dynamics=args.dynamics)
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
-    result = run_experiment(cfg, options=options, output=output, say=say,
-                            progress=None if args.quiet else _progress_bar())
+    progress = None if args.quiet else _progress_bar()
+    if args.answer_format == "both":
+        from ..experiment import run_answer_formats
+
+        run_answer_formats(cfg, options=options, output=output, say=say, progress=progress)
+        return EXIT_OK
+    result = run_experiment(cfg, options=options, output=output, say=say, progress=progress)
     for line in result.fell + result.moved:
         print(("FELL  " if line in result.fell else "MOVED ") + line, file=sys.stderr)
     if result.fell or result.moved:
@@ -169,11 +178,11 @@ def _progress_bar():
     bar: dict = {}
 
     def update(done: int, total: int) -> None:
-        if "b" not in bar:
+        if "b" not in bar:  # a new bar per run (--answer-format both runs twice)
             bar["b"] = tqdm(total=total, desc="sampling", unit="answer", file=sys.stderr, leave=False)
         if done:
             bar["b"].update(1)
         if done == total:
-            bar["b"].close()
+            bar.pop("b").close()
 
     return update

@@ -153,7 +153,7 @@ class ReplayProvider(Provider):
             raise FatalProviderError(f"{self.folder / 'manifest.json'}: unreadable recording manifest ({exc})") from None
         self.model = self.manifest.get("model", self.folder.name)
         self._answers: dict[str, dict] = {}
-        self._by_trial: dict[tuple, dict] = {}  # (interface, command, trial) -> record, to explain a miss
+        self._by_trial: dict[tuple, dict] = {}  # (interface, command, trial, structured) -> record, to explain a miss
         with open(self.folder / "answers.jsonl", encoding="utf-8") as fh:
             for lineno, raw in enumerate(fh, start=1):
                 if raw.strip():
@@ -163,7 +163,8 @@ class ReplayProvider(Provider):
                     except (ValueError, KeyError, TypeError):
                         raise FatalProviderError(f"{self.folder / 'answers.jsonl'}:{lineno}: not a recorded answer "
                                                  "line; recordings are written by run --record only") from None
-                    self._by_trial[(rec.get("interface"), rec.get("command"), rec.get("trial"))] = rec
+                    self._by_trial[(rec.get("interface"), rec.get("command"), rec.get("trial"),
+                                    bool(rec.get("structured", False)))] = rec
 
     def __len__(self) -> int:
         return len(self._answers)
@@ -174,7 +175,8 @@ class ReplayProvider(Provider):
             from .validate import replay_miss_message
 
             meta = request.metadata or {}
-            old = self._by_trial.get((meta.get("interface"), meta.get("command"), meta.get("trial")))
+            old = self._by_trial.get((meta.get("interface"), meta.get("command"), meta.get("trial"),
+                                      request.response_format is not None))
             raise FatalProviderError(replay_miss_message(request, old, self.folder))
         return Completion(text=rec["text"], finish_reason=rec.get("finish_reason"), usage=rec.get("usage") or {},
                           model_id=rec.get("model_id"), replayed=True)

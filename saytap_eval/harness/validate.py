@@ -178,6 +178,8 @@ def _from_identity(identity: dict) -> dict[str, Any]:
             out[k] = identity[k]
     if "simulate" in identity:
         out["no_sim"] = not identity["simulate"]
+    if "structured" in identity:
+        out["answer_format"] = "structured" if identity["structured"] else "free"
     return out
 
 
@@ -218,8 +220,9 @@ def option_dests(options: Any) -> dict[str, Any]:
 # --- what a replay miss says ---------------------------------------------------------------------
 
 REPLAY_FIX = ("If the change is intended: re-record with `saytap-eval run --record --model local/<name> --gguf FILE "
-              "--interface all --commands all`, or re-baseline with `saytap-eval run --interface all --no-sim "
-              "--write-baseline tests/baselines/replay_summary.json`.")
+              "--interface all --commands all [--structured]`, or re-baseline with `saytap-eval run --interface all "
+              "--no-sim --write-baseline tests/baselines/replay_summary.json` (and with `--structured --write-baseline "
+              "tests/baselines/replay_summary_structured.json`).")
 
 
 def replay_miss_message(request: Any, recorded: dict | None, folder: Path) -> str:
@@ -231,7 +234,8 @@ def replay_miss_message(request: Any, recorded: dict | None, folder: Path) -> st
              if meta.get("interface") else f"trial {request.trial}")
     what = []
     if recorded is None:
-        what.append("the recording has no answer for this trial at all")
+        form = "--structured " if request.response_format is not None else "free-text "
+        what.append(f"the recording has no {form}answer for this trial at all")
     else:
         if recorded.get("prompt_version") and recorded["prompt_version"] != version(request.prompt):
             what.append(f"the {meta.get('interface')} prompt changed (recorded with prompt version "

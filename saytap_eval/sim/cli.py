@@ -4,63 +4,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
 from ..errors import EXIT_FAIL, EXIT_OK, UsageError
-
-NOMINAL = "nominal"
+from .dynamics import NOMINAL, check_dynamics, dynamics_listing
 
 
 def add_dynamics_option(p: argparse.ArgumentParser) -> None:
     """``--dynamics NAME`` (default nominal); ``--dynamics list`` prints the presets."""
     p.add_argument("--dynamics", default=NOMINAL, metavar="NAME",
                    help="dynamics preset of the simulated robot (default nominal); `list` shows them")
-
-
-def dynamics_listing() -> str:
-    from .dynamics import PRESETS
-
-    lines = []
-    for name, p in PRESETS.items():
-        lines.append(f"{name:<10} {p.description}")
-        lines.append(f"{'':<10} source: {p.source}")
-    return "\n".join(lines)
-
-
-def check_dynamics(name: str) -> str:
-    """Validate a preset name (exit 2 with the known names otherwise); returns it, or None for nominal
-    (the environment's own model, so the nominal path needs no preset object)."""
-    if name == NOMINAL:
-        return None
-    from .dynamics import get_preset
-
-    try:
-        preset = get_preset(name)
-    except KeyError as exc:
-        raise UsageError(str(exc.args[0]) if exc.args else f"unknown dynamics preset {name!r}") from None
-    if preset.model_source == "menagerie":
-        # fail before minutes of sampling or simulating, not after
-        root = os.environ.get("MENAGERIE_ROOT")
-        if not root or not (Path(root) / "unitree_a1" / "scene.xml").is_file():
-            where = f"; {root}/unitree_a1/scene.xml does not exist" if root else ""
-            raise UsageError(f"--dynamics {name} needs MENAGERIE_ROOT pointing at a folder with unitree_a1/ "
-                             f"(a clone of github.com/google-deepmind/mujoco_menagerie){where}")
-    return name
-
-
-def run_dynamics(args: argparse.Namespace, cfg):
-    """``run --dynamics``: None when the listing was printed, else the run config with the preset set."""
-    if args.dynamics == "list":
-        print(dynamics_listing())
-        return None
-    if args.dynamics == NOMINAL:
-        return cfg
-    check_dynamics(args.dynamics)
-    from dataclasses import replace
-
-    return replace(cfg, sim_dynamics=args.dynamics)
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:

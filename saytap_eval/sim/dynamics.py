@@ -18,9 +18,13 @@ Presets (``--dynamics NAME``; sources in ``../shared/reference/robustness-and-ga
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
+
+from ..errors import UsageError
 
 TRUNK = "trunk"
 
@@ -56,6 +60,9 @@ class Dynamics:
     model_source: str = "builtin"
 
 
+NOMINAL = "nominal"
+"""The environment's own model: no preset object is applied (``check_dynamics`` returns None)."""
+
 PRESETS: dict[str, Dynamics] = {p.name: p for p in (
     Dynamics("nominal", "the toolkit's A1 as trained", "saytap_eval/sim/mjcf.py"),
     Dynamics("damped", "passive joint damping 1 (hip abduction) / 2 (thigh, calf) N m s/rad",
@@ -81,6 +88,33 @@ def get_preset(name: str) -> Dynamics:
         return PRESETS[name]
     except KeyError:
         raise KeyError(f"unknown dynamics preset {name!r}; choose one of {', '.join(PRESETS)}") from None
+
+
+def dynamics_listing() -> str:
+    lines = []
+    for name, p in PRESETS.items():
+        lines.append(f"{name:<10} {p.description}")
+        lines.append(f"{'':<10} source: {p.source}")
+    return "\n".join(lines)
+
+
+def check_dynamics(name: str) -> str:
+    """Validate a preset name (exit 2 with the known names otherwise); returns it, or None for nominal
+    (the environment's own model, so the nominal path needs no preset object)."""
+    if name == NOMINAL:
+        return None
+    try:
+        preset = get_preset(name)
+    except KeyError as exc:
+        raise UsageError(str(exc.args[0]) if exc.args else f"unknown dynamics preset {name!r}") from None
+    if preset.model_source == "menagerie":
+        # fail before minutes of sampling or simulating, not after
+        root = os.environ.get("MENAGERIE_ROOT")
+        if not root or not (Path(root) / "unitree_a1" / "scene.xml").is_file():
+            where = f"; {root}/unitree_a1/scene.xml does not exist" if root else ""
+            raise UsageError(f"--dynamics {name} needs MENAGERIE_ROOT pointing at a folder with unitree_a1/ "
+                             f"(a clone of github.com/google-deepmind/mujoco_menagerie){where}")
+    return name
 
 
 def set_gains(m, kp: float, kd: float, strength: float = 1.0, torque_limit: float | None = None):
