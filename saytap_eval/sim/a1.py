@@ -23,6 +23,9 @@ DEFAULT_POSE = (-0.1, 0.8, -1.5, 0.1, 0.8, -1.5, -0.1, 1.0, -1.5, 0.1, 1.0, -1.5
 TORQUE_LIMIT = 33.5
 """N m on every joint (Menagerie's value)."""
 
+FOOT_RADIUS = 0.02
+"""m: the foot sphere (mjcf.py, Menagerie, the A1 URDF); a foot site's centre is this far above its sole."""
+
 TOUCH_SITES = {"foot": ("calf", "sphere", [0.032, 0, 0], [0, 0, -0.2]),
                "thigh": ("thigh", "box", [0.035, 0.03, 0.115], [-0.01, 0, -0.1]),
                "calf": ("calf", "box", [0.025, 0.02, 0.08], [0.01, 0, -0.085])}

@@ -7,8 +7,10 @@ import json
 import sys
 from pathlib import Path
 
+from ..constants import WINDOW
 from ..errors import EXIT_FAIL, EXIT_OK, UsageError
 from .dynamics import NOMINAL, check_dynamics, dynamics_listing
+from .obs import MAX_LOOK_AHEAD
 
 
 def add_dynamics_option(p: argparse.ArgumentParser) -> None:
@@ -53,6 +55,14 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--entropy-coef", type=float, default=None,
                    help="PPO entropy bonus (default: legged_gym's 0.01; controller v2 was fine-tuned with 0.003)")
     p.add_argument("--init-from", default=None, metavar="CHECKPOINT", help="start a new run from this checkpoint.pt")
+    p.add_argument("--look-ahead", type=float, default=None, metavar="N",
+                   help=f"steps of desired contacts the controller sees (paper: {WINDOW}; 1-{MAX_LOOK_AHEAD})")
+    p.add_argument("--phase-input", action="store_true",
+                   help="also observe sin and cos of the template's cycle position (not the paper's)")
+    p.add_argument("--foot-clearance", type=float, default=None, metavar="SCALE",
+                   help="weight of a swing-foot height reward (not the paper's; default 0, off)")
+    p.add_argument("--clearance-height", type=float, default=None, metavar="M",
+                   help="swing-foot sole height that earns the full clearance reward (default 0.08 m)")
     p.set_defaults(fn=cmd_train)
 
     p = sub.add_parser("bench-controller", help="contact agreement, kappa, velocity error, drift and falls per gait")
@@ -211,12 +221,35 @@ def cmd_train(args: argparse.Namespace) -> int:
     if args.entropy_coef is not None:
         ppo = replace(ppo, entropy_coef=args.entropy_coef)
     sim = replace(default_config(), seed=args.seed, distribution=args.distribution,
-                  dynamics_randomization=not args.no_dynamics_randomization)
+                  dynamics_randomization=not args.no_dynamics_randomization, **ablation_options(args))
     train(Path(args.out), args.envs, args.iterations, resume=args.resume, torch_threads=args.torch_threads,
           say=lambda msg: print(msg, flush=True), sim=sim, max_minutes=args.max_minutes,
           checkpoint_every=args.checkpoint_every, ppo=ppo,
           init_from=Path(args.init_from) if args.init_from else None)
     return EXIT_OK
+
+
+def ablation_options(args: argparse.Namespace) -> dict:
+    """``SimConfig`` overrides from ``--look-ahead``, ``--phase-input``, ``--foot-clearance``, ``--clearance-height``.
+
+    Checked here, before any simulation: a bad value is one line and exit 2.
+    """
+    from dataclasses import replace
+
+    from ..harness.validate import number
+    from .config import RewardScales
+
+    out: dict = {}
+    if args.look_ahead is not None:
+        out["look_ahead"] = number(args.look_ahead, "--look-ahead", 1, MAX_LOOK_AHEAD, integer=True)
+    if args.phase_input:
+        out["phase_input"] = True
+    if args.foot_clearance is not None:
+        scale = number(args.foot_clearance, "--foot-clearance", 0, 10)
+        out["rewards"] = replace(RewardScales(), foot_clearance=scale)
+    if args.clearance_height is not None:
+        out["clearance_height"] = number(args.clearance_height, "--clearance-height", 0, 0.3, lo_open=True)
+    return out
 
 
 def cmd_bench(args: argparse.Namespace) -> int:

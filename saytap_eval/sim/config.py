@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..constants import WINDOW
 from .a1 import DEFAULT_POSE  # noqa: F401  (re-exported: the pose is an A1 fact, see a1.py)
 from .dynamics import Randomization
+from .obs import ObsOptions
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,11 @@ class SimConfig:
         distribution: training patterns, ``paper`` (App. A) or ``wide`` (issue 9; see wide.py).
         dynamics_randomization: draw each robot's model from ``randomization``'s bank (damping, friction,
             payload, CoM, motor strength, pushes, latency; see dynamics.py) instead of gain buckets only.
+        look_ahead: steps of desired contacts the controller sees (the paper's L_w = 5, Sec. 3); an
+            ablation option of issue 9 (see obs.py), like ``phase_input``.
+        phase_input: append sin and cos of the template's cycle position to the observation (obs.py).
+        clearance_height: the swing-foot height (m, sole above the floor) that the optional
+            ``rewards.foot_clearance`` term pays for in full; unused while its scale is 0.
         rewards: the reward scales (App. B).
     """
 
@@ -56,8 +63,21 @@ class SimConfig:
     seed: int = 0
     distribution: str = "paper"
     dynamics_randomization: bool = False
+    look_ahead: int = WINDOW
+    phase_input: bool = False
+    clearance_height: float = 0.08
     randomization: Randomization = field(default_factory=Randomization)
     rewards: RewardScales = field(default_factory=lambda: RewardScales())
+
+    def __post_init__(self):
+        self.obs  # noqa: B018  (validates look_ahead and phase_input: ValueError on a bad value)
+        if not 0.0 < self.clearance_height <= 0.3:
+            raise ValueError(f"clearance_height must be in (0, 0.3] m, got {self.clearance_height!r}")
+
+    @property
+    def obs(self) -> ObsOptions:
+        """The observation options (obs.py); the defaults are the paper's 65 values."""
+        return ObsOptions(self.look_ahead, self.phase_input)
 
 
 @dataclass(frozen=True)
@@ -66,6 +86,9 @@ class RewardScales:
 
     ``yaw_rate`` is w2 of r2 = exp(-4 wz^2). Printed as -0.5 in the paper, almost surely a sign typo:
     legged_gym's analogous term has +0.5 and a negative weight would reward spinning. We use +0.5.
+
+    ``foot_clearance`` is not the paper's: an optional swing-foot height term for the ablations of
+    issue 9 (``rewards.foot_clearance``), off (0) by default; the environment skips it while it is 0.
     """
 
     lin_vel: float = 1.0
@@ -76,6 +99,7 @@ class RewardScales:
     vertical_vel: float = -2.0
     collision: float = -1.0
     hip: float = -0.03
+    foot_clearance: float = 0.0
 
 
 @dataclass(frozen=True)

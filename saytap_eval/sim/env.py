@@ -8,7 +8,10 @@ once, in ``set_templates``/``_resample``; realized contacts leave through ``cont
 Observation (65, the paper's): base angular velocity * 0.25, gravity in the base frame, command
 (vx * 2, 0, 0), joint positions minus default, joint velocities * 0.05, last action, and the
 desired contacts of steps t+1..t+5 taken cyclically (5 steps x 4 feet). The critic also gets
-the base linear velocity * 2 (68 values).
+the base linear velocity * 2 (68 values). ``SimConfig.look_ahead`` and ``phase_input`` (obs.py)
+change the window's length and append the cycle position; their defaults give exactly the above.
+``RewardScales.foot_clearance`` (off by default) adds a swing-foot height term (rewards.py), its
+foot heights computed from the state by kinematics.py.
 """
 
 from __future__ import annotations
@@ -19,18 +22,25 @@ from dataclasses import asdict
 
 import numpy as np
 
-from ..constants import MENAGERIE_TO_SAYTAP, WINDOW, saytap_to_menagerie
+from ..constants import MENAGERIE_TO_SAYTAP, saytap_to_menagerie
 from ..template import Template
 from . import dynamics as dyn
 from . import rewards, wide
 from .a1 import CONTROL_DT, DEFAULT_POSE, OBS_SCALES, TORQUE_LIMIT
 from .config import SimConfig
+from .kinematics import FootKinematics
 from .model import load_model
+from .obs import BASE_DIM, ObsOptions
 
 MAX_T = 200
 DT = CONTROL_DT
 NOISE = np.concatenate([np.full(3, 0.25), np.full(3, 1.0), np.zeros(3), np.full(12, 1.0), np.full(12, 0.05),
                         np.zeros(32)])  # App. D table ranges per observation entry (command, action, contacts: none)
+
+
+def noise_vector(opts: ObsOptions) -> np.ndarray:
+    """``NOISE`` for an observation with these options: the window and the phase are exact, no noise."""
+    return np.concatenate([NOISE[:BASE_DIM], np.zeros(opts.dim - BASE_DIM)])
 
 
 def quat_rotate_inv(q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -68,7 +78,11 @@ class A1Env:
         self._pool = rollout.Rollout(nthread=cfg.nthread)
         self._datas = [mujoco.MjData(self.model) for _ in range(max(1, cfg.nthread))]
         self.families = wide.families(cfg.distribution)
+        self.obs_opts = cfg.obs
+        self._noise = noise_vector(self.obs_opts)
         self._weights = asdict(cfg.rewards)
+        # the optional clearance term needs foot heights, computed only while its weight is not 0
+        self._feet = FootKinematics(self.model) if self._weights.get("foot_clearance") else None
         self._unstable = np.array([f in wide.UNSTABLE_FAMILIES for f in self.families])
         self._gain_models, self._variants = self._make_models()
         self._latency = np.array([v.latency_substeps for v in self._variants], dtype=int)
@@ -199,19 +213,28 @@ class A1Env:
         return qpos, qvel, v_base, w_base, g_base
 
     def desired_window(self) -> np.ndarray:
-        """(N, 5, 4) desired contacts of steps t+1..t+5, cyclic, Menagerie foot order."""
-        idx = (self.phase[:, None] + np.arange(1, WINDOW + 1)[None, :]) % self.T[:, None]
+        """(N, L, 4) desired contacts of steps t+1..t+L (L = ``look_ahead``, the paper's 5), cyclic, Menagerie order."""
+        la = self.obs_opts.look_ahead
+        idx = (self.phase[:, None] + np.arange(1, la + 1)[None, :]) % self.T[:, None]
         return np.take_along_axis(self.pattern, idx[:, None, :], axis=2).transpose(0, 2, 1)
+
+    def phase_features(self) -> np.ndarray:
+        """(N, 2) sin and cos of 2 pi (t mod T) / T: where the robot is in its template's cycle."""
+        angle = 2.0 * np.pi * (self.phase % self.T) / self.T
+        return np.stack([np.sin(angle), np.cos(angle)], axis=1)
 
     def observe(self) -> tuple[np.ndarray, np.ndarray]:
         qpos, qvel, v_base, w_base, g_base = self._kinematics()
         s = OBS_SCALES
         cmd = np.stack([self.cmd_vx * s["command"], np.zeros(self.N), np.zeros(self.N)], axis=1)
-        obs = np.concatenate([w_base * s["ang_vel"], g_base, cmd, qpos[:, 7:] - self.default, qvel[:, 6:] * s["joint_vel"],
-                              self.last_action, self.desired_window().reshape(self.N, 4 * WINDOW)], axis=1)
+        parts = [w_base * s["ang_vel"], g_base, cmd, qpos[:, 7:] - self.default, qvel[:, 6:] * s["joint_vel"],
+                 self.last_action, self.desired_window().reshape(self.N, 4 * self.obs_opts.look_ahead)]
+        if self.obs_opts.phase_input:
+            parts.append(self.phase_features())
+        obs = np.concatenate(parts, axis=1)
         critic = np.concatenate([obs, v_base * s["critic_lin_vel"]], axis=1)
         if self.cfg.noise_level > 0:
-            obs = obs + self.rng.uniform(-1, 1, obs.shape) * NOISE * self.cfg.noise_level
+            obs = obs + self.rng.uniform(-1, 1, obs.shape) * self._noise * self.cfg.noise_level
         return obs.astype(np.float32), critic.astype(np.float32)
 
     # -- stepping -----------------------------------------------------------------------------
@@ -241,6 +264,8 @@ class A1Env:
         qpos, qvel, v_base, w_base, _ = self._kinematics()
         is_bound = self._unstable[self.gait] if self.fixed is None else np.zeros(self.N, dtype=bool)
         t = rewards.terms(v_base, w_base, self.cmd_vx, self.contact, desired, actions, self.last_action, collisions, is_bound)
+        if self._feet is not None:
+            t["foot_clearance"] = rewards.foot_clearance(self._feet.sole_heights(qpos), desired, cfg.clearance_height)
         reward = rewards.total(t, DT, self._weights, cfg.only_positive_rewards)
         self.last_action = actions
         unstable = ~np.isfinite(self.state).all(axis=1) | (np.abs(qvel) > 1e3).any(axis=1)

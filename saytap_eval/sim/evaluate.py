@@ -4,6 +4,8 @@ All templates given to ``simulate`` run in one batch (one robot each); a templat
 depend on its batch (the initial-state noise is seeded per template, see ``A1Env._reset_rngs``).
 A robot stops being measured at its first fall or non-finite state; the metrics (``metrics.py``)
 still cover the whole requested horizon, counting the cells after a fall as mismatches.
+The environment observes what the policy was trained to see (``Policy.obs``: look-ahead and phase
+input, obs.py); a policy without the attribute gets the paper's observation.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import contextlib
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -19,6 +21,7 @@ from ..constants import CONTROL_HZ, MENAGERIE_TO_SAYTAP, SAYTAP_FOOT_ORDER
 from ..template import Template
 from . import metrics as M
 from .config import eval_config
+from .obs import PAPER
 from .policy import Policy
 
 TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)  # realized/desired contacts leave the simulator here
@@ -117,6 +120,11 @@ def _one_torch_thread():
         torch.set_num_threads(before)
 
 
+def policy_eval_config(policy: Policy, num_envs: int, seed: int = 0):
+    """``eval_config`` with the policy's own observation options (look-ahead, phase input)."""
+    return replace(eval_config(num_envs=num_envs, seed=seed), **getattr(policy, "obs", PAPER).as_dict())
+
+
 def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0, dynamics=None,
             progress=None) -> dict:
     """Run the batch and return the raw (N, ...) arrays: desired/realized (SayTap order), vx, pos, yaw, steps, status.
@@ -133,7 +141,7 @@ def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, se
 def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: int, dynamics, progress=None) -> dict:
     preset, _ = resolve_dynamics(dynamics)
     n, H = len(templates), int(round(seconds * CONTROL_HZ))
-    env = _make_env(eval_config(num_envs=n, seed=seed), list(templates), preset)
+    env = _make_env(policy_eval_config(policy, n, seed), list(templates), preset)
     alive = np.ones(n, dtype=bool)
     status = np.array(["ok"] * n, dtype=object)
     vx = np.full((n, H), np.nan)

@@ -2,15 +2,21 @@
 
 Everything in the policy's observation and action is in Menagerie order (FR, FL, RR, RL); the
 mirror swaps FR<->FL and RR<->RL, flips hip abduction angles, and flips lateral signs: angular
-velocity x and z, gravity y, commanded lateral velocity and yaw rate.
+velocity x and z, gravity y, commanded lateral velocity and yaw rate. The contact window's feet
+swap the same way at every step, whatever its length (``obs.ObsOptions.look_ahead``); the phase
+features (``phase_input``) are left as they are: a mirrored template keeps its timing, only its
+legs trade places.
 """
 
 from __future__ import annotations
+
+from functools import cache
 
 import numpy as np
 
 from ..constants import MENAGERIE_FOOT_ORDER
 from .a1 import ACT_DIM, OBS_DIM  # noqa: F401  (ACT_DIM re-exported for policy.py)
+from .obs import BASE_DIM, PAPER, ObsOptions
 
 _SWAP_FEET = [MENAGERIE_FOOT_ORDER.index(f) for f in ("FL", "FR", "RL", "RR")]  # new slot i holds mirrored foot
 assert [MENAGERIE_FOOT_ORDER[i] for i in _SWAP_FEET] == ["FL", "FR", "RL", "RR"]
@@ -25,24 +31,35 @@ def _joint_perm_and_sign() -> tuple[np.ndarray, np.ndarray]:
 JOINT_PERM, JOINT_SIGN = _joint_perm_and_sign()
 
 
-def _obs_perm_and_sign() -> tuple[np.ndarray, np.ndarray]:
+@cache
+def obs_perm_and_sign(opts: ObsOptions = PAPER) -> tuple[np.ndarray, np.ndarray]:
+    """The mirror of an observation with these options: ``mirrored = obs[..., perm] * sign``."""
     perm, sign = [], []
     perm += [0, 1, 2]; sign += [-1, 1, -1]            # angular velocity
     perm += [3, 4, 5]; sign += [1, -1, 1]             # gravity
     perm += [6, 7, 8]; sign += [1, -1, -1]            # command vx, vy, yaw
     for base in (9, 21, 33):                          # joint pos, joint vel, last action
         perm += list(base + JOINT_PERM); sign += list(JOINT_SIGN)
-    for k in range(5):                                # desired contacts: 5 steps x 4 feet, step-major
-        perm += [45 + 4 * k + f for f in _SWAP_FEET]; sign += [1] * 4
-    return np.array(perm), np.array(sign, dtype=float)
+    for k in range(opts.look_ahead):                  # desired contacts: L steps x 4 feet, step-major
+        perm += [BASE_DIM + 4 * k + f for f in _SWAP_FEET]; sign += [1] * 4
+    if opts.phase_input:                              # cycle position: the same in the mirror
+        p = BASE_DIM + 4 * opts.look_ahead
+        perm += [p, p + 1]; sign += [1, 1]
+    perm, sign = np.array(perm), np.array(sign, dtype=float)
+    assert len(perm) == opts.dim and sorted(perm) == list(range(opts.dim))
+    perm.setflags(write=False)  # cached and shared: nobody may edit them in place
+    sign.setflags(write=False)
+    return perm, sign
 
 
-OBS_PERM, OBS_SIGN = _obs_perm_and_sign()
+OBS_PERM, OBS_SIGN = obs_perm_and_sign()
 assert len(OBS_PERM) == OBS_DIM
 
 
-def mirror_obs(obs: np.ndarray) -> np.ndarray:
-    return obs[..., OBS_PERM] * OBS_SIGN
+def mirror_obs(obs: np.ndarray, opts: ObsOptions | None = None) -> np.ndarray:
+    """Mirror observations; their options are read from the width unless given."""
+    perm, sign = obs_perm_and_sign(opts or ObsOptions.from_width(np.shape(obs)[-1]))
+    return obs[..., perm] * sign
 
 
 def mirror_act(act: np.ndarray) -> np.ndarray:

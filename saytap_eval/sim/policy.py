@@ -2,6 +2,9 @@
 
 The controller is an MLP 65 -> [512, 256, 128] -> 12 with ELU (paper Sec. 3.2), used through
 the double pass a = 0.5 * [pi(s) + f_act(pi(f_obs(s)))]. torch is imported only here, lazily.
+A controller trained with other observation options (``obs.ObsOptions``: look-ahead, phase input)
+states them in its ``meta["config"]``; ``Policy.obs`` carries them to the evaluation, which builds
+its environment to match (``evaluate.rollout``).
 """
 
 from __future__ import annotations
@@ -13,15 +16,20 @@ import numpy as np
 
 from ..errors import UsageError
 from ..paths import policy_dir
-from .mirror import ACT_DIM, JOINT_PERM, JOINT_SIGN, OBS_DIM, OBS_PERM, OBS_SIGN
+from .mirror import ACT_DIM, JOINT_PERM, JOINT_SIGN, OBS_DIM, obs_perm_and_sign
+from .obs import PAPER, ObsOptions
 
 HIDDEN = (512, 256, 128)
 
 
 class Policy(abc.ABC):
-    """Maps a batch of observations (N, 65) to actions (N, 12)."""
+    """Maps a batch of observations (N, ``obs.dim``; the paper's 65) to actions (N, 12).
+
+    ``obs`` is the observation the policy expects; the evaluation builds its environment with it.
+    """
 
     name = "policy"
+    obs: ObsOptions = PAPER
 
     @abc.abstractmethod
     def act(self, obs: np.ndarray) -> np.ndarray:
@@ -52,11 +60,12 @@ def build_mlp(in_dim: int = OBS_DIM, out_dim: int = ACT_DIM, hidden=HIDDEN):
 
 
 def double_pass(mlp, obs):
-    """a = 0.5 * [pi(s) + f_act(pi(f_obs(s)))] on torch tensors."""
+    """a = 0.5 * [pi(s) + f_act(pi(f_obs(s)))] on torch tensors (the mirror read from the width)."""
     import torch
 
-    perm_o = torch.as_tensor(OBS_PERM, device=obs.device)
-    sign_o = torch.as_tensor(OBS_SIGN, dtype=obs.dtype, device=obs.device)
+    perm, sign = obs_perm_and_sign(ObsOptions.from_width(obs.shape[-1]))
+    perm_o = torch.tensor(perm, device=obs.device)  # a copy: the cached arrays are read-only
+    sign_o = torch.tensor(sign, dtype=obs.dtype, device=obs.device)
     perm_a = torch.as_tensor(JOINT_PERM, device=obs.device)
     sign_a = torch.as_tensor(JOINT_SIGN, dtype=obs.dtype, device=obs.device)
     mirrored = mlp(obs[..., perm_o] * sign_o)
@@ -116,7 +125,8 @@ class MLPPolicy(Policy):
             raise FileNotFoundError(f"no trained controller at {self.path}; train one with `saytap-eval train`")
         blob = load_weights(self.path)
         self.meta = blob.get("meta", {})
-        self.mlp = build_mlp(hidden=tuple(blob.get("hidden", HIDDEN)))
+        self.obs = policy_obs(self.path, self.meta, blob["mlp"])
+        self.mlp = build_mlp(in_dim=self.obs.dim, hidden=tuple(blob.get("hidden", HIDDEN)))
         try:
             self.mlp.load_state_dict(blob["mlp"])
         except (RuntimeError, TypeError, ValueError) as exc:
@@ -132,7 +142,26 @@ class MLPPolicy(Policy):
             return double_pass(self.mlp, x).numpy()
 
     def describe(self) -> dict:
-        return {"policy": self.name, "path": str(self.path), **{k: v for k, v in self.meta.items() if k != "config"}}
+        out = {"policy": self.name, "path": str(self.path), **{k: v for k, v in self.meta.items() if k != "config"}}
+        if not self.obs.is_paper:  # the paper's observation goes unsaid, as it did before the options existed
+            out["obs"] = self.obs.as_dict()
+        return out
+
+
+def policy_obs(path: Path, meta: dict, state_dict: dict) -> ObsOptions:
+    """The observation options a weights file states, checked against its first layer's width.
+
+    A file without the fields (every controller trained before they existed) means the paper's.
+    """
+    try:
+        obs = ObsOptions.from_config(meta.get("config"))
+    except (TypeError, ValueError) as exc:
+        raise PolicyLoadError(f"{path}: bad observation options in meta['config'] ({exc})") from None
+    first = state_dict.get("0.weight")
+    if first is not None and first.ndim == 2 and first.shape[1] != obs.dim:
+        raise PolicyLoadError(f"{path}: the first layer takes {first.shape[1]} inputs, but the stated observation "
+                              f"options ({obs.describe()}) give {obs.dim}")
+    return obs
 
 
 def shipped_policy() -> Policy:

@@ -1,7 +1,8 @@
 """The 8 reward terms of the paper's App. B, as pure functions of batched arrays.
 
 Weights live in ``config.RewardScales`` (as printed, except w2: see there). As in legged_gym, each
-weighted term is multiplied by the control period dt = 0.02 s.
+weighted term is multiplied by the control period dt = 0.02 s. ``foot_clearance`` is an optional
+ninth term (not the paper's; issue 9 ablations), computed only when its weight is not 0.
 """
 
 from __future__ import annotations
@@ -38,7 +39,28 @@ def terms(v_base: np.ndarray, w_base: np.ndarray, cmd_vx: np.ndarray, contact: n
     }
 
 
+def foot_clearance(foot_height: np.ndarray, desired: np.ndarray, target: float) -> np.ndarray:
+    """Swing-foot clearance, in [0, 1]: the mean over the 4 feet of swing * min(height / target, 1).
+
+    A foot the template wants up (desired contact 0) earns in proportion to its sole's height above
+    the floor, fully from ``target`` up; stance feet earn nothing. walk-these-ways' analogue
+    (``_reward_feet_clearance_cmd_linear``) penalises the squared error to a swing-phase height
+    profile; we have no per-foot swing clock for arbitrary templates, so this saturating form pays
+    for lifting without paying for lifting higher than ``target``, and, like r3, is a mean over feet.
+
+    Args:
+        foot_height: (N, 4) sole heights above the floor (m), the same foot order as ``desired``.
+        desired: (N, 4) desired contact flags (1 = on the ground).
+        target: the height (m) that earns the full reward.
+    """
+    swing = 1.0 - desired.astype(float)
+    return (swing * np.clip(foot_height / target, 0.0, 1.0)).mean(axis=1)
+
+
 def total(t: dict[str, np.ndarray], dt: float, weights: dict[str, float], only_positive: bool) -> np.ndarray:
-    """Weighted sum of the terms times dt, clipped at 0 when ``only_positive`` (legged_gym)."""
-    r = sum(w * t[k] for k, w in weights.items()) * dt
+    """Weighted sum of the terms times dt, clipped at 0 when ``only_positive`` (legged_gym).
+
+    A term whose weight is 0 is switched off and need not be in ``t`` (the optional ``foot_clearance``).
+    """
+    r = sum(w * t[k] for k, w in weights.items() if w != 0) * dt
     return np.maximum(r, 0.0) if only_positive else r

@@ -8,6 +8,9 @@ CPU bf16 autocast (fp32 master weights and optimizer); measured here it was slow
 per update at 512 robots, bench/RESULTS.md), so it is off by default.
 A run may start from another run's checkpoint (``init_from``: controller v2 is fine-tuned from the
 paper controller); progress.csv then counts this run's iterations and meta.json names the start.
+A start trained with other observation options (look-ahead, phase input) has its input layers
+re-indexed first (widen.py). The environment's options travel with the weights: ``meta["config"]``
+is the whole ``SimConfig``, which ``MLPPolicy`` reads back (policy.py).
 """
 
 from __future__ import annotations
@@ -158,10 +161,16 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
         if progress.exists():
             progress.unlink()
         if init_from is not None:
-            infos = runner.load(str(init_from)) or {}
+            from .widen import load_start
+
+            infos, src_obs = load_start(runner, Path(init_from), sim.obs)
             start_meta = {"checkpoint": str(init_from), "iterations": int(infos.get("iterations", 0)),
                           "env_steps": int(infos.get("iterations", 0)) * 24 * int(infos.get("num_envs", num_envs))}
-            say(f"starting from {init_from} (iteration {start_meta['iterations']} of that run)")
+            if src_obs != sim.obs:
+                start_meta["obs"] = src_obs.as_dict()  # its input layers were re-indexed to this run's
+            say(f"starting from {init_from} (iteration {start_meta['iterations']} of that run"
+                + (f"; its observation, {src_obs.describe()}, adapted to {sim.obs.describe()})" if src_obs != sim.obs
+                   else ")"))
     start = time.time()
     row: dict = {}
     fields = ["iteration", "env_steps", "wall_s", "step_reward", "contact_agreement", "lin_vel_reward", "falls",

@@ -53,3 +53,22 @@ def test_total_uses_weights_dt_and_positive_clip():
     assert np.allclose(r, (1 + 0.5 - 1) * 0.02)
     t = make(contact=np.zeros((2, 4), bool), collisions=np.array([5, 5]))
     assert (rewards.total(t, 0.02, w, True) == 0).all()
+
+
+def test_foot_clearance_pays_swing_feet_up_to_the_target_height():
+    h = np.array([[0.0, 0.04, 0.08, 0.2], [0.1, 0.1, 0.1, 0.1], [-0.01, 0.02, 0.0, 0.0]])
+    desired = np.array([[0, 0, 0, 0], [1, 1, 1, 1], [0, 0, 1, 1]], bool)
+    r = rewards.foot_clearance(h, desired, target=0.08)
+    # row 0: 0 + 0.5 + 1 + 1 (capped) over 4 feet; row 1: stance feet earn nothing; row 2: below the floor is 0
+    np.testing.assert_allclose(r, [2.5 / 4, 0.0, 0.25 / 4])
+    assert ((0 <= r) & (r <= 1)).all()
+
+
+def test_foot_clearance_is_off_by_default_and_a_zero_weight_needs_no_term():
+    assert RewardScales().foot_clearance == 0.0
+    t = make(contact=np.zeros((2, 4), bool))
+    w = asdict(RewardScales())
+    assert "foot_clearance" not in t and "foot_clearance" in w  # total skips it: no KeyError
+    with_term = dict(t, foot_clearance=np.array([1.0, 0.5]))
+    r = rewards.total(with_term, 0.02, dict(w, foot_clearance=0.5), only_positive=False)
+    np.testing.assert_allclose(r, rewards.total(t, 0.02, w, False) + 0.02 * 0.5 * np.array([1.0, 0.5]))

@@ -1,0 +1,126 @@
+"""The controller's observation layout and its two options (issue 9, item 3): look-ahead and phase input.
+
+``ObsOptions()`` is the paper's observation (Sec. 3.2, App. C; ``a1.OBS_LAYOUT``): 45 proprioceptive
+and command values, then the desired contacts of the next L_w = 5 steps (4 feet each, step-major).
+Two options, both for ablations and both off by default:
+
+- ``look_ahead`` L: the window covers steps t+1..t+L instead of t+1..t+5 (a longer view of the
+  template helps anticipate slow gaits; the paper fixes L_w = 5).
+- ``phase_input``: sin and cos of 2 pi (t mod T) / T appended after the window, the template's
+  cycle position (a clock many gait controllers get; SayTap's controller must infer it).
+
+Width = 45 + 4 L (+ 2 with the phase); the critic adds the base linear velocity (3). Because
+45 + 4 L is odd and the phase adds 2, every width belongs to exactly one (L, phase) pair, so
+``from_width`` recovers the options from a network's input layer.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, is_dataclass
+
+import numpy as np
+
+from ..constants import WINDOW
+from .a1 import OBS_DIM, OBS_LAYOUT
+
+BASE_DIM = OBS_LAYOUT["desired_contacts"][0]  # everything before the contact window (45)
+MAX_LOOK_AHEAD = 25
+CRITIC_EXTRA = 3  # the critic's privileged base linear velocity, after the actor's values
+FIELDS = ("look_ahead", "phase_input")  # their names in SimConfig and in a policy's meta["config"]
+
+
+@dataclass(frozen=True)
+class ObsOptions:
+    """The observation options of one controller (defaults: the paper's 65-value observation).
+
+    Attributes:
+        look_ahead: steps of desired contacts in the window (paper: L_w = 5), 1..MAX_LOOK_AHEAD.
+        phase_input: append sin and cos of the template's cycle position.
+    """
+
+    look_ahead: int = WINDOW
+    phase_input: bool = False
+
+    def __post_init__(self):
+        la = self.look_ahead
+        if isinstance(la, (bool, np.bool_)) or not isinstance(la, (int, np.integer)) or not 1 <= la <= MAX_LOOK_AHEAD:
+            raise ValueError(f"look_ahead must be a whole number in 1..{MAX_LOOK_AHEAD}, got {la!r}")
+        if not isinstance(self.phase_input, (bool, np.bool_)):
+            raise ValueError(f"phase_input must be true or false, got {self.phase_input!r}")
+        object.__setattr__(self, "look_ahead", int(la))
+        object.__setattr__(self, "phase_input", bool(self.phase_input))
+
+    @property
+    def dim(self) -> int:
+        """The actor's observation width."""
+        return BASE_DIM + 4 * self.look_ahead + (2 if self.phase_input else 0)
+
+    @property
+    def critic_dim(self) -> int:
+        return self.dim + CRITIC_EXTRA
+
+    @property
+    def is_paper(self) -> bool:
+        return self == PAPER
+
+    def as_dict(self) -> dict:
+        return {"look_ahead": self.look_ahead, "phase_input": self.phase_input}
+
+    def describe(self) -> str:
+        return f"look-ahead {self.look_ahead} steps" + (", phase input" if self.phase_input else "")
+
+    def layout(self) -> dict[str, tuple[int, int]]:
+        """name -> (start, size) of the actor observation, as ``a1.OBS_LAYOUT`` for the paper's."""
+        out = {k: v for k, v in OBS_LAYOUT.items() if k != "desired_contacts"}
+        out["desired_contacts"] = (BASE_DIM, 4 * self.look_ahead)
+        if self.phase_input:
+            out["phase"] = (BASE_DIM + 4 * self.look_ahead, 2)
+        return out
+
+    def names(self, critic: bool = False) -> list[str]:
+        """One name per observation entry; equal names mean the same quantity across options."""
+        names = []
+        for key, (_, n) in self.layout().items():
+            if key == "desired_contacts":
+                names += [f"contact[t+{k + 1}][{f}]" for k in range(self.look_ahead) for f in range(4)]
+            elif key == "phase":
+                names += ["phase_sin", "phase_cos"]
+            else:
+                names += [f"{key}[{i}]" for i in range(n)]
+        return names + ([f"lin_vel[{i}]" for i in range(CRITIC_EXTRA)] if critic else [])
+
+    @classmethod
+    def from_width(cls, width: int, critic: bool = False) -> ObsOptions:
+        """The options whose actor (or critic) observation has this width; ValueError if none has."""
+        rest = int(width) - BASE_DIM - (CRITIC_EXTRA if critic else 0)
+        phase = rest % 4 == 2
+        la = (rest - (2 if phase else 0)) // 4
+        if rest <= 0 or rest % 2 or not 1 <= la <= MAX_LOOK_AHEAD:
+            raise ValueError(f"no observation layout is {width} values wide")
+        return cls(la, phase)
+
+    @classmethod
+    def from_config(cls, config) -> ObsOptions:
+        """The options stated in a ``SimConfig`` or its ``asdict`` (a policy's ``meta["config"]``).
+
+        Fields that are absent mean the paper's values: controllers trained before the options existed
+        carry no such fields and used the paper's observation.
+        """
+        if config is None:
+            return cls()
+        if is_dataclass(config):
+            config = {k: getattr(config, k) for k in FIELDS if hasattr(config, k)}
+        if not isinstance(config, dict):
+            raise TypeError(f"expected a config dict, found {type(config).__name__}")
+        return cls(**{k: config[k] for k in FIELDS if k in config})
+
+
+PAPER = ObsOptions()
+"""The paper's observation (L_w = 5, no phase): 65 values, ``a1.OBS_LAYOUT``."""
+assert PAPER.dim == OBS_DIM and PAPER.layout() == OBS_LAYOUT
+
+
+def column_map(src: ObsOptions, dst: ObsOptions, critic: bool = False) -> np.ndarray:
+    """For each entry of ``dst``'s observation, its index in ``src``'s, or -1 where ``src`` has none."""
+    where = {n: i for i, n in enumerate(src.names(critic))}
+    return np.array([where.get(n, -1) for n in dst.names(critic)])
