@@ -61,7 +61,10 @@ def accuracy_figure(runs: list[RunData], path: Path) -> None:
     cmds = all_commands()
     fig, axes = plt.subplots(6, 6, figsize=(15, 13))
     axes = axes.ravel()
-    bars = [(run, iface) for run in runs for iface in run.summary["interfaces"]]
+    # bars grouped by interface, runs side by side; a later run's bars are lighter (same interface colour)
+    ifaces_all = list(dict.fromkeys(i for run in runs for i in run.summary["interfaces"]))
+    bars = [(run, iface) for iface in ifaces_all for run in runs if iface in run.summary["interfaces"]]
+    shade = {id(run): 1.0 if k == 0 else 0.45 for k, run in enumerate(runs)}
     realized = any("realized_accuracy" in run.summary["interfaces"][i]["basic"] for run, i in bars)
     per = 2 if realized else 1
     width = 0.8 / (per * len(bars) + 1)
@@ -72,9 +75,9 @@ def accuracy_figure(runs: list[RunData], path: Path) -> None:
         ax.text(x, min(1.0, (v or 0) + 0.03), "-" if v is None else f"{v:.1f}", ha="center", fontsize=5)
 
     def panel(ax, title, vals, paper_vals):
-        for j, ((_run, iface), (v, err, rv, rerr)) in enumerate(zip(bars, vals)):
+        for j, ((run, iface), (v, err, rv, rerr)) in enumerate(zip(bars, vals)):
             colour = COLORS.get(iface, "gray")
-            bar(ax, per * j * width, v, err, colour)
+            bar(ax, per * j * width, v, err, colour, alpha=shade[id(run)])
             if realized:
                 bar(ax, (per * j + 1) * width, rv, rerr, "white", edgecolor=colour, hatch="....")
         ifaces = list(dict.fromkeys(i for _, i in bars))
@@ -103,7 +106,7 @@ def accuracy_figure(runs: list[RunData], path: Path) -> None:
         panel(axes[k], f"{c.id}. {c.text[:34]}", vals, pv)
     for ax in axes[len(cmds) + 1:]:
         ax.axis("off")
-    handles = [plt.Rectangle((0, 0), 1, 1, color=COLORS.get(i, "gray")) for _, i in bars]
+    handles = [plt.Rectangle((0, 0), 1, 1, color=COLORS.get(i, "gray"), alpha=shade[id(run)]) for run, i in bars]
     labels = [f"{run.label}: {i}, template" for run, i in bars]
     if realized:
         handles += [plt.Rectangle((0, 0), 1, 1, facecolor="white", edgecolor="k", hatch="....")]
