@@ -105,17 +105,12 @@ def _recorded(interfaces: list[str], set_name: str | None, formats: tuple[bool, 
     """``--interface all`` in a replay: the registered interfaces the recording set has answers for
     in every asked format (free, ``--structured`` or both; a new interface has none until someone
     records it); the others are named on stderr."""
-    import json
+    from .recordings import recorded_interfaces
 
-    from .providers import FatalProviderError
-    from .recordings import find_set
-
-    try:
-        with open(find_set(set_name).folder / "answers.jsonl", encoding="utf-8") as fh:
-            lines = [(r.get("interface"), bool(r.get("structured", False))) for r in map(json.loads, filter(str.strip, fh))]
-    except (FatalProviderError, OSError, ValueError):
+    found = recorded_interfaces(set_name)
+    if found is None:
         return interfaces  # the replay provider reports a missing or broken set itself
-    have = set.intersection(*({i for i, s in lines if s == structured} for structured in formats))
+    have = set.intersection(*(found[structured] for structured in formats))
     missing = [i for i in interfaces if i not in have]
     if missing:
         kept = ", ".join(i for i in interfaces if i in have) or "all of them (the replay names what is missing)"

@@ -140,6 +140,20 @@ def find_set(name: str | None = None) -> RecordingSet:
     return found[0]
 
 
+def recorded_interfaces(name: str | None = None) -> dict[bool, set[str]] | None:
+    """The interfaces set ``name`` has answers for, free (False) and ``--structured`` (True);
+    None when the set is missing or unreadable (the replay provider then says why)."""
+    try:
+        with open(find_set(name).folder / "answers.jsonl", encoding="utf-8") as fh:
+            recs = [json.loads(line) for line in fh if line.strip()]
+    except (FatalProviderError, OSError, ValueError):
+        return None
+    out: dict[bool, set[str]] = {False: set(), True: set()}
+    for r in recs:
+        out[bool(r.get("structured", False))].add(r.get("interface"))
+    return out
+
+
 class ReplayProvider(Provider):
     """Serves recorded answers by request key; never opens a network connection."""
 
