@@ -7,6 +7,7 @@ in the paper's configuration::
     phase_input             the observation gets sin/cos of the cycle position (obs.py)
     foot_clearance=0.5      the swing-foot height reward with weight 0.5 (rewards.py)
     clearance_height=0.1    the height that term pays for in full (default 0.08 m)
+    contact=-2              any of App. B's reward weights (``RewardScales``), here w3 doubled
 
 for example ``look_ahead=8+phase_input``. ``bench/ablate.py`` trains each variant from the same
 seed and start and evaluates it on the benchmark suites; ``table`` sets them beside the baseline.
@@ -52,6 +53,10 @@ PARSERS = {
     "foot_clearance": lambda k, v: _number(k, v, float, 0.0, MAX_CLEARANCE_SCALE),
     "clearance_height": lambda k, v: _number(k, v, float, 0.0, 0.3, lo_open=True),
 }
+# The paper's reward weights (App. B) as variants too: a reweighting is the cheapest ablation.
+MAX_REWARD_SCALE = 100.0
+for _name in RewardScales.__dataclass_fields__:
+    PARSERS.setdefault(_name, lambda k, v: _number(k, v, float, -MAX_REWARD_SCALE, MAX_REWARD_SCALE))
 
 
 @dataclass(frozen=True)

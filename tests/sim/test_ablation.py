@@ -51,6 +51,8 @@ def test_variants_parse_and_apply():
     assert vs[1].apply(base).look_ahead == 8 and vs[2].apply(base).phase_input
     c = vs[3].apply(base)
     assert c.rewards.foot_clearance == 0.5 and c.clearance_height == 0.1 and c.rewards.contact == -1.0
+    w = parse_variant("contact=-2+lin_vel=1.5").apply(base)
+    assert (w.rewards.contact, w.rewards.lin_vel, w.rewards.hip) == (-2.0, 1.5, RewardScales().hip)
     assert parse_variant("look_ahead=8+phase_input").folder == "look_ahead=8+phase_input"
     assert Variant("a b/c").folder == "a_b_c"
 
@@ -58,7 +60,7 @@ def test_variants_parse_and_apply():
 @pytest.mark.parametrize("text,match", [("look_ahed=8", "unknown setting"), ("look_ahead", "needs a value"),
                                         ("look_ahead=0", "must be in"), ("look_ahead=2.5", "whole number"),
                                         ("foot_clearance=-1", "must be in"), ("phase_input=maybe", "true/false"),
-                                        ("look_ahead=8+look_ahead=9", "twice"), ("baseline,baseline", "listed twice"),
+                                        ("contact=-1000", "must be in"), ("look_ahead=8+look_ahead=9", "twice"), ("baseline,baseline", "listed twice"),
                                         ("", "no variants")])
 def test_bad_variants_are_one_line_errors(text, match):
     with pytest.raises(ValueError, match=match):
