@@ -179,7 +179,8 @@ def test_a_replay_miss_names_the_trial_and_the_prompt_version_that_changed(tmp_p
     assert "re-record with" in err and "re-baseline with" in err
 
 
-def test_a_broken_recording_line_is_named(tmp_path, capsys):
+@pytest.mark.parametrize("bad", ["{torn", '{"key": "k1"}', "[1, 2]"])
+def test_a_broken_recording_line_is_named(tmp_path, bad):
     import shutil
 
     from saytap_eval.harness.providers import FatalProviderError
@@ -189,8 +190,9 @@ def test_a_broken_recording_line_is_named(tmp_path, capsys):
     dst = tmp_path / "set"
     shutil.copytree(src, dst)
     with open(dst / "answers.jsonl", "a") as fh:
-        fh.write("{torn\n")
-    with pytest.raises(FatalProviderError, match=r"answers.jsonl:\d+: not a recorded answer line"):
+        fh.write(bad + "\n")
+    n = len((src / "answers.jsonl").read_text().splitlines()) + 1
+    with pytest.raises(FatalProviderError, match=rf"answers.jsonl:{n}: not a recorded answer line"):
         ReplayProvider(folder=dst)
 
 

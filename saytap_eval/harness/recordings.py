@@ -140,13 +140,37 @@ def find_set(name: str | None = None) -> RecordingSet:
     return found[0]
 
 
+def read_answers(folder: Path) -> list[dict]:
+    """The recorded answer lines of the set in ``folder``, parsed once (replay and listing share this).
+
+    Raises:
+        FatalProviderError: the file is unreadable or a line is not a recorded answer (file:line named).
+    """
+    path = Path(folder) / "answers.jsonl"
+    recs = []
+    try:
+        with open(path, encoding="utf-8") as fh:
+            for lineno, raw in enumerate(fh, start=1):
+                if raw.strip():
+                    try:
+                        rec = json.loads(raw)
+                    except ValueError:
+                        rec = None
+                    if not isinstance(rec, dict) or "key" not in rec or "text" not in rec:  # what replay needs
+                        raise FatalProviderError(f"{path}:{lineno}: not a recorded answer line; recordings "
+                                                 "are written by run --record only")
+                    recs.append(rec)
+    except OSError as exc:
+        raise FatalProviderError(f"{path}: unreadable recording ({exc.strerror or exc})") from None
+    return recs
+
+
 def recorded_interfaces(name: str | None = None) -> dict[bool, set[str]] | None:
     """The interfaces set ``name`` has answers for, free (False) and ``--structured`` (True);
     None when the set is missing or unreadable (the replay provider then says why)."""
     try:
-        with open(find_set(name).folder / "answers.jsonl", encoding="utf-8") as fh:
-            recs = [json.loads(line) for line in fh if line.strip()]
-    except (FatalProviderError, OSError, ValueError):
+        recs = read_answers(find_set(name).folder)
+    except FatalProviderError:
         return None
     out: dict[bool, set[str]] = {False: set(), True: set()}
     for r in recs:
@@ -168,17 +192,10 @@ class ReplayProvider(Provider):
         self.model = self.manifest.get("model", self.folder.name)
         self._answers: dict[str, dict] = {}
         self._by_trial: dict[tuple, dict] = {}  # (interface, command, trial, structured) -> record, to explain a miss
-        with open(self.folder / "answers.jsonl", encoding="utf-8") as fh:
-            for lineno, raw in enumerate(fh, start=1):
-                if raw.strip():
-                    try:
-                        rec = json.loads(raw)
-                        self._answers[rec["key"]] = rec
-                    except (ValueError, KeyError, TypeError):
-                        raise FatalProviderError(f"{self.folder / 'answers.jsonl'}:{lineno}: not a recorded answer "
-                                                 "line; recordings are written by run --record only") from None
-                    self._by_trial[(rec.get("interface"), rec.get("command"), rec.get("trial"),
-                                    bool(rec.get("structured", False)))] = rec
+        for rec in read_answers(self.folder):
+            self._answers[rec["key"]] = rec
+            self._by_trial[(rec.get("interface"), rec.get("command"), rec.get("trial"),
+                            bool(rec.get("structured", False)))] = rec
 
     def __len__(self) -> int:
         return len(self._answers)
