@@ -288,6 +288,8 @@ def run_answer_formats(config: RunConfig | None = None, *, options: Any = None, 
     if output.resume or output.baseline or output.write_baseline:
         raise UsageError("--answer-format both makes two run folders: resume each with --resume DIR, and compare "
                          "each with its own --baseline (give --answer-format free or structured)")
+    # Checked here too (run_experiment checks again, cheaply): a bad setting must stop the job
+    # before the free-text run has spent its requests, not between the two runs.
     check_config(cfg)
     base = Path(output.out) if output.out else default_out()
     if structured_sibling(base).exists():
