@@ -112,9 +112,12 @@ def stale_reason(folder: Path, sim, init_from: str | None) -> str | None:
         return None
     stored = json.loads(meta.read_text())
     want = json.loads(json.dumps(asdict(sim)))  # tuples as lists, as meta.json holds them
+    # a field the stored run lacks is older than its option, so the run had the default (as in the card)
+    default = json.loads(json.dumps(asdict(type(sim)())))
     for k, v in want.items():
-        if k not in MACHINE_FIELDS and stored.get("config", {}).get(k) != v:
-            return f"its {k} is {json.dumps(stored.get('config', {}).get(k))}, this variant's {json.dumps(v)}"
+        got = stored.get("config", {}).get(k, default.get(k))
+        if k not in MACHINE_FIELDS and got != v:
+            return f"its {k} is {json.dumps(got)}, this variant's {json.dumps(v)}"
     started = (stored.get("init_from") or {}).get("checkpoint")
     if started != (str(init_from) if init_from else None):
         return f"it started from {started or 'scratch'}, this variant from {init_from or 'scratch'}"

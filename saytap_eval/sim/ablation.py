@@ -5,6 +5,7 @@ in the paper's configuration::
 
     look_ahead=8            the contact window covers 8 steps (paper: L_w = 5; obs.py)
     phase_input             the observation gets sin/cos of the cycle position (obs.py)
+    privileged_critic       the critic also sees dynamics, foot contacts and heights (privileged.py)
     foot_clearance=0.5      the swing-foot height reward with weight 0.5 (rewards.py)
     clearance_height=0.1    the height that term pays for in full (default 0.08 m)
     contact=-2              any of App. B's reward weights (``RewardScales``), here w3 doubled
@@ -50,6 +51,7 @@ def _flag(key: str, value: str | None) -> bool:
 PARSERS = {
     "look_ahead": lambda k, v: _number(k, v, int, 1, MAX_LOOK_AHEAD),
     "phase_input": _flag,
+    "privileged_critic": _flag,
     "foot_clearance": lambda k, v: _number(k, v, float, 0.0, MAX_CLEARANCE_SCALE),
     "clearance_height": lambda k, v: _number(k, v, float, 0.0, 0.3, lo_open=True),
 }

@@ -184,7 +184,7 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
     folder = Path(folder)
     if meta is None:
         meta = _read_meta(folder)
-    obs = ObsOptions.from_config(meta.get("config"))
+    obs = ObsOptions.from_config(meta.get("config")).actor  # the weights' input; the critic shows under changes
     pd.concat(list(frames.values()), ignore_index=True).to_csv(folder / "benchmark.csv", index=False)
     summary = pd.DataFrame([summary_row(df) for df in frames.values() if len(df)])
     summary.to_csv(folder / "benchmark_summary.csv", index=False)

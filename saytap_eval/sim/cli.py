@@ -59,6 +59,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help=f"steps of desired contacts the controller sees (paper: {WINDOW}; 1-{MAX_LOOK_AHEAD})")
     p.add_argument("--phase-input", action="store_true",
                    help="also observe sin and cos of the template's cycle position (not the paper's)")
+    p.add_argument("--privileged-critic", action="store_true",
+                   help="the critic also sees dynamics parameters, foot contacts and heights (not the paper's)")
     p.add_argument("--foot-clearance", type=float, default=None, metavar="SCALE",
                    help="weight of a swing-foot height reward (not the paper's; default 0, off)")
     p.add_argument("--clearance-height", type=float, default=None, metavar="M",
@@ -230,7 +232,8 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def ablation_options(args: argparse.Namespace) -> dict:
-    """``SimConfig`` overrides from ``--look-ahead``, ``--phase-input``, ``--foot-clearance``, ``--clearance-height``.
+    """``SimConfig`` overrides from ``--look-ahead``, ``--phase-input``, ``--privileged-critic``, ``--foot-clearance``,
+    ``--clearance-height``.
 
     Checked here, before any simulation: a bad value is one line and exit 2.
     """
@@ -244,6 +247,8 @@ def ablation_options(args: argparse.Namespace) -> dict:
         out["look_ahead"] = number(args.look_ahead, "--look-ahead", 1, MAX_LOOK_AHEAD, integer=True)
     if args.phase_input:
         out["phase_input"] = True
+    if args.privileged_critic:
+        out["privileged_critic"] = True
     if args.foot_clearance is not None:
         scale = number(args.foot_clearance, "--foot-clearance", 0, 10)
         out["rewards"] = replace(RewardScales(), foot_clearance=scale)

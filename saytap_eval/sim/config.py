@@ -35,6 +35,9 @@ class SimConfig:
         look_ahead: steps of desired contacts the controller sees (the paper's L_w = 5, Sec. 3); an
             ablation option of issue 9 (see obs.py), like ``phase_input``.
         phase_input: append sin and cos of the template's cycle position to the observation (obs.py).
+        privileged_critic: not the paper's (issue 9): the critic, used only in training, also sees each
+            robot's dynamics parameters, realized foot contacts and foot heights (privileged.py); the
+            actor, and so the exported policy, is unchanged. Off by default.
         clearance_height: the swing-foot height (m, sole above the floor) that the optional
             ``rewards.foot_clearance`` term pays for in full; unused while its scale is 0.
         rewards: the reward scales (App. B).
@@ -65,19 +68,20 @@ class SimConfig:
     dynamics_randomization: bool = False
     look_ahead: int = WINDOW
     phase_input: bool = False
+    privileged_critic: bool = False
     clearance_height: float = 0.08
     randomization: Randomization = field(default_factory=Randomization)
     rewards: RewardScales = field(default_factory=lambda: RewardScales())
 
     def __post_init__(self):
-        self.obs  # noqa: B018  (validates look_ahead and phase_input: ValueError on a bad value)
+        self.obs  # noqa: B018  (validates the observation options: ValueError on a bad value)
         if not 0.0 < self.clearance_height <= 0.3:
             raise ValueError(f"clearance_height must be in (0, 0.3] m, got {self.clearance_height!r}")
 
     @property
     def obs(self) -> ObsOptions:
         """The observation options (obs.py); the defaults are the paper's 65 values."""
-        return ObsOptions(self.look_ahead, self.phase_input)
+        return ObsOptions(self.look_ahead, self.phase_input, self.privileged_critic)
 
 
 @dataclass(frozen=True)

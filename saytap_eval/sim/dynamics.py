@@ -173,6 +173,40 @@ class Randomization:
     max_latency_substeps: int = 4
     nominal_share: float = 0.3
 
+    def ranges(self) -> np.ndarray:
+        """(8, 2): the (low, high) each of ``PARAMETERS`` is drawn from (damping: the thigh's and calf's)."""
+        c = self.com_shift_m
+        return np.array([self.damping, self.friction, self.payload_kg, (-c, c), (-c, c), (-c, c),
+                         self.motor_strength, (0, self.max_latency_substeps)], dtype=float)
+
+    def scale(self, values: np.ndarray) -> np.ndarray:
+        """``PARAMETERS`` values (..., 8) mapped so that each one's range above becomes [-1, 1].
+
+        The privileged critic's input (privileged.py): raw, the latency (0-4) would outweigh the CoM
+        shift (+-0.05) by a factor of 80 at the critic's first layer. Values outside a range (a preset's,
+        or the nominal model's friction) map a little outside [-1, 1]; an empty range maps to 0.
+        """
+        lo, hi = self.ranges().T
+        half = (hi - lo) / 2
+        return (np.asarray(values, dtype=float) - (lo + hi) / 2) / np.where(half > 0, half, 1.0)
+
+
+PARAMETERS = ("damping", "friction", "payload_kg", "com_x", "com_y", "com_z", "motor_strength", "latency_substeps")
+"""The per-robot quantities ``draw`` randomizes, in the order ``parameters`` and ``Randomization.ranges`` give them."""
+
+
+def parameters(dyn: Dynamics, model) -> np.ndarray:
+    """(8,) ``dyn``'s values of ``PARAMETERS`` on the unmodified ``model`` (what ``apply`` would make of it).
+
+    A field the variant leaves alone reads the model's own: damping is a thigh's (dof 7: the free
+    joint's 6, then abduction), friction the largest geom's, which is what a foot on the floor gets
+    (MuJoCo takes a contact pair's maximum; ``apply`` sets every geom alike).
+    """
+    damping = dyn.joint_damping[1] if dyn.joint_damping is not None else float(model.dof_damping[7])
+    friction = dyn.friction if dyn.friction is not None else float(model.geom_friction[:, 0].max())
+    return np.array([damping, friction, dyn.payload_kg, *dyn.com_shift, dyn.motor_strength, dyn.latency_substeps],
+                    dtype=float)
+
 
 def draw(rng: np.random.Generator, r: Randomization) -> Dynamics:
     """One random variant of the physics; the caller draws the servo gains (App. D ranges)."""

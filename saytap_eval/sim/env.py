@@ -11,7 +11,8 @@ desired contacts of steps t+1..t+5 taken cyclically (5 steps x 4 feet). The crit
 the base linear velocity * 2 (68 values). ``SimConfig.look_ahead`` and ``phase_input`` (obs.py)
 change the window's length and append the cycle position; their defaults give exactly the above.
 ``RewardScales.foot_clearance`` (off by default) adds a swing-foot height term (rewards.py), its
-foot heights computed from the state by kinematics.py.
+foot heights computed from the state by kinematics.py. ``SimConfig.privileged_critic`` (off by
+default) appends 16 values to the critic's observation only (privileged.py).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from .config import SimConfig
 from .kinematics import FootKinematics
 from .model import load_model
 from .obs import BASE_DIM, ObsOptions
+from .privileged import PrivilegedObs
 
 MAX_T = 200
 DT = CONTROL_DT
@@ -87,6 +89,7 @@ class A1Env:
         self._gain_models, self._variants = self._make_models()
         self._latency = np.array([v.latency_substeps for v in self._variants], dtype=int)
         self._pushed = np.array([v.push is not None for v in self._variants], dtype=bool)
+        self._privileged = PrivilegedObs(self.model, self._variants, cfg.randomization) if cfg.privileged_critic else None
         pushing = [v for v in self._variants if v.push is not None]
         self.pushes = dyn.Pushes(pushing[0].push_interval_s, pushing[0].push, DT) if pushing else None
         self.model_idx = np.zeros(self.N, dtype=int)
@@ -233,6 +236,8 @@ class A1Env:
             parts.append(self.phase_features())
         obs = np.concatenate(parts, axis=1)
         critic = np.concatenate([obs, v_base * s["critic_lin_vel"]], axis=1)
+        if self._privileged is not None:
+            critic = np.concatenate([critic, self._privileged(self.model_idx, self.contact, qpos)], axis=1)
         if self.cfg.noise_level > 0:
             obs = obs + self.rng.uniform(-1, 1, obs.shape) * self._noise * self.cfg.noise_level
         return obs.astype(np.float32), critic.astype(np.float32)

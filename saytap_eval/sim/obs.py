@@ -1,4 +1,4 @@
-"""The controller's observation layout and its two options (issue 9, item 3): look-ahead and phase input.
+"""The controller's observation layout and its options (issue 9, item 3): look-ahead, phase input, privileged critic.
 
 ``ObsOptions()`` is the paper's observation (Sec. 3.2, App. C; ``a1.OBS_LAYOUT``): 45 proprioceptive
 and command values, then the desired contacts of the next L_w = 5 steps (4 feet each, step-major).
@@ -12,21 +12,32 @@ Two options, both for ablations and both off by default:
 Width = 45 + 4 L (+ 2 with the phase); the critic adds the base linear velocity (3). Because
 45 + 4 L is odd and the phase adds 2, every width belongs to exactly one (L, phase) pair, so
 ``from_width`` recovers the options from a network's input layer.
+
+A third option changes only the critic (training), never the actor:
+
+- ``privileged_critic``: the critic also gets ``PRIVILEGED`` (16 values, privileged.py): its robot's
+  dynamics parameters, realized foot contacts and foot heights (an asymmetric actor-critic, as in
+  walk-these-ways and MuJoCo Playground's ``privileged_state``). Its critic width can equal another
+  layout's plain one, so a checkpoint's options come from both widths (``widen.checkpoint_obs``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, is_dataclass
+from dataclasses import dataclass, is_dataclass, replace
 
 import numpy as np
 
 from ..constants import WINDOW
 from .a1 import OBS_DIM, OBS_LAYOUT
+from .dynamics import PARAMETERS
 
 BASE_DIM = OBS_LAYOUT["desired_contacts"][0]  # everything before the contact window (45)
 MAX_LOOK_AHEAD = 25
 CRITIC_EXTRA = 3  # the critic's privileged base linear velocity, after the actor's values
-FIELDS = ("look_ahead", "phase_input")  # their names in SimConfig and in a policy's meta["config"]
+# the privileged critic's further columns, after the linear velocity (computed in privileged.py)
+PRIVILEGED = (*(f"dyn.{p}" for p in PARAMETERS), *(f"foot_contact[{f}]" for f in range(4)),
+              *(f"foot_height[{f}]" for f in range(4)))
+FIELDS = ("look_ahead", "phase_input", "privileged_critic")  # their names in SimConfig and a policy's meta["config"]
 
 
 @dataclass(frozen=True)
@@ -36,10 +47,12 @@ class ObsOptions:
     Attributes:
         look_ahead: steps of desired contacts in the window (paper: L_w = 5), 1..MAX_LOOK_AHEAD.
         phase_input: append sin and cos of the template's cycle position.
+        privileged_critic: the critic also sees ``PRIVILEGED``; the actor's input is the same either way.
     """
 
     look_ahead: int = WINDOW
     phase_input: bool = False
+    privileged_critic: bool = False
 
     def __post_init__(self):
         la = self.look_ahead
@@ -47,8 +60,11 @@ class ObsOptions:
             raise ValueError(f"look_ahead must be a whole number in 1..{MAX_LOOK_AHEAD}, got {la!r}")
         if not isinstance(self.phase_input, (bool, np.bool_)):
             raise ValueError(f"phase_input must be true or false, got {self.phase_input!r}")
+        if not isinstance(self.privileged_critic, (bool, np.bool_)):
+            raise ValueError(f"privileged_critic must be true or false, got {self.privileged_critic!r}")
         object.__setattr__(self, "look_ahead", int(la))
         object.__setattr__(self, "phase_input", bool(self.phase_input))
+        object.__setattr__(self, "privileged_critic", bool(self.privileged_critic))
 
     @property
     def dim(self) -> int:
@@ -57,17 +73,25 @@ class ObsOptions:
 
     @property
     def critic_dim(self) -> int:
-        return self.dim + CRITIC_EXTRA
+        return self.dim + CRITIC_EXTRA + (len(PRIVILEGED) if self.privileged_critic else 0)
+
+    @property
+    def actor(self) -> ObsOptions:
+        """These options without the critic's: what a policy's weights take (``Policy.obs``)."""
+        return replace(self, privileged_critic=False)
 
     @property
     def is_paper(self) -> bool:
         return self == PAPER
 
     def as_dict(self) -> dict:
-        return {"look_ahead": self.look_ahead, "phase_input": self.phase_input}
+        """The options by name; ``privileged_critic`` only when set (older runs and every policy lack it)."""
+        return {"look_ahead": self.look_ahead, "phase_input": self.phase_input,
+                **({"privileged_critic": True} if self.privileged_critic else {})}
 
     def describe(self) -> str:
-        return f"look-ahead {self.look_ahead} steps" + (", phase input" if self.phase_input else "")
+        return (f"look-ahead {self.look_ahead} steps" + (", phase input" if self.phase_input else "")
+                + (", privileged critic" if self.privileged_critic else ""))
 
     def layout(self) -> dict[str, tuple[int, int]]:
         """name -> (start, size) of the actor observation, as ``a1.OBS_LAYOUT`` for the paper's."""
@@ -87,24 +111,30 @@ class ObsOptions:
                 names += ["phase_sin", "phase_cos"]
             else:
                 names += [f"{key}[{i}]" for i in range(n)]
-        return names + ([f"lin_vel[{i}]" for i in range(CRITIC_EXTRA)] if critic else [])
+        if not critic:
+            return names
+        return names + [f"lin_vel[{i}]" for i in range(CRITIC_EXTRA)] + (list(PRIVILEGED) if self.privileged_critic else [])
 
     @classmethod
-    def from_width(cls, width: int, critic: bool = False) -> ObsOptions:
-        """The options whose actor (or critic) observation has this width; ValueError if none has."""
-        rest = int(width) - BASE_DIM - (CRITIC_EXTRA if critic else 0)
+    def from_width(cls, width: int, critic: bool = False, privileged_critic: bool = False) -> ObsOptions:
+        """The options whose actor (or critic, privileged or not) observation has this width; ValueError if none has.
+
+        An actor's width says nothing of the critic: the options returned for it have ``privileged_critic`` False.
+        """
+        privileged = critic and privileged_critic
+        rest = int(width) - BASE_DIM - (CRITIC_EXTRA if critic else 0) - (len(PRIVILEGED) if privileged else 0)
         phase = rest % 4 == 2
         la = (rest - (2 if phase else 0)) // 4
         if rest <= 0 or rest % 2 or not 1 <= la <= MAX_LOOK_AHEAD:
-            raise ValueError(f"no observation layout is {width} values wide")
-        return cls(la, phase)
+            raise ValueError(f"no {'privileged ' if privileged else ''}observation layout is {width} values wide")
+        return cls(la, phase, privileged)
 
     @classmethod
     def from_config(cls, config) -> ObsOptions:
         """The options stated in a ``SimConfig`` or its ``asdict`` (a policy's ``meta["config"]``).
 
         Fields that are absent mean the paper's values: controllers trained before the options existed
-        carry no such fields and used the paper's observation.
+        carry no such fields and used the paper's observation. A policy's own input is ``.actor`` of these.
         """
         if config is None:
             return cls()

@@ -154,7 +154,7 @@ def policy_obs(path: Path, meta: dict, state_dict: dict) -> ObsOptions:
     A file without the fields (every controller trained before they existed) means the paper's.
     """
     try:
-        obs = ObsOptions.from_config(meta.get("config"))
+        obs = ObsOptions.from_config(meta.get("config")).actor  # a privileged critic is not in the weights
     except (TypeError, ValueError) as exc:
         raise PolicyLoadError(f"{path}: bad observation options in meta['config'] ({exc})") from None
     first = state_dict.get("0.weight")

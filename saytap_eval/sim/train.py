@@ -8,8 +8,8 @@ CPU bf16 autocast (fp32 master weights and optimizer); measured here it was slow
 per update at 512 robots, bench/RESULTS.md), so it is off by default.
 A run may start from another run's checkpoint (``init_from``: controller v2 is fine-tuned from the
 paper controller); progress.csv then counts this run's iterations and meta.json names the start.
-A start trained with other observation options (look-ahead, phase input) has its input layers
-re-indexed first (widen.py). The environment's options travel with the weights: ``meta["config"]``
+A start trained with other observation options (look-ahead, phase input, privileged critic) has
+its input layers re-indexed first (widen.py). The environment's options travel with the weights: ``meta["config"]``
 is the whole ``SimConfig``, which ``MLPPolicy`` reads back (policy.py).
 """
 

@@ -10,10 +10,15 @@ entries alike in both layouts) until training gives the new inputs a use. A narr
 the missing entries' columns. Adam's moments follow the columns; a new column's second moment is
 its row's mean over the old columns, so its first updates are as large as its neighbours' rather
 than lr-sized jumps from a zero estimate.
+
+The privileged critic (``ObsOptions.privileged_critic``) is handled alike: its columns are new to a
+checkpoint without it, so they start at zero weight and the critic's values are the old ones at the
+start, while the actor is copied unchanged.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -24,13 +29,18 @@ FIRST = "mlp.0.weight"  # the input layer of rsl_rl's MLPModel (actor and critic
 
 
 def checkpoint_obs(ckpt: dict) -> ObsOptions:
-    """The observation options an rsl_rl checkpoint's actor was trained with (from its input width)."""
+    """The observation options an rsl_rl checkpoint was trained with (from its actor's and critic's input widths).
+
+    The actor's width gives the look-ahead and phase; the critic's then says whether it was privileged
+    (the critic's width alone is ambiguous: a privileged critic can be as wide as a longer window's plain one).
+    """
     width = int(ckpt["actor_state_dict"][FIRST].shape[1])
     obs = ObsOptions.from_width(width)
     critic = int(ckpt["critic_state_dict"][FIRST].shape[1])
-    if critic != obs.critic_dim:
-        raise ValueError(f"actor input {width} and critic input {critic} are not one observation layout")
-    return obs
+    for opts in (obs, replace(obs, privileged_critic=True)):
+        if critic == opts.critic_dim:
+            return opts
+    raise ValueError(f"actor input {width} and critic input {critic} are not one observation layout")
 
 
 def _remap(w, cols: np.ndarray, fill=None):

@@ -2,7 +2,7 @@
 
 import importlib.util
 import json
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import pandas as pd
@@ -35,12 +35,14 @@ def test_train_flags_reach_the_environment_config(monkeypatch, tmp_path):
     seen = {}
     monkeypatch.setattr(train_mod, "train", lambda out, envs, its, sim=None, **kw: seen.update(sim=sim))
     assert main(["train", "--look-ahead", "8", "--phase-input", "--foot-clearance", "0.5", "--clearance-height",
-                 "0.1", "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
+                 "0.1", "--privileged-critic", "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
     sim = seen["sim"]
     assert (sim.look_ahead, sim.phase_input, sim.rewards.foot_clearance, sim.clearance_height) == (8, True, 0.5, 0.1)
+    assert sim.privileged_critic
     assert main(["train", "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
     sim = seen["sim"]
     assert (sim.look_ahead, sim.phase_input, sim.rewards, sim.clearance_height) == (5, False, RewardScales(), 0.08)
+    assert not sim.privileged_critic
 
 
 def test_variants_parse_and_apply():
@@ -54,6 +56,9 @@ def test_variants_parse_and_apply():
     w = parse_variant("contact=-2+lin_vel=1.5").apply(base)
     assert (w.rewards.contact, w.rewards.lin_vel, w.rewards.hip) == (-2.0, 1.5, RewardScales().hip)
     assert parse_variant("look_ahead=8+phase_input").folder == "look_ahead=8+phase_input"
+    p = parse_variant("privileged_critic").apply(base)
+    assert p.privileged_critic and p.obs.actor == base.obs and replace(p, privileged_critic=False) == base
+    assert not parse_variant("privileged_critic=false").apply(base).privileged_critic
     assert Variant("a b/c").folder == "a_b_c"
 
 
@@ -112,6 +117,10 @@ def test_the_card_lists_the_options_and_old_metadata_shows_no_change(tmp_path):
     assert "actor MLP 79 -> [512, 256, 128] -> 12" in card and "look-ahead 8 steps, phase input" in card
     card = write_card(tmp_path, {("paper", "nominal"): frame}, meta={}).read_text()
     assert f"actor MLP {PAPER.dim} -> [512, 256, 128] -> 12, ELU, used through the double pass)." in card
+    privileged = {"config": asdict(SimConfig(privileged_critic=True))}  # the critic's option: not the weights'
+    card = write_card(tmp_path, {("paper", "nominal"): frame}, meta=privileged).read_text()
+    assert f"actor MLP {PAPER.dim} -> [512, 256, 128] -> 12, ELU, used through the double pass)." in card
+    assert "- environment `privileged_critic`: `true` (paper configuration: `false`)" in card
 
 
 def _ablate():
@@ -148,3 +157,8 @@ def test_the_ablation_runner_knows_a_finished_and_a_foreign_run(tmp_path):
     assert mod.stale_reason(folder, sim, None) is None
     assert "look_ahead is 8" in mod.stale_reason(folder, default_config(), None)
     assert "started from scratch" in mod.stale_reason(folder, sim, "ckpt.pt")
+    older = asdict(sim)
+    older.pop("privileged_critic")  # a run from before the option had its default
+    (folder / "meta.json").write_text(json.dumps({"iterations": 2, "config": older, "init_from": {}}))
+    assert mod.stale_reason(folder, sim, None) is None
+    assert "privileged_critic is false" in mod.stale_reason(folder, replace(sim, privileged_critic=True), None)

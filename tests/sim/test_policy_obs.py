@@ -63,6 +63,11 @@ def test_a_policy_without_the_fields_means_the_papers_observation(tmp_path):
     assert policy_eval_config(ZeroPolicy(), 2).obs == PAPER
 
 
+def test_a_privileged_critic_leaves_the_policy_and_its_evaluation_as_they_were(tmp_path):
+    p = MLPPolicy(save(tmp_path / "p.pt", 65, asdict(SimConfig(privileged_critic=True))))
+    assert p.obs == PAPER and "obs" not in p.describe() and not policy_eval_config(p, 2).privileged_critic
+
+
 @pytest.mark.skipif(not (policy_dir() / "policy.pt").exists(), reason="no shipped controllers in policy/")
 @pytest.mark.parametrize("name", ["policy.pt", "paper/policy.pt", "v2/policy.pt"])
 def test_the_shipped_controllers_state_the_papers_observation(name):

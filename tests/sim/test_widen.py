@@ -86,3 +86,41 @@ def test_a_narrower_observation_drops_the_missing_columns():
     assert torch.equal(out["actor_state_dict"]["mlp.0.weight"], ckpt["actor_state_dict"]["mlp.0.weight"][:, :65])
     critic = ckpt["critic_state_dict"]["mlp.0.weight"]
     assert torch.equal(out["critic_state_dict"]["mlp.0.weight"], torch.cat([critic[:, :65], critic[:, 79:82]], 1))
+
+
+def critic_of(ckpt: dict, obs: ObsOptions):
+    mlp = build_mlp(obs.critic_dim, 1, HID)
+    mlp.load_state_dict({k[4:]: v for k, v in ckpt["critic_state_dict"].items()})
+    return mlp
+
+
+def test_a_privileged_critic_starts_with_the_old_values_and_the_same_actor():
+    ckpt, dst = fake_checkpoint(), ObsOptions(privileged_critic=True)
+    out, src = adapt_checkpoint(ckpt, dst)
+    assert src == PAPER and checkpoint_obs(out) == dst
+    for k, v in ckpt["actor_state_dict"].items():
+        assert torch.equal(out["actor_state_dict"][k], v)
+    w = out["critic_state_dict"]["mlp.0.weight"]
+    assert w.shape == (16, 84) and (w[:, 68:] == 0).all()
+    assert torch.equal(w[:, :68], ckpt["critic_state_dict"]["mlp.0.weight"])
+    old = np.random.default_rng(2).normal(size=(6, 68)).astype(np.float32)
+    new = np.concatenate([old, np.random.default_rng(3).normal(size=(6, 16)).astype(np.float32)], axis=1)
+    with torch.no_grad():
+        a, b = critic_of(ckpt, PAPER)(torch.from_numpy(old)), critic_of(out, dst)(torch.from_numpy(new))
+    torch.testing.assert_close(a, b, rtol=0, atol=1e-6)
+    n_actor = len(ckpt["actor_state_dict"])
+    sq = out["optimizer_state_dict"]["state"][n_actor]["exp_avg_sq"]
+    torch.testing.assert_close(sq[:, 68:], ckpt["optimizer_state_dict"]["state"][n_actor]["exp_avg_sq"]
+                               .mean(dim=1, keepdim=True).expand(-1, 16))
+    back, src = adapt_checkpoint(out, PAPER)  # and without it again: the columns are dropped
+    assert src == dst and torch.equal(back["critic_state_dict"]["mlp.0.weight"], ckpt["critic_state_dict"]["mlp.0.weight"])
+
+
+def test_critic_widths_that_two_layouts_share_are_told_apart_by_the_actor():
+    assert ObsOptions(9).critic_dim == ObsOptions(privileged_critic=True).critic_dim == 84
+    assert checkpoint_obs(fake_checkpoint(ObsOptions(9))) == ObsOptions(9)
+    assert checkpoint_obs(fake_checkpoint(ObsOptions(privileged_critic=True))) == ObsOptions(privileged_critic=True)
+    bad = fake_checkpoint()
+    bad["critic_state_dict"] = fake_checkpoint(ObsOptions(6))["critic_state_dict"]
+    with pytest.raises(ValueError, match="not one observation layout"):
+        checkpoint_obs(bad)
