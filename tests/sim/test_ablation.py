@@ -65,7 +65,8 @@ def test_variants_parse_and_apply():
 @pytest.mark.parametrize("text,match", [("look_ahed=8", "unknown setting"), ("look_ahead", "needs a value"),
                                         ("look_ahead=0", "must be in"), ("look_ahead=2.5", "whole number"),
                                         ("foot_clearance=-1", "must be in"), ("phase_input=maybe", "true/false"),
-                                        ("contact=-1000", "must be in"), ("look_ahead=8+look_ahead=9", "twice"), ("baseline,baseline", "listed twice"),
+                                        ("contact=-1000", "must be in"), ("look_ahead=8+look_ahead=9", "twice"),
+                                        ("baseline,baseline", "listed twice"),
                                         ("", "no variants")])
 def test_bad_variants_are_one_line_errors(text, match):
     with pytest.raises(ValueError, match=match):
