@@ -184,7 +184,7 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
             done_iters += 1
             row = dict(iteration=done_iters, env_steps=done_iters * steps_per_iter,
                        wall_s=round(wall_before + time.time() - start, 1), **venv.pop_stats(),
-                       action_std=float(runner.alg.get_policy().output_std.mean()), iter_s=round(time.time() - t0, 2))
+                       action_std=float(runner.alg.get_policy().output_std.detach().mean()), iter_s=round(time.time() - t0, 2))
             new = not progress.exists()
             with open(progress, "a", newline="") as fh:
                 w = csv.DictWriter(fh, fieldnames=fields)
