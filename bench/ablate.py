@@ -103,21 +103,15 @@ def finished(folder: Path, iterations: int) -> bool:
 
 def stale_reason(folder: Path, sim, init_from: str | None) -> str | None:
     """Why the run stored in ``folder`` is not this variant's (another configuration or start), or None."""
-    from dataclasses import asdict
-
-    from saytap_eval.sim.card import MACHINE_FIELDS
+    from saytap_eval.sim.train import config_difference
 
     meta = folder / "meta.json"
     if not meta.exists():
         return None
     stored = json.loads(meta.read_text())
-    want = json.loads(json.dumps(asdict(sim)))  # tuples as lists, as meta.json holds them
-    # a field the stored run lacks is older than its option, so the run had the default (as in the card)
-    default = json.loads(json.dumps(asdict(type(sim)())))
-    for k, v in want.items():
-        got = stored.get("config", {}).get(k, default.get(k))
-        if k not in MACHINE_FIELDS and got != v:
-            return f"its {k} is {json.dumps(got)}, this variant's {json.dumps(v)}"
+    why = config_difference(stored, sim)
+    if why:
+        return why.replace("this run's", "this variant's")
     started = (stored.get("init_from") or {}).get("checkpoint")
     if started != (str(init_from) if init_from else None):
         return f"it started from {started or 'scratch'}, this variant from {init_from or 'scratch'}"

@@ -23,7 +23,6 @@ from pathlib import Path
 import pandas as pd
 
 SUITE_ORDER = ("paper", "wide")
-MACHINE_FIELDS = ("num_envs", "nthread")  # how the run was spread over the machine, not what it trained
 
 
 def learning_curve(progress: pd.DataFrame, path: Path) -> None:
@@ -88,7 +87,7 @@ def _changes_section(meta: dict) -> str:
     """What this controller's training changed from the paper's configuration (read from its metadata)."""
     from dataclasses import asdict
 
-    from .config import PPOConfig, default_config
+    from .config import MACHINE_FIELDS, PPOConfig, default_config
 
     def differ(a, b) -> bool:
         return json.dumps(a, sort_keys=True) != json.dumps(b, sort_keys=True)

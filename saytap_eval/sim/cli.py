@@ -65,6 +65,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="weight of a swing-foot height reward (not the paper's; default 0, off)")
     p.add_argument("--clearance-height", type=float, default=None, metavar="M",
                    help="swing-foot sole height that earns the full clearance reward (default 0.08 m)")
+    p.add_argument("--reward", action="append", default=None, metavar="TERM=WEIGHT",
+                   help="override one of App. B's reward weights, e.g. contact=-2 (repeatable; see config.RewardScales)")
     p.set_defaults(fn=cmd_train)
 
     p = sub.add_parser("bench-controller", help="contact agreement, kappa, velocity error, drift and falls per gait")
@@ -233,7 +235,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def ablation_options(args: argparse.Namespace) -> dict:
     """``SimConfig`` overrides from ``--look-ahead``, ``--phase-input``, ``--privileged-critic``, ``--foot-clearance``,
-    ``--clearance-height``.
+    ``--clearance-height`` and ``--reward TERM=WEIGHT``.
 
     Checked here, before any simulation: a bad value is one line and exit 2.
     """
@@ -249,9 +251,21 @@ def ablation_options(args: argparse.Namespace) -> dict:
         out["phase_input"] = True
     if args.privileged_critic:
         out["privileged_critic"] = True
+    weights: dict[str, float] = {}
+    for text in args.reward or []:
+        key, eq, value = text.partition("=")
+        key = key.strip()
+        if not eq or key not in RewardScales.__dataclass_fields__ or key == "foot_clearance":
+            names = [k for k in RewardScales.__dataclass_fields__ if k != "foot_clearance"]
+            raise UsageError(f"--reward {text}: expected TERM=WEIGHT with TERM one of {', '.join(names)} "
+                             "(the clearance term has --foot-clearance)")
+        if key in weights:
+            raise UsageError(f"--reward {key} given twice")
+        weights[key] = number(value.strip(), f"--reward {key}", -100, 100)
     if args.foot_clearance is not None:
-        scale = number(args.foot_clearance, "--foot-clearance", 0, 10)
-        out["rewards"] = replace(RewardScales(), foot_clearance=scale)
+        weights["foot_clearance"] = number(args.foot_clearance, "--foot-clearance", 0, 10)
+    if weights:
+        out["rewards"] = replace(RewardScales(), **weights)
     if args.clearance_height is not None:
         out["clearance_height"] = number(args.clearance_height, "--clearance-height", 0, 0.3, lo_open=True)
     return out

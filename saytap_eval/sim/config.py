@@ -9,6 +9,8 @@ from .a1 import DEFAULT_POSE  # noqa: F401  (re-exported: the pose is an A1 fact
 from .dynamics import Randomization
 from .obs import ObsOptions
 
+MACHINE_FIELDS = ("num_envs", "nthread")  # how a run is spread over the machine, not what it trains
+
 
 @dataclass(frozen=True)
 class SimConfig:

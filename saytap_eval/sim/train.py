@@ -25,11 +25,41 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import PPOConfig, SimConfig, default_config
+from .config import MACHINE_FIELDS, PPOConfig, SimConfig, default_config
 from .env import A1Env
 from .policy import HIDDEN
 
 RUNNER_ONLY = ("num_steps_per_env", "bf16")
+PPO_MACHINE_FIELDS = ("bf16",)  # the update's arithmetic, not its settings
+
+
+def _plain(x) -> dict:
+    return json.loads(json.dumps(asdict(x)))  # tuples as lists, as meta.json holds them
+
+
+def _filled(got, default):
+    """``got`` with what it lacks taken from ``default``, into nested dicts (reward scales, randomization)."""
+    if isinstance(got, dict) and isinstance(default, dict):
+        return {**default, **{k: _filled(v, default.get(k)) for k, v in got.items()}}
+    return got
+
+
+def config_difference(meta: dict, sim: SimConfig, ppo: PPOConfig | None = None) -> str | None:
+    """Why the run described by ``meta`` (its meta.json) did not train with ``sim`` (and ``ppo``), or None.
+
+    A field the stored run lacks is older than its option, so that run had the option's default (the
+    card reads old runs so too). Machine fields (robots, threads, bf16) may change between stops.
+    """
+    for name, want, got_all, skip in (("", sim, meta.get("config", {}), MACHINE_FIELDS),
+                                      ("PPO ", ppo, meta.get("ppo"), PPO_MACHINE_FIELDS)):
+        if want is None or got_all is None:
+            continue
+        default = _plain(type(want)())
+        for k, v in _plain(want).items():
+            got = _filled(got_all.get(k, default.get(k)), default.get(k))
+            if k not in skip and got != v:
+                return f"its {name}{k} is {json.dumps(got)}, this run's {json.dumps(v)}"
+    return None
 
 
 def runner_config(ppo: PPOConfig | None = None) -> dict:
@@ -141,11 +171,19 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
     from rsl_rl.runners import OnPolicyRunner
 
     torch.set_num_threads(torch_threads)
-    out.mkdir(parents=True, exist_ok=True)
     sim = replace(sim or default_config(), num_envs=num_envs)
+    ppo = ppo or PPOConfig()
+    if resume and (out / "checkpoint.pt").exists() and (out / "meta.json").exists():
+        # before any work: resuming under other settings would silently train a different run
+        why = config_difference(json.loads((out / "meta.json").read_text()), sim, ppo)
+        if why:
+            from ..errors import UsageError
+
+            raise UsageError(f"cannot resume {out}: {why}; give the options it was trained with "
+                             "(its meta.json), or train into another --out")
+    out.mkdir(parents=True, exist_ok=True)
     torch.manual_seed(sim.seed)
     venv = make_vec_env(sim)
-    ppo = ppo or PPOConfig()
     runner = OnPolicyRunner(venv, runner_config(ppo), log_dir=None, device="cpu")
     if ppo.bf16:
         _bf16_update(runner.alg)

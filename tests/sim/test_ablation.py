@@ -16,7 +16,10 @@ ROOT = Path(__file__).resolve().parents[2]
 
 @pytest.mark.parametrize("argv", [["--look-ahead", "0"], ["--look-ahead", "26"], ["--look-ahead", "2.5"],
                                   ["--look-ahead", "nan"], ["--foot-clearance", "-1"], ["--foot-clearance", "inf"],
-                                  ["--clearance-height", "0"], ["--clearance-height", "0.5"]])
+                                  ["--clearance-height", "0"], ["--clearance-height", "0.5"],
+                                  ["--reward", "contact"], ["--reward", "contac=-2"], ["--reward", "contact=x"],
+                                  ["--reward", "contact=-1e9"], ["--reward", "foot_clearance=1"],
+                                  ["--reward", "hip=0", "--reward", "hip=1"]])
 def test_train_ablation_flags_are_checked_before_any_work(argv, capsys, tmp_path):
     pytest.importorskip("rsl_rl")
     from saytap_eval.cli import main
@@ -39,6 +42,9 @@ def test_train_flags_reach_the_environment_config(monkeypatch, tmp_path):
     sim = seen["sim"]
     assert (sim.look_ahead, sim.phase_input, sim.rewards.foot_clearance, sim.clearance_height) == (8, True, 0.5, 0.1)
     assert sim.privileged_critic
+    assert main(["train", "--reward", "contact=-2", "--reward", "lin_vel=1.5", "--foot-clearance", "0.5",
+                 "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
+    assert seen["sim"].rewards == replace(RewardScales(), contact=-2.0, lin_vel=1.5, foot_clearance=0.5)
     assert main(["train", "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
     sim = seen["sim"]
     assert (sim.look_ahead, sim.phase_input, sim.rewards, sim.clearance_height) == (5, False, RewardScales(), 0.08)
