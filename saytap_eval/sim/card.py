@@ -119,6 +119,17 @@ def _changes_section(meta: dict) -> str:
     return "\n".join(["## Changes from the paper's configuration", ""] + lines)
 
 
+def _ablation_section(folder: Path) -> str:
+    """The ablation that chose this controller's changes (``bench/ablate.py``'s ablation.md, kept beside the weights)."""
+    path = folder / "ablation.md"
+    if not path.exists():
+        return ""
+    return "\n".join(["### Measured effect of the changes", "",
+                      "The ablation the changes were chosen by (`bench/ablate.py`, its `ablation.md` kept in this folder; "
+                      "each variant trained alike from the same start, then benchmarked):", "",
+                      path.read_text().strip()])
+
+
 def _comparison(frames: dict[tuple[str, str], pd.DataFrame], other: Path) -> str:
     """This controller beside another one's ``benchmark_summary.csv`` (the measured effect of the changes)."""
     from .bench import summary_row
@@ -194,7 +205,7 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         "PPO-trained contact-pattern controller for the toolkit's simulated Unitree A1 (paper Sec. 3.2, App. B-D).",
         f"Weights: `policy.pt` (actor MLP {obs.dim} -> [512, 256, 128] -> 12, ELU, used through the double pass"
         + ("" if obs.is_paper else f"; observation: {obs.describe()}, see `saytap_eval/sim/obs.py`") + ").", "",
-        _training_section(folder, meta), "", _changes_section(meta), "",
+        _training_section(folder, meta), "", _changes_section(meta), "", _ablation_section(folder), "",
         "## Benchmark", "",
         f"Deterministic policy, seeds {', '.join(map(str, seeds))}, {seconds:g} s per rollout"
         + (f"; regenerate with `{command}`" if command else "") + ".",

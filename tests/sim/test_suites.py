@@ -97,6 +97,14 @@ def test_card_rebuilds_from_its_csv(tmp_path):
     assert main([str(tmp_path), "--from-csv"]) == 0
     text = (tmp_path / "CARD.md").read_text()
     assert "iterations: 7" in text and "| wide | nominal | 1 | 100% |" in text and "no `progress.csv`" in text
+    assert "Measured effect" not in text  # no ablation.md in the folder: no section
+
+
+def test_card_shows_the_ablation_kept_beside_the_weights(tmp_path):
+    table = "| variant | wide agreement |\n|---|---|\n| baseline (ref) | 0.8 |\n"
+    (tmp_path / "ablation.md").write_text("Ablation: 2 iterations\n\n" + table)
+    text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta={}).read_text()
+    assert "### Measured effect of the changes" in text and "| baseline (ref) | 0.8 |" in text
 
 
 def test_bench_controller_cli_runs_a_suite(tmp_path, capsys):
