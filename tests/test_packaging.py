@@ -54,9 +54,10 @@ def test_wheel_carries_the_data_and_nothing_generic_at_top_level(wheel):
     for folder, inside in (("prompts", "prompts"), ("commands", "commands"), ("results/recordings", "recordings")):
         expected |= {data + inside + "/" + p.relative_to(ROOT / folder).as_posix()
                      for p in (ROOT / folder).rglob("*") if p.is_file()}
-    # the paper controller and its card ship; no training folder (checkpoints) does
+    # every shipped controller (paper, v2, v3: a folder with a policy.pt) and its card ship; no
+    # training folder (checkpoints) does
     expected |= {data + "policy/" + p.relative_to(ROOT / "policy").as_posix()
-                 for p in (ROOT / "policy" / "paper").glob("*") if p.is_file()}
+                 for d in (ROOT / "policy").glob("*/policy.pt") for p in d.parent.glob("*") if p.is_file()}
     assert expected <= names, sorted(expected - names)
     assert not [n for n in names if n.startswith(data + "policy/") and "/training/" in n]
     assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc")]
