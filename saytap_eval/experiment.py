@@ -197,6 +197,10 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
         raise UsageError("resume needs the run folder to continue")
     if cfg.simulate:
         _check_closed_loop()
+        if cfg.sim_policy is not None:
+            from .sim.policy import MLPPolicy
+
+            MLPPolicy(cfg.sim_policy)  # unreadable weights stop the run here, not after sampling (PolicyLoadError)
     baseline = _read_baseline(output.baseline) if output.baseline else None
     out = Path(output.out) if output.out else default_out()
     if provider is None:
@@ -240,7 +244,8 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
     if cfg.simulate:
         from .closed_loop import add_closed_loop
 
-        records = add_closed_loop(records, out, cfg.sim_seconds, say=say, dynamics=cfg.sim_dynamics)
+        records = add_closed_loop(records, out, cfg.sim_seconds, say=say, dynamics=cfg.sim_dynamics,
+                                  policy=cfg.sim_policy)
     summary = write_outputs(out, records, provenance)
     say(format_table(summary))
     say(f"results: {out}")

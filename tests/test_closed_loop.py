@@ -55,3 +55,33 @@ def test_run_dynamics_reaches_the_closed_loop(tmp_path):
                  "--dynamics", "damped", "--quiet", "--out", str(out), "--no-report"]) == 0
     df = pd.read_csv(out / "scores.csv")
     assert (df.loc[df["sim_status"].notna(), "dynamics"] == "damped").all()
+
+
+def test_run_policy_option_picks_the_controller_and_is_part_of_the_run(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    from saytap_eval.runfolder import read_config, read_trials
+
+    paper = policy_dir() / "paper" / "policy.pt"
+    out = tmp_path / "run"
+    assert main(["run", "--interface", "ours", "--commands", "10", "--trials", "1", "--sim-seconds", "1",
+                 "--policy", str(paper), "--quiet", "--out", str(out), "--no-report"]) == 0
+    executed = [r for r in read_trials(out) if r.controller]
+    assert executed and all(r.controller["path"] == str(paper) for r in executed)
+    assert "sim_policy" in json.dumps(read_config(out))
+    # the default controller is no option in the run's identity (runs from before --policy resume alike)
+    assert main(["run", "--interface", "ours", "--commands", "10", "--trials", "1", "--no-sim", "--quiet",
+                 "--out", str(tmp_path / "plain"), "--no-report"]) == 0
+    assert "sim_policy" not in json.dumps(read_config(tmp_path / "plain"))
+
+
+@pytest.mark.parametrize("content", [None, b"not weights"])
+def test_a_bad_run_policy_is_exit_2_before_any_sampling(tmp_path, capsys, content):
+    bad = tmp_path / "bad.pt"
+    if content is not None:
+        bad.write_bytes(content)
+    out = tmp_path / "run"
+    assert main(["run", "--interface", "ours", "--commands", "10", "--trials", "1", "--policy", str(bad),
+                 "--quiet", "--out", str(out), "--no-report"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert str(bad) in err and "Traceback" not in err and len(err.splitlines()) == 1
+    assert not (out / "trials.jsonl").exists()

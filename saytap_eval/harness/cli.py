@@ -43,6 +43,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--sim-seconds", type=float, default=10.0)
     p.add_argument("--dynamics", default="nominal", metavar="NAME",
                    help="closed-loop dynamics preset (default nominal); `list` shows them")
+    p.add_argument("--policy", default=None, metavar="POLICY_PT",
+                   help="closed-loop controller weights (default: the shipped policy/policy.pt; e.g. policy/v3/policy.pt)")
     p.add_argument("--no-report", action="store_true", help="do not write the HTML report")
     p.add_argument("--baseline", default=None, help="compare with a stored summary; exit 1 if scores fell")
     p.add_argument("--write-baseline", default=None, help="store this run's summary as a baseline")
@@ -135,6 +137,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     cfg, options, output = config_from_args(args)
     if check_dynamics(args.dynamics) is not None:
         cfg = replace(cfg, sim_dynamics=args.dynamics)
+    if args.policy is not None:
+        cfg = replace(cfg, sim_policy=args.policy)
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     progress = None if args.quiet else _progress_bar()
     if args.answer_format == "both":

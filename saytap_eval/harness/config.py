@@ -25,6 +25,8 @@ class RunConfig:
         sim_seconds: seconds per closed-loop rollout.
         structured: send each interface's JSON schema as ``response_format`` (saytap_eval/structured.py).
         sim_dynamics: the closed loop's dynamics preset (saytap_eval/sim/dynamics.py).
+        sim_policy: the closed loop's controller weights (a policy.pt); None is the shipped default
+            (``policy/policy.pt``), so controllers can be compared on the same answers (issue 9).
     """
 
     interfaces: tuple[str, ...] = ("ours",)
@@ -39,12 +41,15 @@ class RunConfig:
     sim_seconds: float = 10.0
     structured: bool = False
     sim_dynamics: str = "nominal"
+    sim_policy: str | None = None
 
     def identity(self) -> dict:
         """The fields that define the experiment; ``--resume`` refuses when any of them changed."""
         d = asdict(self)
         for k in ("concurrency", "record"):
             d.pop(k)
+        if d["sim_policy"] is None:
+            d.pop("sim_policy")  # the default controller: runs from before the option have the same identity
         d["interfaces"] = list(d["interfaces"])
         d["commands"] = list(d["commands"])
         return d

@@ -157,6 +157,8 @@ def check_run_args(args: argparse.Namespace) -> None:
     if getattr(args, "base_url", None) is not None:
         check_url(args.base_url)
     check_commands_spec(args.commands)
+    if getattr(args, "policy", None) is not None and not Path(args.policy).is_file():
+        raise UsageError(f"--policy {args.policy}: no such file (a controller's policy.pt, e.g. policy/paper/policy.pt)")
     check_baseline_paths(args.baseline, args.write_baseline)
     if args.resume and args.out:
         raise UsageError("give either --out or --resume, not both")
@@ -180,6 +182,10 @@ def _from_identity(identity: dict) -> dict[str, Any]:
         out["no_sim"] = not identity["simulate"]
     if "structured" in identity:
         out["answer_format"] = "structured" if identity["structured"] else "free"
+    if "sim_dynamics" in identity:
+        out["dynamics"] = identity["sim_dynamics"]
+    if identity.get("sim_policy"):
+        out["policy"] = identity["sim_policy"]
     return out
 
 

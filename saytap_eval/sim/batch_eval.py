@@ -71,5 +71,5 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
     np.savez_compressed(out / "sim_series.npz", keys=np.array(keys), vx=vx, desired=desired, realized=realized)
     meta = policy.describe()
     for r in out_records:
-        r["controller"] = {k: meta.get(k) for k in ("policy", "iterations", "env_steps")}
+        r["controller"] = {k: meta.get(k) for k in ("policy", "path", "iterations", "env_steps")}
     return out_records
