@@ -109,9 +109,9 @@ def stale_reason(folder: Path, sim, init_from: str | None) -> str | None:
     if not meta.exists():
         return None
     stored = json.loads(meta.read_text())
-    why = config_difference(stored, sim)
+    why = config_difference(stored, sim, this="this variant's")
     if why:
-        return why.replace("this run's", "this variant's")
+        return why
     started = (stored.get("init_from") or {}).get("checkpoint")
     if started != (str(init_from) if init_from else None):
         return f"it started from {started or 'scratch'}, this variant from {init_from or 'scratch'}"

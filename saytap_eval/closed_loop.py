@@ -8,7 +8,7 @@ from .paths import policy_dir
 
 
 def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print, dynamics: str = "nominal",
-                    policy: str | None = None) -> list[dict]:
+                    policy=None) -> list[dict]:
     """Add simulation results to each valid trial (needs the shipped policy and mujoco).
 
     Args:
@@ -17,16 +17,11 @@ def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print, d
         seconds: the rollout length.
         say: progress messages.
         dynamics: a dynamics preset name (``saytap-eval simulate --dynamics list``).
-        policy: a controller's weights (policy.pt); None is the shipped default.
+        policy: the controller (a loaded ``Policy``, e.g. from ``run --policy``); None is the shipped default.
     """
-    if policy is not None:
-        from .sim.batch_eval import simulate_records
-        from .sim.policy import MLPPolicy
-
-        return simulate_records(records, out, seconds, say=say, dynamics=dynamics, policy=MLPPolicy(policy))
-    if not (policy_dir() / "policy.pt").exists():
+    if policy is None and not (policy_dir() / "policy.pt").exists():
         say("closed loop skipped: no trained controller in policy/")
         return records
     from .sim.batch_eval import simulate_records
 
-    return simulate_records(records, out, seconds, say=say, dynamics=dynamics)
+    return simulate_records(records, out, seconds, say=say, dynamics=dynamics, policy=policy)

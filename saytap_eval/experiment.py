@@ -195,12 +195,14 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
     opts = provider_options(cfg, options) if provider is None else options
     if output.resume and output.out is None:
         raise UsageError("resume needs the run folder to continue")
+    controller = None
     if cfg.simulate:
         _check_closed_loop()
         if cfg.sim_policy is not None:
             from .sim.policy import MLPPolicy
 
-            MLPPolicy(cfg.sim_policy)  # unreadable weights stop the run here, not after sampling (PolicyLoadError)
+            # loaded once, before sampling: unreadable weights stop the run here (PolicyLoadError)
+            controller = MLPPolicy(cfg.sim_policy)
     baseline = _read_baseline(output.baseline) if output.baseline else None
     out = Path(output.out) if output.out else default_out()
     if provider is None:
@@ -231,11 +233,11 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
             recorder.close()
         if owned:
             provider.close()
-    return _finish(cfg, out, records, output, baseline, say)
+    return _finish(cfg, out, records, output, baseline, say, controller)
 
 
 def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOptions, baseline: dict | None,
-            say: Callable[..., None]) -> ExperimentResult:
+            say: Callable[..., None], controller=None) -> ExperimentResult:
     from .harness.outputs import baseline_body, compare_baseline, write_outputs
     from .harness.summary import format_table
     from .runfolder import read_config
@@ -245,7 +247,7 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
         from .closed_loop import add_closed_loop
 
         records = add_closed_loop(records, out, cfg.sim_seconds, say=say, dynamics=cfg.sim_dynamics,
-                                  policy=cfg.sim_policy)
+                                  policy=controller)
     summary = write_outputs(out, records, provenance)
     say(format_table(summary))
     say(f"results: {out}")

@@ -242,6 +242,7 @@ def ablation_options(args: argparse.Namespace) -> dict:
     from dataclasses import replace
 
     from ..harness.validate import number
+    from .ablation import PARSERS
     from .config import RewardScales
 
     out: dict = {}
@@ -261,7 +262,10 @@ def ablation_options(args: argparse.Namespace) -> dict:
                              "(the clearance term has --foot-clearance)")
         if key in weights:
             raise UsageError(f"--reward {key} given twice")
-        weights[key] = number(value.strip(), f"--reward {key}", -100, 100)
+        try:  # the same rule as an ablation variant's `contact=-2` (one parser per setting)
+            weights[key] = PARSERS[key](key, value.strip())
+        except ValueError as exc:
+            raise UsageError(f"--reward {exc}") from None
     if args.foot_clearance is not None:
         weights["foot_clearance"] = number(args.foot_clearance, "--foot-clearance", 0, 10)
     if weights:

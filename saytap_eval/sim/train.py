@@ -44,7 +44,7 @@ def _filled(got, default):
     return got
 
 
-def config_difference(meta: dict, sim: SimConfig, ppo: PPOConfig | None = None) -> str | None:
+def config_difference(meta: dict, sim: SimConfig, ppo: PPOConfig | None = None, this: str = "this run's") -> str | None:
     """Why the run described by ``meta`` (its meta.json) did not train with ``sim`` (and ``ppo``), or None.
 
     A field the stored run lacks is older than its option, so that run had the option's default (the
@@ -58,7 +58,7 @@ def config_difference(meta: dict, sim: SimConfig, ppo: PPOConfig | None = None) 
         for k, v in _plain(want).items():
             got = _filled(got_all.get(k, default.get(k)), default.get(k))
             if k not in skip and got != v:
-                return f"its {name}{k} is {json.dumps(got)}, this run's {json.dumps(v)}"
+                return f"its {name}{k} is {json.dumps(got)}, {this} {json.dumps(v)}"
     return None
 
 
