@@ -201,8 +201,12 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
         if cfg.sim_policy is not None:
             from .sim.policy import MLPPolicy
 
-            # loaded once, before sampling: unreadable weights stop the run here (PolicyLoadError)
-            controller = MLPPolicy(cfg.sim_policy)
+            # loaded once, before sampling: missing or unreadable weights stop the run here (exit 2)
+            try:
+                controller = MLPPolicy(cfg.sim_policy)
+            except FileNotFoundError:
+                raise UsageError(f"--policy {cfg.sim_policy}: no such file (a controller's policy.pt, "
+                                 "e.g. policy/paper/policy.pt)") from None
     baseline = _read_baseline(output.baseline) if output.baseline else None
     out = Path(output.out) if output.out else default_out()
     if provider is None:

@@ -157,8 +157,6 @@ def check_run_args(args: argparse.Namespace) -> None:
     if getattr(args, "base_url", None) is not None:
         check_url(args.base_url)
     check_commands_spec(args.commands)
-    if getattr(args, "policy", None) is not None and not Path(args.policy).is_file():
-        raise UsageError(f"--policy {args.policy}: no such file (a controller's policy.pt, e.g. policy/paper/policy.pt)")
     check_baseline_paths(args.baseline, args.write_baseline)
     if args.resume and args.out:
         raise UsageError("give either --out or --resume, not both")
