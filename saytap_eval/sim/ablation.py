@@ -8,6 +8,7 @@ in the paper's configuration::
     privileged_critic       the critic also sees dynamics, foot contacts and heights (privileged.py)
     foot_clearance=0.5      the swing-foot height reward with weight 0.5 (rewards.py)
     clearance_height=0.1    the height that term pays for in full (default 0.08 m)
+    paper_share=0.4         the wide distribution draws the paper's generator 40% of the time (wide.py)
     contact=-2              any of App. B's reward weights (``RewardScales``), here w3 doubled
 
 for example ``look_ahead=8+phase_input``. ``bench/ablate.py`` trains each variant from the same
@@ -54,6 +55,7 @@ PARSERS = {
     "privileged_critic": _flag,
     "foot_clearance": lambda k, v: _number(k, v, float, 0.0, MAX_CLEARANCE_SCALE),
     "clearance_height": lambda k, v: _number(k, v, float, 0.0, 0.3, lo_open=True),
+    "paper_share": lambda k, v: _number(k, v, float, 0.0, 0.95, lo_open=True),
 }
 # The paper's reward weights (App. B) as variants too: a reweighting is the cheapest ablation.
 MAX_REWARD_SCALE = 100.0

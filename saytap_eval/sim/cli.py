@@ -65,6 +65,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="weight of a swing-foot height reward (not the paper's; default 0, off)")
     p.add_argument("--clearance-height", type=float, default=None, metavar="M",
                    help="swing-foot sole height that earns the full clearance reward (default 0.08 m)")
+    p.add_argument("--paper-share", type=float, default=None, metavar="SHARE",
+                   help="with --distribution wide: share of draws from the paper's generator (default: 1/10, "
+                   "an equal share)")
     p.add_argument("--reward", action="append", default=None, metavar="TERM=WEIGHT",
                    help="override one of App. B's reward weights, e.g. contact=-2 (repeatable; see config.RewardScales)")
     p.set_defaults(fn=cmd_train)
@@ -235,7 +238,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def ablation_options(args: argparse.Namespace) -> dict:
     """``SimConfig`` overrides from ``--look-ahead``, ``--phase-input``, ``--privileged-critic``, ``--foot-clearance``,
-    ``--clearance-height`` and ``--reward TERM=WEIGHT``.
+    ``--clearance-height``, ``--paper-share`` and ``--reward TERM=WEIGHT``.
 
     Checked here, before any simulation: a bad value is one line and exit 2.
     """
@@ -272,6 +275,10 @@ def ablation_options(args: argparse.Namespace) -> dict:
         out["rewards"] = replace(RewardScales(), **weights)
     if args.clearance_height is not None:
         out["clearance_height"] = number(args.clearance_height, "--clearance-height", 0, 0.3, lo_open=True)
+    if args.paper_share is not None:
+        if args.distribution != "wide":
+            raise UsageError("--paper-share needs --distribution wide")
+        out["paper_share"] = number(args.paper_share, "--paper-share", 0, 0.95, lo_open=True)
     return out
 
 

@@ -42,6 +42,10 @@ class SimConfig:
             actor, and so the exported policy, is unchanged. Off by default.
         clearance_height: the swing-foot height (m, sole above the floor) that the optional
             ``rewards.foot_clearance`` term pays for in full; unused while its scale is 0.
+        paper_share: with the ``wide`` distribution, the share of draws taken by its ``PAPER`` family
+            (the paper's own generator, App. A); None gives every family an equal share (1/10). Not the
+            paper's (issue 9): the prompts' examples and the templates models write follow App. A's
+            conventions (a pace's right pair at the end of the cycle, not half a cycle later).
         rewards: the reward scales (App. B).
     """
 
@@ -72,6 +76,7 @@ class SimConfig:
     phase_input: bool = False
     privileged_critic: bool = False
     clearance_height: float = 0.08
+    paper_share: float | None = None
     randomization: Randomization = field(default_factory=Randomization)
     rewards: RewardScales = field(default_factory=lambda: RewardScales())
 
@@ -79,6 +84,11 @@ class SimConfig:
         self.obs  # noqa: B018  (validates the observation options: ValueError on a bad value)
         if not 0.0 < self.clearance_height <= 0.3:
             raise ValueError(f"clearance_height must be in (0, 0.3] m, got {self.clearance_height!r}")
+        if self.paper_share is not None:
+            if self.distribution != "wide":
+                raise ValueError("paper_share applies to the wide distribution only")
+            if not 0.0 < self.paper_share < 1.0:
+                raise ValueError(f"paper_share must be in (0, 1), got {self.paper_share!r}")
 
     @property
     def obs(self) -> ObsOptions:

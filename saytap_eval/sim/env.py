@@ -80,6 +80,7 @@ class A1Env:
         self._pool = rollout.Rollout(nthread=cfg.nthread)
         self._datas = [mujoco.MjData(self.model) for _ in range(max(1, cfg.nthread))]
         self.families = wide.families(cfg.distribution)
+        self._family_weights = wide.family_weights(cfg.distribution, cfg.paper_share)
         self.obs_opts = cfg.obs
         self._noise = noise_vector(self.obs_opts)
         self._weights = asdict(cfg.rewards)
@@ -171,7 +172,8 @@ class A1Env:
         others = np.setdiff1d(np.arange(self.N), idx)
         counts = np.bincount(self.gait[others], minlength=len(self.families)).astype(float)
         for i in self.rng.permutation(idx):
-            least = np.flatnonzero(counts == counts.min())
+            load = counts / self._family_weights  # equal weights: the fewest robots, as before
+            least = np.flatnonzero(load == load.min())
             g = int(self.rng.choice(least))
             counts[g] += 1
             self._assign(int(i), wide.draw(self.cfg.distribution, self.families[g], self.rng), g)

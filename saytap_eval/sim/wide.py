@@ -15,7 +15,8 @@ and duty factors (the convention of walk-these-ways and MuJoCo Playground's gait
 - per-foot phase jitter of up to +-0.05 cycles on the stepping families.
 
 Families are sampled so that none starves: each new draw takes the family with the fewest robots
-currently assigned to it (as the paper balances its five gaits, App. C.2).
+currently assigned to it (as the paper balances its five gaits, App. C.2), relative to its target
+share (``family_weights``: equal, unless ``SimConfig.paper_share`` gives the ``PAPER`` family more).
 """
 
 from __future__ import annotations
@@ -121,6 +122,18 @@ def families(distribution: str) -> tuple[str, ...]:
     if distribution not in DISTRIBUTIONS:
         raise ValueError(f"unknown distribution {distribution!r}; choose one of {', '.join(DISTRIBUTIONS)}")
     return PAPER_FAMILIES if distribution == "paper" else WIDE_FAMILIES
+
+
+def family_weights(distribution: str, paper_share: float | None = None) -> np.ndarray:
+    """Target share of each family of ``families(distribution)``: equal, or ``PAPER`` at ``paper_share``."""
+    fams = families(distribution)
+    if paper_share is None:
+        return np.full(len(fams), 1.0 / len(fams))
+    if "PAPER" not in fams:
+        raise ValueError(f"paper_share applies to the wide distribution only, not {distribution!r}")
+    w = np.full(len(fams), (1.0 - paper_share) / (len(fams) - 1))
+    w[fams.index("PAPER")] = paper_share
+    return w
 
 
 def draw(distribution: str, family: str, rng: np.random.Generator) -> Template:

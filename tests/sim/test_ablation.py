@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parents[2]
                                   ["--clearance-height", "0"], ["--clearance-height", "0.5"],
                                   ["--reward", "contact"], ["--reward", "contac=-2"], ["--reward", "contact=x"],
                                   ["--reward", "contact=-1e9"], ["--reward", "foot_clearance=1"],
-                                  ["--reward", "hip=0", "--reward", "hip=1"]])
+                                  ["--reward", "hip=0", "--reward", "hip=1"], ["--paper-share", "0"],
+                                  ["--paper-share", "1"], ["--paper-share", "0.4", "--distribution", "paper"]])
 def test_train_ablation_flags_are_checked_before_any_work(argv, capsys, tmp_path):
     pytest.importorskip("rsl_rl")
     from saytap_eval.cli import main
@@ -48,7 +49,9 @@ def test_train_flags_reach_the_environment_config(monkeypatch, tmp_path):
     assert main(["train", "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
     sim = seen["sim"]
     assert (sim.look_ahead, sim.phase_input, sim.rewards, sim.clearance_height) == (5, False, RewardScales(), 0.08)
-    assert not sim.privileged_critic
+    assert not sim.privileged_critic and sim.paper_share is None
+    assert main(["train", "--paper-share", "0.4", "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
+    assert seen["sim"].paper_share == 0.4
 
 
 def test_variants_parse_and_apply():
@@ -65,13 +68,15 @@ def test_variants_parse_and_apply():
     p = parse_variant("privileged_critic").apply(base)
     assert p.privileged_critic and p.obs.actor == base.obs and replace(p, privileged_critic=False) == base
     assert not parse_variant("privileged_critic=false").apply(base).privileged_critic
+    assert parse_variant("paper_share=0.4").apply(base).paper_share == 0.4 and base.paper_share is None
     assert Variant("a b/c").folder == "a_b_c"
 
 
 @pytest.mark.parametrize("text,match", [("look_ahed=8", "unknown setting"), ("look_ahead", "needs a value"),
                                         ("look_ahead=0", "must be in"), ("look_ahead=2.5", "whole number"),
                                         ("foot_clearance=-1", "must be in"), ("phase_input=maybe", "true/false"),
-                                        ("contact=-1000", "must be in"), ("look_ahead=8+look_ahead=9", "twice"),
+                                        ("contact=-1000", "must be in"), ("paper_share=1", "must be in"),
+                                        ("look_ahead=8+look_ahead=9", "twice"),
                                         ("baseline,baseline", "listed twice"),
                                         ("", "no variants")])
 def test_bad_variants_are_one_line_errors(text, match):

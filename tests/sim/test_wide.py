@@ -72,3 +72,30 @@ def test_env_keeps_wide_families_balanced():
     env = A1Env(replace(wide_config(), num_envs=40))
     counts = np.bincount(env.gait, minlength=len(wide.WIDE_FAMILIES))
     assert counts.max() - counts.min() <= 1
+
+
+def test_paper_share_weights_the_paper_family_and_is_wide_only():
+    assert np.allclose(wide.family_weights("wide"), 1 / len(wide.WIDE_FAMILIES))
+    w = wide.family_weights("wide", 0.4)
+    assert w[wide.WIDE_FAMILIES.index("PAPER")] == 0.4 and np.isclose(w.sum(), 1.0)
+    assert len(set(np.round(np.delete(w, wide.WIDE_FAMILIES.index("PAPER")), 12))) == 1
+    from saytap_eval.sim.config import default_config, wide_config
+
+    with pytest.raises(ValueError, match="wide distribution only"):
+        replace(default_config(), paper_share=0.4)
+    for bad in (0.0, 1.0, -0.1):
+        with pytest.raises(ValueError, match="paper_share must be in"):
+            replace(wide_config(), paper_share=bad)
+
+
+def test_env_gives_the_paper_family_its_share():
+    pytest.importorskip("mujoco")
+    from saytap_eval.sim.config import wide_config
+    from saytap_eval.sim.env import A1Env
+
+    # 90 robots: 6 per level for PAPER (0.4 / (0.6 / 9) = 6 times the others' 1), so the shares are exact
+    env = A1Env(replace(wide_config(), num_envs=90, paper_share=0.4))
+    counts = np.bincount(env.gait, minlength=len(wide.WIDE_FAMILIES))
+    paper = counts[wide.WIDE_FAMILIES.index("PAPER")]
+    others = np.delete(counts, wide.WIDE_FAMILIES.index("PAPER"))
+    assert paper == 36 and list(others) == [6] * 9
