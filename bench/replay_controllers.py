@@ -57,7 +57,7 @@ def markdown(tallies: dict[str, dict]) -> str:
     names = list(tallies)
     keys = sorted({k for t in tallies.values() for k in t})
     head = ["interface", "format", "accepted"] + [f"{n} realized" for n in names] + \
-        [f"x {names[0]}" for n in names[1:]] + [f"{n} falls (accepted / all)" for n in names]
+        [f"{n} x {names[0]}" for n in names[1:]] + [f"{n} falls (accepted / all)" for n in names]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     total = {n: dict(accepted=0, realized=0, falls_accepted=0, falls=0) for n in names}
     for key in keys + [("all", "both")]:

@@ -37,7 +37,7 @@ def test_tally_counts_accepted_realized_and_falls_per_interface_and_format(tmp_p
     assert t[("ours", "structured")] == dict(accepted=1, realized=0, falls_accepted=0, falls=0)
     text = mod.markdown({"ref": t, "new": {("ours", "free"): dict(accepted=2, realized=2, falls_accepted=0, falls=0)}})
     rows = {tuple(c.strip() for c in line.strip("|").split("|"))[:2]: line for line in text.splitlines()[2:]}
-    assert "| 1 | 2 | 2.00 | 1 / 2 | 0 / 0 |" in rows[("ours", "free")]
+    assert "| 1 | 2 | 2.00 | 1 / 2 | 0 / 0 |" in rows[("ours", "free")] and "| new x ref |" in text
     assert "| 2 | 2 | 1.00 | 1 / 2 | 0 / 0 |" in rows[("all", "both")]  # totals: 2 + 1 + 0 realized by ref
     assert "| 0 | 0 | - |" in rows[("ours", "structured")]  # no ratio to a reference that realized none
 
