@@ -189,6 +189,8 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         compare: another controller's folder whose ``benchmark_summary.csv`` is shown beside this one.
     """
     from .bench import GOAL_CONTACT, GOAL_VX, benchmark_tables, summary_row
+    from .goals import all_goals
+    from .goals import markdown as goals_markdown
     from .obs import ObsOptions
 
     folder = Path(folder)
@@ -222,6 +224,11 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         "### Overview", "", _overview(frames), ""]
     if skipped:
         parts += ["Not run: " + "; ".join(f"`{k}` ({v})" for k, v in skipped.items()) + ".", ""]
+    goals = all_goals(frames)
+    if goals:
+        parts += ["### Goals of issue 9", "", "Measured on the runs above (`saytap_eval/sim/goals.py` says where "
+                  "each is measured); the replayed experiment's goal is measured on model answers instead "
+                  "(`bench/replay_controllers.py`).", "", goals_markdown(goals), ""]
     if compare is not None:
         parts += [_comparison(frames, compare), ""]
     for suite in SUITE_ORDER:
@@ -300,7 +307,8 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"{csv}: no per-rollout benchmark rows (suite, dynamics, ...) to rebuild from")
         frames = {(s, d): g.reset_index(drop=True) for (s, d), g in df.groupby(["suite", "dynamics"], sort=False)}
         args.seconds = float(df["seconds"].iloc[0]) if "seconds" in df else args.seconds
-        skipped = {}
+        # a preset the rows lack because it cannot run here is still named as not run
+        skipped = {k: v for k, v in available_presets()[1].items() if k not in set(df["dynamics"])}
     else:
         from .dynamics import preset_names
 

@@ -79,12 +79,13 @@ def test_card_is_generated_from_frames_and_keeps_the_learning_curve(tmp_path):
     assert "| wide | damped | 1 | 0% | 0.700 |" in text and "`menagerie` (no root)" in text
     assert "Suite `paper`, nominal dynamics" in text and "dynamics `damped` (by gait family)" in text
     assert "iterations: 3" in text and (tmp_path / "learning_curve.png").stat().st_size > 1000
+    assert "### Goals of issue 9" in text and "| wide suite, `damped` | falls <= 2% | 0.0% (0 of 1) | yes |" in text
     rows = pd.read_csv(tmp_path / "benchmark.csv")
     assert len(rows) == 4 and set(rows["dynamics"]) == {"nominal", "damped"}
     assert len(pd.read_csv(tmp_path / "benchmark_summary.csv")) == 3
 
 
-def test_card_rebuilds_from_its_csv(tmp_path):
+def test_card_rebuilds_from_its_csv(tmp_path, monkeypatch):
     pytest.importorskip("torch")
     import torch
 
@@ -98,6 +99,9 @@ def test_card_rebuilds_from_its_csv(tmp_path):
     text = (tmp_path / "CARD.md").read_text()
     assert "iterations: 7" in text and "| wide | nominal | 1 | 100% |" in text and "no `progress.csv`" in text
     assert "Measured effect" not in text  # no ablation.md in the folder: no section
+    monkeypatch.delenv("MENAGERIE_ROOT", raising=False)
+    assert main([str(tmp_path), "--from-csv"]) == 0
+    assert "Not run: `menagerie` (MENAGERIE_ROOT is not set)" in (tmp_path / "CARD.md").read_text()
 
 
 def test_card_shows_the_ablation_kept_beside_the_weights(tmp_path):
