@@ -4,9 +4,12 @@ Runs the replayed experiment (``saytap-eval run --model replay --interface all -
 both``) once per controller, each into its own run folder, and prints, per interface and answer
 format, how many checker-accepted templates each controller realizes (the realized pattern passes
 the same checker, paper Sec. 4.2) and how many of them fall, with the ratio to the first
-controller. The default changes when a controller realizes at least as many and falls less
+controller; in brackets, the same counted once per distinct template (models repeat themselves).
+The default changes when a controller realizes at least as many and falls less
 (README, Controllers). The suites (``saytap-eval bench-controller``) measure the controller on
-generated templates; this measures it on the templates models actually wrote.
+generated templates; this measures it on the templates models actually wrote. A second table pairs
+each controller with the first on the distinct templates (realized by both, by one only, McNemar's
+exact p), the comparison that does not count a repeated template five times.
 
 Usage::
 
@@ -17,10 +20,12 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import json
 import subprocess
 import sys
 from pathlib import Path
 
+from saytap_eval.harness.summary import mcnemar_exact
 from saytap_eval.runfolder import is_run_folder, read_trials
 
 
@@ -35,44 +40,94 @@ def run(name: str, policy: str, out: Path, seconds: float) -> list[Path]:
     return folders
 
 
-def tally(folders: list[Path]) -> dict[tuple[str, str], dict[str, int]]:
-    """(interface, format) -> accepted, realized, falls_accepted, falls: counts over the run's trials."""
-    out: dict[tuple[str, str], dict[str, int]] = {}
-    for folder in folders:
-        fmt = "structured" if folder.name.endswith("-structured") else "free"
-        for r in read_trials(folder):
-            if not r.sim or r.sim.get("status") not in ("ok", "fell"):  # executed (a fall is a result)
-                continue
-            c = out.setdefault((r.interface, fmt), dict(accepted=0, realized=0, falls_accepted=0, falls=0))
-            accepted = r.verdict == "correct"
-            c["accepted"] += accepted
-            c["realized"] += accepted and r.sim.get("realized_verdict") == "correct"
-            c["falls"] += bool(r.sim.get("fell"))
-            c["falls_accepted"] += accepted and bool(r.sim.get("fell"))
+def _empty() -> dict[str, int]:
+    return dict(accepted=0, realized=0, falls_accepted=0, falls=0, distinct=0, distinct_realized=0)
+
+
+def walks(folders: list[Path]) -> dict[tuple[str, str, str], bool]:
+    """(interface, format, template and velocity) -> realized, for each distinct checker-accepted template.
+
+    A model often writes the same template in all five trials, and a template's rollout does not
+    depend on its trial, so these are the different walks the trial counts rest on.
+    """
+    out: dict[tuple[str, str, str], bool] = {}
+    for folder, r in _executed(folders):
+        if r.verdict == "correct":
+            out[(r.interface, _format(folder), json.dumps([r.template, r.velocity]))] = \
+                r.sim.get("realized_verdict") == "correct"
     return out
+
+
+def tally(folders: list[Path]) -> dict[tuple[str, str], dict[str, int]]:
+    """(interface, format) -> counts over the run's executed trials: accepted, realized, falls_accepted,
+    falls, and the accepted and realized ones counted once per distinct template (``walks``)."""
+    out: dict[tuple[str, str], dict[str, int]] = {}
+    for folder, r in _executed(folders):
+        c = out.setdefault((r.interface, _format(folder)), _empty())
+        accepted = r.verdict == "correct"
+        c["accepted"] += accepted
+        c["realized"] += accepted and r.sim.get("realized_verdict") == "correct"
+        c["falls"] += bool(r.sim.get("fell"))
+        c["falls_accepted"] += accepted and bool(r.sim.get("fell"))
+    for (interface, fmt, _), realized in walks(folders).items():
+        out[(interface, fmt)]["distinct"] += 1
+        out[(interface, fmt)]["distinct_realized"] += realized
+    return out
+
+
+def _format(folder: Path) -> str:
+    return "structured" if folder.name.endswith("-structured") else "free"
+
+
+def _executed(folders: list[Path]):
+    for folder in folders:
+        for r in read_trials(folder):
+            if r.sim and r.sim.get("status") in ("ok", "fell"):  # executed (a fall is a result)
+                yield folder, r
+
+
+def paired(ref: dict, other: dict) -> dict[str, float]:
+    """Distinct templates both controllers walked: realized by both, by one only, and McNemar's exact p."""
+    keys = ref.keys() & other.keys()
+    only_ref = sum(ref[k] and not other[k] for k in keys)
+    only_other = sum(other[k] and not ref[k] for k in keys)
+    return dict(templates=len(keys), both=sum(ref[k] and other[k] for k in keys), only_ref=only_ref,
+                only_other=only_other, p=mcnemar_exact(only_ref, only_other))
 
 
 def markdown(tallies: dict[str, dict]) -> str:
     """One row per interface and format, a column group per controller, ratios to the first."""
     names = list(tallies)
     keys = sorted({k for t in tallies.values() for k in t})
-    head = ["interface", "format", "accepted"] + [f"{n} realized" for n in names] + \
+    head = ["interface", "format", "accepted (distinct)"] + [f"{n} realized (distinct)" for n in names] + \
         [f"{n} x {names[0]}" for n in names[1:]] + [f"{n} falls (accepted / all)" for n in names]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    total = {n: dict(accepted=0, realized=0, falls_accepted=0, falls=0) for n in names}
+    total = {n: _empty() for n in names}
     for key in keys + [("all", "both")]:
         if key == ("all", "both"):
             rows = total
         else:
-            rows = {n: tallies[n].get(key, dict(accepted=0, realized=0, falls_accepted=0, falls=0)) for n in names}
+            rows = {n: tallies[n].get(key, _empty()) for n in names}
             for n in names:
                 for k, v in rows[n].items():
                     total[n][k] += v
         base = rows[names[0]]["realized"]
         ratios = [f"{rows[n]['realized'] / base:.2f}" if base else "-" for n in names[1:]]
-        cells = [key[0], key[1], str(rows[names[0]]["accepted"])] + [str(rows[n]["realized"]) for n in names] + \
+        ref = rows[names[0]]
+        cells = [key[0], key[1], f"{ref['accepted']} ({ref['distinct']})"] + \
+            [f"{rows[n]['realized']} ({rows[n]['distinct_realized']})" for n in names] + \
             ratios + [f"{rows[n]['falls_accepted']} / {rows[n]['falls']}" for n in names]
         lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def paired_markdown(ref: str, by_name: dict[str, dict]) -> str:
+    """One row per other controller: templates realized by both, by the reference only, by it only, p."""
+    lines = ["| controller | templates | both | only " + ref + " | only this | McNemar exact p |", "|---|---|---|---|---|---|"]
+    for name, w in by_name.items():
+        if name != ref:
+            r = paired(by_name[ref], w)
+            lines.append(f"| {name} | {r['templates']} | {r['both']} | {r['only_ref']} | {r['only_other']} | {r['p']:.3f} |")
     return "\n".join(lines)
 
 
@@ -91,8 +146,11 @@ def main(argv: list[str] | None = None) -> int:
         pairs.append((name, path))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    tallies = {name: tally(run(name, path, out, args.sim_seconds)) for name, path in pairs}
-    print(markdown(tallies))
+    folders = {name: run(name, path, out, args.sim_seconds) for name, path in pairs}
+    print(markdown({name: tally(f) for name, f in folders.items()}))
+    ref = next(iter(folders))
+    print(f"\nPaired on distinct templates, against {ref}:\n")
+    print(paired_markdown(ref, {name: walks(f) for name, f in folders.items()}))
     return 0
 
 

@@ -17,9 +17,10 @@ def _mod():
     return mod
 
 
-def _trial(k, verdict, realized=None, fell=False, interface="ours"):
+def _trial(k, verdict, realized=None, fell=False, interface="ours", rows=("1111", "0011", "1100", "1111")):
     sim = None if realized is None else {"status": "fell" if fell else "ok", "fell": fell, "realized_verdict": realized}
-    return TrialRecord.build(interface=interface, command=1, trial=k, status="ok", verdict=verdict, sim=sim)
+    return TrialRecord.build(interface=interface, command=1, trial=k, status="ok", verdict=verdict, sim=sim,
+                             template=list(rows), velocity=0.5)
 
 
 def test_tally_counts_accepted_realized_and_falls_per_interface_and_format(tmp_path):
@@ -27,19 +28,39 @@ def test_tally_counts_accepted_realized_and_falls_per_interface_and_format(tmp_p
     free, structured = tmp_path / "a", tmp_path / "a-structured"
     for f in (free, structured):
         f.mkdir()
-    write_trials(free, [_trial(0, "correct", "correct"), _trial(1, "correct", "incorrect", fell=True),
+    write_trials(free, [_trial(0, "correct", "correct"), _trial(1, "correct", "incorrect", fell=True, rows=("1111",) * 4),
+                        _trial(4, "correct", "correct"),  # trial 0's template again: one more trial, no new walk
                         _trial(2, "incorrect", "correct", fell=True), _trial(3, "noanswer"),
                         _trial(0, "correct", "correct", interface="gait")])
     write_trials(structured, [_trial(0, "correct", "incorrect")])
     t = mod.tally([free, structured])
-    assert t[("ours", "free")] == dict(accepted=2, realized=1, falls_accepted=1, falls=2)
-    assert t[("gait", "free")] == dict(accepted=1, realized=1, falls_accepted=0, falls=0)
-    assert t[("ours", "structured")] == dict(accepted=1, realized=0, falls_accepted=0, falls=0)
-    text = mod.markdown({"ref": t, "new": {("ours", "free"): dict(accepted=2, realized=2, falls_accepted=0, falls=0)}})
+    assert t[("ours", "free")] == dict(accepted=3, realized=2, falls_accepted=1, falls=2, distinct=2, distinct_realized=1)
+    assert t[("gait", "free")] == dict(accepted=1, realized=1, falls_accepted=0, falls=0, distinct=1, distinct_realized=1)
+    assert t[("ours", "structured")] == dict(accepted=1, realized=0, falls_accepted=0, falls=0, distinct=1,
+                                             distinct_realized=0)
+    new = {("ours", "free"): dict(accepted=3, realized=3, falls_accepted=0, falls=0, distinct=2, distinct_realized=2)}
+    text = mod.markdown({"ref": t, "new": new})
     rows = {tuple(c.strip() for c in line.strip("|").split("|"))[:2]: line for line in text.splitlines()[2:]}
-    assert "| 1 | 2 | 2.00 | 1 / 2 | 0 / 0 |" in rows[("ours", "free")] and "| new x ref |" in text
-    assert "| 2 | 2 | 1.00 | 1 / 2 | 0 / 0 |" in rows[("all", "both")]  # totals: 2 + 1 + 0 realized by ref
-    assert "| 0 | 0 | - |" in rows[("ours", "structured")]  # no ratio to a reference that realized none
+    assert "| 3 (2) | 2 (1) | 3 (2) | 1.50 | 1 / 2 | 0 / 0 |" in rows[("ours", "free")] and "| new x ref |" in text
+    assert "| 5 (4) | 3 (2) | 3 (2) | 1.00 | 1 / 2 | 0 / 0 |" in rows[("all", "both")]  # totals over the rows
+    assert "| 0 (0) | 0 (0) | - |" in rows[("ours", "structured")]  # no ratio to a reference that realized none
+
+
+def test_paired_compares_distinct_templates_walked_by_both(tmp_path):
+    mod = _mod()
+    a, b = tmp_path / "a", tmp_path / "b"
+    for f in (a, b):
+        f.mkdir()
+    t1, t2, t3 = ("1111",) * 4, ("0101",) * 4, ("1010",) * 4
+    write_trials(a, [_trial(0, "correct", "correct", rows=t1), _trial(1, "correct", "correct", rows=t1),
+                     _trial(2, "correct", "correct", rows=t2), _trial(3, "correct", "incorrect", rows=t3)])
+    write_trials(b, [_trial(0, "correct", "correct", rows=t1), _trial(1, "correct", "correct", rows=t1),
+                     _trial(2, "correct", "incorrect", rows=t2), _trial(3, "correct", "incorrect", rows=t3)])
+    wa, wb = mod.walks([a]), mod.walks([b])
+    assert len(wa) == 3 and sum(wa.values()) == 2  # t1's two trials are one walk
+    r = mod.paired(wa, wb)
+    assert (r["templates"], r["both"], r["only_ref"], r["only_other"], r["p"]) == (3, 1, 1, 0, 1.0)
+    assert "| b | 3 | 1 | 1 | 0 | 1.000 |" in mod.paired_markdown("a", {"a": wa, "b": wb})
 
 
 def test_a_bad_policy_argument_is_a_usage_error(tmp_path, capsys):
