@@ -54,7 +54,7 @@ def test_wheel_carries_the_data_and_nothing_generic_at_top_level(wheel):
     for folder, inside in (("prompts", "prompts"), ("commands", "commands"), ("results/recordings", "recordings")):
         expected |= {data + inside + "/" + p.relative_to(ROOT / folder).as_posix()
                      for p in (ROOT / folder).rglob("*") if p.is_file()}
-    # every shipped controller (paper, v2, v3: a folder with a policy.pt) and its card ship; no
+    # every shipped controller (paper, v2, v3, v4: a folder with a policy.pt) and its card ship; no
     # training folder (checkpoints) does
     expected |= {data + "policy/" + p.relative_to(ROOT / "policy").as_posix()
                  for d in (ROOT / "policy").glob("*/policy.pt") for p in d.parent.glob("*") if p.is_file()}

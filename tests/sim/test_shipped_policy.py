@@ -1,7 +1,7 @@
 """The shipped controllers walk (issue 9): a trot at 0.5 m/s is realized, not just stood through.
 
 Every shipped controller is checked: the default (``policy/policy.pt``) and each one kept beside it
-for comparison (``policy/<name>/policy.pt``: the paper controller, v2, v3).
+for comparison (``policy/<name>/policy.pt``: the paper controller, v2, v3, v4).
 """
 
 import pytest
