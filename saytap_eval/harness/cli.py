@@ -44,7 +44,7 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dynamics", default="nominal", metavar="NAME",
                    help="closed-loop dynamics preset (default nominal); `list` shows them")
     p.add_argument("--policy", default=None, metavar="POLICY_PT",
-                   help="closed-loop controller weights (default: the shipped policy/policy.pt; e.g. policy/v3/policy.pt)")
+                   help="closed-loop controller weights (default: the shipped policy/policy.pt; e.g. policy/paper/policy.pt)")
     p.add_argument("--no-report", action="store_true", help="do not write the HTML report")
     p.add_argument("--baseline", default=None, help="compare with a stored summary; exit 1 if scores fell")
     p.add_argument("--write-baseline", default=None, help="store this run's summary as a baseline")
