@@ -21,18 +21,34 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 from saytap_eval.harness.summary import mcnemar_exact
-from saytap_eval.runfolder import is_run_folder, read_trials
+from saytap_eval.runfolder import is_run_folder, read_config, read_trials
+
+
+class StaleRun(Exception):
+    """A reused run folder holds another controller's run."""
 
 
 def run(name: str, policy: str, out: Path, seconds: float) -> list[Path]:
-    """The replayed experiment with ``policy`` into ``out/name`` (and its ``-structured`` twin); reused when there."""
+    """The replayed experiment with ``policy`` into ``out/name`` (and its ``-structured`` twin).
+
+    A finished pair is reused when it was run with the same weights path and rollout length;
+    one run with others raises StaleRun (remove it or use another ``--out``).
+    """
     folder = out / name
     folders = [folder, folder.with_name(name + "-structured")]
+    for f in folders:
+        if is_run_folder(f):
+            ident = read_config(f).get("identity", {})
+            if (ident.get("sim_policy"), ident.get("sim_seconds")) != (policy, seconds):
+                raise StaleRun(f"{f} holds a run of {ident.get('sim_policy') or 'the default controller'} "
+                               f"({ident.get('sim_seconds')} s), not {policy} ({seconds:g} s); remove it or use "
+                               "another --out")
     if not all(is_run_folder(f) and (f / "summary.json").exists() for f in folders):
         cmd = [sys.executable, "-m", "saytap_eval.cli", "run", "--interface", "all", "--answer-format", "both",
                "--policy", policy, "--out", str(folder), "--no-report", "--quiet", "--sim-seconds", str(seconds)]
@@ -138,15 +154,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", required=True, help="one run folder per controller goes here (reused when complete)")
     ap.add_argument("--sim-seconds", type=float, default=10.0)
     args = ap.parse_args(argv)
-    pairs = []
+    pairs: dict[str, str] = {}
     for text in args.policy:
         name, eq, path = text.partition("=")
-        if not eq or not name or not Path(path).is_file():
-            ap.error(f"--policy {text}: expected NAME=POLICY_PT with an existing file")
-        pairs.append((name, path))
+        if not eq or not re.fullmatch(r"[A-Za-z0-9_.-]+", name) or not Path(path).is_file():
+            ap.error(f"--policy {text}: expected NAME=POLICY_PT (NAME of letters, digits, _ . -) with an existing file")
+        if name in pairs:
+            ap.error(f"--policy {name} given twice")
+        pairs[name] = path
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    folders = {name: run(name, path, out, args.sim_seconds) for name, path in pairs}
+    try:
+        folders = {name: run(name, path, out, args.sim_seconds) for name, path in pairs.items()}
+    except StaleRun as exc:
+        ap.error(str(exc))
     print(markdown({name: tally(f) for name, f in folders.items()}))
     ref = next(iter(folders))
     print(f"\nPaired on distinct templates, against {ref}:\n")

@@ -67,3 +67,21 @@ def test_a_bad_policy_argument_is_a_usage_error(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         _mod().main(["--out", str(tmp_path / "o"), "--policy", "x=/no/such.pt"])
     assert exc.value.code == 2 and "NAME=POLICY_PT" in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
+def test_a_folder_of_another_controllers_run_is_refused_not_reused(tmp_path, capsys):
+    from saytap_eval.runfolder import write_config
+
+    mod = _mod()
+    weights = tmp_path / "w.pt"
+    weights.write_bytes(b"")
+    (tmp_path / "o" / "a").mkdir(parents=True)
+    write_config(tmp_path / "o" / "a", {"identity": {"sim_policy": "other.pt", "sim_seconds": 10.0}})
+    with pytest.raises(SystemExit) as exc:
+        mod.main(["--out", str(tmp_path / "o"), "--policy", f"a={weights}"])
+    assert exc.value.code == 2 and "holds a run of other.pt" in capsys.readouterr().err
+    for bad in ("a/b", "a b", ""):
+        with pytest.raises(SystemExit):
+            mod.main(["--out", str(tmp_path / "o"), "--policy", f"{bad}={weights}"])
+    with pytest.raises(SystemExit):
+        mod.main(["--out", str(tmp_path / "o"), "--policy", f"x={weights}", "--policy", f"x={weights}"])
