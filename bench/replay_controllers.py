@@ -27,7 +27,7 @@ import sys
 from pathlib import Path
 
 from saytap_eval.harness.summary import mcnemar_exact
-from saytap_eval.runfolder import is_run_folder, read_config, read_trials
+from saytap_eval.runfolder import TrialRecord, is_run_folder, read_config, read_trials
 
 
 class StaleRun(Exception):
@@ -60,46 +60,40 @@ def _empty() -> dict[str, int]:
     return dict(accepted=0, realized=0, falls_accepted=0, falls=0, distinct=0, distinct_realized=0)
 
 
-def walks(folders: list[Path]) -> dict[tuple[str, str, str], bool]:
+def executed(folders: list[Path]) -> list[tuple[str, TrialRecord]]:
+    """(answer format, record) of every executed trial of the runs (a fall is a result); read once."""
+    out = []
+    for folder in folders:
+        fmt = "structured" if folder.name.endswith("-structured") else "free"
+        out += [(fmt, r) for r in read_trials(folder) if r.sim and r.sim.get("status") in ("ok", "fell")]
+    return out
+
+
+def walks(trials: list[tuple[str, TrialRecord]]) -> dict[tuple[str, str, str], bool]:
     """(interface, format, template and velocity) -> realized, for each distinct checker-accepted template.
 
     A model often writes the same template in all five trials, and a template's rollout does not
     depend on its trial, so these are the different walks the trial counts rest on.
     """
-    out: dict[tuple[str, str, str], bool] = {}
-    for folder, r in _executed(folders):
-        if r.verdict == "correct":
-            out[(r.interface, _format(folder), json.dumps([r.template, r.velocity]))] = \
-                r.sim.get("realized_verdict") == "correct"
-    return out
+    return {(r.interface, fmt, json.dumps([r.template, r.velocity])): r.sim.get("realized_verdict") == "correct"
+            for fmt, r in trials if r.verdict == "correct"}
 
 
-def tally(folders: list[Path]) -> dict[tuple[str, str], dict[str, int]]:
-    """(interface, format) -> counts over the run's executed trials: accepted, realized, falls_accepted,
+def tally(trials: list[tuple[str, TrialRecord]]) -> dict[tuple[str, str], dict[str, int]]:
+    """(interface, format) -> counts over the executed trials: accepted, realized, falls_accepted,
     falls, and the accepted and realized ones counted once per distinct template (``walks``)."""
     out: dict[tuple[str, str], dict[str, int]] = {}
-    for folder, r in _executed(folders):
-        c = out.setdefault((r.interface, _format(folder)), _empty())
+    for fmt, r in trials:
+        c = out.setdefault((r.interface, fmt), _empty())
         accepted = r.verdict == "correct"
         c["accepted"] += accepted
         c["realized"] += accepted and r.sim.get("realized_verdict") == "correct"
         c["falls"] += bool(r.sim.get("fell"))
         c["falls_accepted"] += accepted and bool(r.sim.get("fell"))
-    for (interface, fmt, _), realized in walks(folders).items():
+    for (interface, fmt, _), realized in walks(trials).items():
         out[(interface, fmt)]["distinct"] += 1
         out[(interface, fmt)]["distinct_realized"] += realized
     return out
-
-
-def _format(folder: Path) -> str:
-    return "structured" if folder.name.endswith("-structured") else "free"
-
-
-def _executed(folders: list[Path]):
-    for folder in folders:
-        for r in read_trials(folder):
-            if r.sim and r.sim.get("status") in ("ok", "fell"):  # executed (a fall is a result)
-                yield folder, r
 
 
 def paired(ref: dict, other: dict) -> dict[str, float]:
@@ -165,13 +159,13 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     try:
-        folders = {name: run(name, path, out, args.sim_seconds) for name, path in pairs.items()}
+        trials = {name: executed(run(name, path, out, args.sim_seconds)) for name, path in pairs.items()}
     except StaleRun as exc:
         ap.error(str(exc))
-    print(markdown({name: tally(f) for name, f in folders.items()}))
-    ref = next(iter(folders))
+    print(markdown({name: tally(t) for name, t in trials.items()}))
+    ref = next(iter(trials))
     print(f"\nPaired on distinct templates, against {ref}:\n")
-    print(paired_markdown(ref, {name: walks(f) for name, f in folders.items()}))
+    print(paired_markdown(ref, {name: walks(t) for name, t in trials.items()}))
     return 0
 
 

@@ -33,7 +33,7 @@ def test_tally_counts_accepted_realized_and_falls_per_interface_and_format(tmp_p
                         _trial(2, "incorrect", "correct", fell=True), _trial(3, "noanswer"),
                         _trial(0, "correct", "correct", interface="gait")])
     write_trials(structured, [_trial(0, "correct", "incorrect")])
-    t = mod.tally([free, structured])
+    t = mod.tally(mod.executed([free, structured]))
     assert t[("ours", "free")] == dict(accepted=3, realized=2, falls_accepted=1, falls=2, distinct=2, distinct_realized=1)
     assert t[("gait", "free")] == dict(accepted=1, realized=1, falls_accepted=0, falls=0, distinct=1, distinct_realized=1)
     assert t[("ours", "structured")] == dict(accepted=1, realized=0, falls_accepted=0, falls=0, distinct=1,
@@ -56,7 +56,7 @@ def test_paired_compares_distinct_templates_walked_by_both(tmp_path):
                      _trial(2, "correct", "correct", rows=t2), _trial(3, "correct", "incorrect", rows=t3)])
     write_trials(b, [_trial(0, "correct", "correct", rows=t1), _trial(1, "correct", "correct", rows=t1),
                      _trial(2, "correct", "incorrect", rows=t2), _trial(3, "correct", "incorrect", rows=t3)])
-    wa, wb = mod.walks([a]), mod.walks([b])
+    wa, wb = mod.walks(mod.executed([a])), mod.walks(mod.executed([b]))
     assert len(wa) == 3 and sum(wa.values()) == 2  # t1's two trials are one walk
     r = mod.paired(wa, wb)
     assert (r["templates"], r["both"], r["only_ref"], r["only_other"], r["p"]) == (3, 1, 1, 0, 1.0)

@@ -278,7 +278,10 @@ def ablation_options(args: argparse.Namespace) -> dict:
     if args.paper_share is not None:
         if args.distribution != "wide":
             raise UsageError("--paper-share needs --distribution wide")
-        out["paper_share"] = number(args.paper_share, "--paper-share", 0, 0.95, lo_open=True)
+        try:  # the ablation variant's rule (`paper_share=0.4`), one parser per setting
+            out["paper_share"] = PARSERS["paper_share"]("paper_share", str(args.paper_share))
+        except ValueError as exc:
+            raise UsageError(f"--paper-share: {exc}") from None
     return out
 
 
