@@ -23,6 +23,7 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/lint-imports
 
 # The wheel users install (dist/saytap_eval-*.whl); it carries prompts, commands, controller and recordings.
 wheel: $(STAMP)

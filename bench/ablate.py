@@ -35,8 +35,8 @@ from pathlib import Path
 
 
 def parse_args(argv: list[str] | None):
-    from saytap_eval.sim.ablation import parse_variants
-    from saytap_eval.sim.card import SUITE_ORDER
+    from saytap_eval.sim.benchmark.card import SUITE_ORDER
+    from saytap_eval.sim.train.ablation import parse_variants
 
     ap = argparse.ArgumentParser(prog="python bench/ablate.py", description=__doc__.split("\n\n")[0])
     ap.add_argument("--variants", required=True, help="comma-separated, e.g. baseline,look_ahead=8,phase_input")
@@ -103,7 +103,7 @@ def finished(folder: Path, iterations: int) -> bool:
 
 def stale_reason(folder: Path, sim, init_from: str | None) -> str | None:
     """Why the run stored in ``folder`` is not this variant's (another configuration or start), or None."""
-    from saytap_eval.sim.train import config_difference
+    from saytap_eval.sim.train.ppo import config_difference
 
     meta = folder / "meta.json"
     if not meta.exists():
@@ -120,7 +120,7 @@ def stale_reason(folder: Path, sim, init_from: str | None) -> str | None:
 
 def train_variant(args, variant, folder: Path, say) -> None:
     from saytap_eval.sim.config import PPOConfig
-    from saytap_eval.sim.train import train
+    from saytap_eval.sim.train.ppo import train
 
     why = stale_reason(folder, variant.apply(base_config(args)), args.init_from)
     if why:
@@ -144,7 +144,7 @@ def evaluate_variant(args, variant, folder: Path, compare: Path | None, say):
     """The variant's benchmark_summary.csv (run now unless an identical run is stored), and its card."""
     import pandas as pd
 
-    from saytap_eval.sim.card import run_all, write_card
+    from saytap_eval.sim.benchmark.card import run_all, write_card
 
     settings = {"seeds": args.seeds, "seconds": args.seconds, "suites": list(args.suites),
                 "dynamics": list(args.dynamics), "policy_mtime": (folder / "policy.pt").stat().st_mtime}
@@ -155,7 +155,7 @@ def evaluate_variant(args, variant, folder: Path, compare: Path | None, say):
     t0 = time.time()
     frames, skipped = run_all(folder, args.seeds, args.seconds, tuple(args.suites), args.dynamics,
                               say=lambda m: say(f"[{variant.name}] {m}"))
-    cmd = (f"python -m saytap_eval.sim.card {folder} --seeds {args.seeds} --seconds {args.seconds:g} "
+    cmd = (f"python -m saytap_eval.sim.benchmark.card {folder} --seeds {args.seeds} --seconds {args.seconds:g} "
            f"--suites {' '.join(args.suites)} --dynamics {' '.join(args.dynamics)}")
     write_card(folder, frames, seconds=args.seconds, skipped=skipped, command=cmd, compare=compare)
     stamp.write_text(json.dumps(settings) + "\n")
@@ -164,7 +164,7 @@ def evaluate_variant(args, variant, folder: Path, compare: Path | None, say):
 
 
 def main(argv: list[str] | None = None) -> int:
-    from saytap_eval.sim.ablation import BASELINE, table
+    from saytap_eval.sim.train.ablation import BASELINE, table
 
     args = parse_args(argv)
     out = Path(args.out)

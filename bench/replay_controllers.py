@@ -26,8 +26,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from saytap_eval.harness.summary import mcnemar_exact
-from saytap_eval.runfolder import TrialRecord, is_run_folder, read_config, read_trials
+from saytap_eval.runs.folder import TrialRecord, is_run_folder, read_config, read_trials
+from saytap_eval.runs.summary import mcnemar_exact
 
 
 class StaleRun(Exception):
@@ -50,7 +50,7 @@ def run(name: str, policy: str, out: Path, seconds: float) -> list[Path]:
                                f"({ident.get('sim_seconds')} s), not {policy} ({seconds:g} s); remove it or use "
                                "another --out")
     if not all(is_run_folder(f) and (f / "summary.json").exists() for f in folders):
-        cmd = [sys.executable, "-m", "saytap_eval.cli", "run", "--interface", "all", "--answer-format", "both",
+        cmd = [sys.executable, "-m", "saytap_eval", "run", "--interface", "all", "--answer-format", "both",
                "--policy", policy, "--out", str(folder), "--no-report", "--quiet", "--sim-seconds", str(seconds)]
         subprocess.run(cmd, check=True)
     return folders

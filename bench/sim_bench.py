@@ -50,7 +50,7 @@ def ppo_iteration(num_envs: int, iterations: int = 3, torch_threads: int = 1) ->
     import tempfile
     from pathlib import Path
 
-    from saytap_eval.sim.train import train
+    from saytap_eval.sim.train.ppo import train
 
     with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()

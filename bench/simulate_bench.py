@@ -25,8 +25,8 @@ from pathlib import Path
 
 
 def write_templates(folder: Path, n: int) -> list[Path]:
-    from saytap_eval.constants import SAYTAP_FOOT_ORDER
-    from saytap_eval.sim.suites import wide_cases
+    from saytap_eval.language.constants import SAYTAP_FOOT_ORDER
+    from saytap_eval.sim.benchmark.suites import wide_cases
 
     cs = wide_cases(0)
     step = max(1, len(cs) // n)
@@ -42,7 +42,7 @@ def write_templates(folder: Path, n: int) -> list[Path]:
 
 def cli() -> list[str]:
     exe = shutil.which("saytap-eval", path=str(Path(sys.executable).parent))
-    return [exe] if exe else [sys.executable, "-m", "saytap_eval.cli"]
+    return [exe] if exe else [sys.executable, "-m", "saytap_eval"]
 
 
 def timed(args: list[str]) -> float:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from saytap_eval.constants import SAYTAP_FOOT_ORDER
+from saytap_eval.language.constants import SAYTAP_FOOT_ORDER
 
 IN_PHASE = 0.9
 """Two feet move together when their rows agree at >= 90% of the steps (one slip in ~10)."""

@@ -16,11 +16,10 @@ right answer from a wrong one, taken from the motion the paper observed:
 
 from __future__ import annotations
 
-from saytap_eval.constants import SAYTAP_FOOT_ORDER
-
-from . import Verdict, bad, checker, ok
-from ._rows import all_step, first, row, velocity_sign
-from .gaits import gait_reason
+from saytap_eval.language.checkers._rows import all_step, first, row, velocity_sign
+from saytap_eval.language.checkers.base import Verdict, bad, checker, ok
+from saytap_eval.language.checkers.gaits import gait_reason
+from saytap_eval.language.constants import SAYTAP_FOOT_ORDER
 
 
 def _verdict(reason: str | None, good: str) -> Verdict:

@@ -20,8 +20,17 @@ whole cycle; a suspension run counts only when it lasts at least 2 steps.
 
 from __future__ import annotations
 
-from . import Verdict, bad, checker, ok
-from ._rows import all_step, apart, first, interleaved, same_step_count, suspension_share, together, velocity_is
+from saytap_eval.language.checkers._rows import (
+    all_step,
+    apart,
+    first,
+    interleaved,
+    same_step_count,
+    suspension_share,
+    together,
+    velocity_is,
+)
+from saytap_eval.language.checkers.base import Verdict, bad, checker, ok
 
 BOUND_SUSPENSION = 0.25
 """Least share of a bound's cycle with all four feet off the ground (the prompt's definition)."""

@@ -17,12 +17,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from saytap_eval.constants import SAYTAP_FOOT_ORDER
-from saytap_eval.template import Template
-
-from . import Verdict, bad, checker, ok
-from ._rows import all_step, first, liftoffs, row, together, velocity_is, velocity_sign
-from .gaits import gait_reason
+from saytap_eval.language.checkers._rows import all_step, first, liftoffs, row, together, velocity_is, velocity_sign
+from saytap_eval.language.checkers.base import Verdict, bad, checker, ok
+from saytap_eval.language.checkers.gaits import gait_reason
+from saytap_eval.language.constants import SAYTAP_FOOT_ORDER
+from saytap_eval.language.template import Template
 
 MIN_SEGMENT = 4
 

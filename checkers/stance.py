@@ -8,10 +8,9 @@ and a non-zero velocity: walking goes somewhere.
 
 from __future__ import annotations
 
-from saytap_eval.constants import SAYTAP_FOOT_ORDER
-
-from . import Verdict, bad, checker, ok
-from ._rows import all_step, const, first, velocity_is
+from saytap_eval.language.checkers._rows import all_step, const, first, velocity_is
+from saytap_eval.language.checkers.base import Verdict, bad, checker, ok
+from saytap_eval.language.constants import SAYTAP_FOOT_ORDER
 
 
 def _stand(t, air: tuple[str, ...]) -> Verdict:

@@ -14,11 +14,11 @@ __version__ = "0.1.0"
 
 # name -> module that defines it; resolved on first access (PEP 562).
 _LAZY = {
-    "run_experiment": "saytap_eval.experiment",
-    "load_run": "saytap_eval.experiment",
-    "OutputOptions": "saytap_eval.experiment",
-    "ExperimentResult": "saytap_eval.experiment",
-    "RunConfig": "saytap_eval.harness.config",
+    "run_experiment": "saytap_eval.experiment.runner",
+    "load_run": "saytap_eval.experiment.runner",
+    "OutputOptions": "saytap_eval.experiment.runner",
+    "ExperimentResult": "saytap_eval.experiment.runner",
+    "RunConfig": "saytap_eval.runs.config",
     "OpenAIOptions": "saytap_eval.harness.providers",
     "LocalOptions": "saytap_eval.harness.providers",
     "ReplayOptions": "saytap_eval.harness.providers",
@@ -30,10 +30,10 @@ __all__ = ["ExperimentResult", "LocalOptions", "OpenAIOptions", "OutputOptions",
            "ToolError", "UsageError", "__version__", "load_run", "run_experiment"]
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time these load on first use
-    from .errors import ToolError, UsageError
-    from .experiment import ExperimentResult, OutputOptions, load_run, run_experiment
-    from .harness.config import RunConfig
-    from .harness.providers import LocalOptions, OpenAIOptions, ReplayOptions
+    from saytap_eval.errors import ToolError, UsageError
+    from saytap_eval.experiment.runner import ExperimentResult, OutputOptions, load_run, run_experiment
+    from saytap_eval.harness.providers import LocalOptions, OpenAIOptions, ReplayOptions
+    from saytap_eval.runs.config import RunConfig
 
 
 def __getattr__(name: str) -> Any:

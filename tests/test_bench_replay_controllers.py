@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from saytap_eval.runfolder import TrialRecord, write_trials
+from saytap_eval.runs.folder import TrialRecord, write_trials
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -70,7 +70,7 @@ def test_a_bad_policy_argument_is_a_usage_error(tmp_path, capsys):
 
 
 def test_a_folder_of_another_controllers_run_is_refused_not_reused(tmp_path, capsys):
-    from saytap_eval.runfolder import write_config
+    from saytap_eval.runs.folder import write_config
 
     mod = _mod()
     weights = tmp_path / "w.pt"

@@ -3,9 +3,9 @@
 import pytest
 
 from handwritten.answers import BOUND, ONE, PACE, STAND, TROT, ZERO, lift
-from saytap_eval.checkers import names, run_checker
-from saytap_eval.commands import all_commands, get_command
-from saytap_eval.template import Template
+from saytap_eval.language.checkers import names, run_checker
+from saytap_eval.language.commands import all_commands, get_command
+from saytap_eval.language.template import Template
 
 
 def judge(cid, rows, velocity):
@@ -137,7 +137,7 @@ def test_bound_needs_a_quarter_of_the_cycle_in_flight():
 def test_one_column_blips_are_not_steps():
     import numpy as np
 
-    from saytap_eval.checkers._rows import debounce, liftoffs, steps
+    from saytap_eval.language.checkers._rows import debounce, liftoffs, steps
 
     blip = np.array([1] * 12 + [0] + [1] * 13)
     assert not steps(blip) and liftoffs(blip) == 0

@@ -5,7 +5,7 @@ import json
 import pandas as pd
 import pytest
 
-from saytap_eval.cli import main
+from saytap_eval.cli.main import main
 from saytap_eval.paths import policy_dir
 
 pytestmark = pytest.mark.skipif(not (policy_dir() / "policy.pt").exists(), reason="no shipped controller in policy/")
@@ -59,7 +59,7 @@ def test_run_dynamics_reaches_the_closed_loop(tmp_path):
 
 def test_run_policy_option_picks_the_controller_and_is_part_of_the_run(tmp_path, capsys):
     pytest.importorskip("mujoco")
-    from saytap_eval.runfolder import read_config, read_trials
+    from saytap_eval.runs.folder import read_config, read_trials
 
     paper = policy_dir() / "paper" / "policy.pt"
     out = tmp_path / "run"

@@ -1,6 +1,6 @@
 import numpy as np
 
-from saytap_eval import constants as C
+from saytap_eval.language import constants as C
 
 
 def test_foot_orders_are_the_published_ones():

@@ -12,8 +12,8 @@ import pytest
 
 from fakes import ScriptedServer, chat_body
 from handwritten.answers import CORRECT_OURS
-from saytap_eval.cli import main
-from saytap_eval.runfolder import RESPONSES, read_config, read_trials
+from saytap_eval.cli.main import main
+from saytap_eval.runs.folder import RESPONSES, read_config, read_trials
 
 REPLAY = ["run", "--no-sim", "--no-report", "--quiet"]
 ROOT = Path(__file__).resolve().parents[1]
@@ -127,7 +127,7 @@ def test_ctrl_c_stops_within_2_s_keeps_answers_and_resume_finishes(tmp_path):
     out = tmp_path / "r"
     ok = (200, {}, chat_body(CORRECT_OURS[1]))
     with ScriptedServer([ok], delay_s=1.0) as server:
-        cmd = [sys.executable, "-m", "saytap_eval.cli", "run", "--model", "openai/fake", "--base-url", server.url,
+        cmd = [sys.executable, "-m", "saytap_eval", "run", "--model", "openai/fake", "--base-url", server.url,
                "--commands", "1-8", "--trials", "5", "--concurrency", "2", "--no-sim", "--no-report", "--quiet",
                "--out", str(out)]
         env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
@@ -206,7 +206,7 @@ def test_a_broken_recording_line_is_named(tmp_path, bad):
     (["--plot", "fig.txt"], "use one of .png"),
 ])
 def test_simulate_refuses_bad_options_before_simulating(tmp_path, capsys, opts, needle, monkeypatch):
-    import saytap_eval.sim.evaluate as ev
+    import saytap_eval.sim.rollout as ev
 
     monkeypatch.setattr(ev, "simulate", lambda *a, **k: pytest.fail("simulated before checking its options"))
     t = tmp_path / "t.txt"
@@ -218,7 +218,7 @@ def test_simulate_refuses_bad_options_before_simulating(tmp_path, capsys, opts, 
 def test_simulate_prints_the_result_when_the_plot_fails(tmp_path, capsys, monkeypatch):
     pytest.importorskip("mujoco")
     pytest.importorskip("torch")
-    import saytap_eval.sim.evaluate as ev
+    import saytap_eval.report.figures as ev
 
     def broken(*a, **k):
         raise RuntimeError("no display")

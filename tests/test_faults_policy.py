@@ -6,9 +6,9 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from saytap_eval.cli import main  # noqa: E402
+from saytap_eval.cli.main import main  # noqa: E402
 from saytap_eval.paths import policy_dir  # noqa: E402
-from saytap_eval.sim.policy import MLPPolicy, PolicyLoadError, build_mlp  # noqa: E402
+from saytap_eval.sim.controllers.policy import MLPPolicy, PolicyLoadError, build_mlp  # noqa: E402
 
 
 class Payload:

@@ -10,11 +10,11 @@ from pathlib import Path
 import pytest
 
 from fakes import FakeProvider
-from saytap_eval.harness.config import default_config
-from saytap_eval.harness.outputs import write_outputs
 from saytap_eval.harness.run import sample_all
+from saytap_eval.language.judge import trial_key
 from saytap_eval.report.load import load_run
-from saytap_eval.runfolder import (
+from saytap_eval.runs.config import default_config
+from saytap_eval.runs.folder import (
     RESPONSES,
     SCHEMA_VERSION,
     TORN,
@@ -25,9 +25,9 @@ from saytap_eval.runfolder import (
     read_config,
     read_summary,
     read_trials,
-    trial_key,
     write_trials,
 )
+from saytap_eval.runs.outputs import write_outputs
 
 CFG = replace(default_config(), interfaces=("ours", "gait", "sinusoid"), commands=(1, 7, 10, 23, 26, 28), trials=5,
               simulate=False, concurrency=2)
@@ -137,7 +137,7 @@ def test_malformed_config_or_summary_is_a_clear_error(tmp_path, name, text, matc
 
 
 def test_report_and_resume_on_broken_files_exit_2_without_traceback(tmp_path, capsys):
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
 
     out = tmp_path / "r"
     write_outputs(out, run(out), {})
@@ -152,7 +152,7 @@ def test_report_and_resume_on_broken_files_exit_2_without_traceback(tmp_path, ca
 
 
 def test_out_refuses_a_foreign_folder_and_touches_nothing(tmp_path, capsys):
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
 
     mine = tmp_path / "mine"
     mine.mkdir()
@@ -193,7 +193,7 @@ def test_a_second_process_cannot_write_a_locked_run(tmp_path):
     run(out)
     holder = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
         import sys, time
-        from saytap_eval.runfolder import RunLock
+        from saytap_eval.runs.folder import RunLock
         with RunLock({str(out)!r}):
             print("locked", flush=True)
             time.sleep(30)

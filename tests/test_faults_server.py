@@ -14,12 +14,12 @@ import pytest
 
 from fakes import ScriptedServer, chat_body
 from handwritten.answers import CORRECT_OURS, TROT, ours
-from saytap_eval.cli import main
-from saytap_eval.harness.config import default_config
+from saytap_eval.cli.main import main
 from saytap_eval.harness.openai_provider import OpenAIProvider, RetryPolicy, content_text
 from saytap_eval.harness.providers import ChatRequest, Completion, Provider, ProviderError
 from saytap_eval.harness.run import STOP_AFTER_FAILURES, RunFailed, sample_all
-from saytap_eval.runfolder import RAW_TEXT_CAP, REASON_CAP, read_trials
+from saytap_eval.runs.config import default_config
+from saytap_eval.runs.folder import RAW_TEXT_CAP, REASON_CAP, read_trials
 
 CANARY = "sk-canary-echo-91b2c3d4e5f60718"
 REQ = ChatRequest(model="m", prompt="Input: Trot", temperature=0.5, max_tokens=64, seed=1, trial=0)
@@ -177,7 +177,7 @@ def test_openai_key_goes_only_to_openai_unless_named(tmp_path, monkeypatch, caps
         assert all("Authorization" not in h for h in server.headers)
         assert main(live(server.url, tmp_path / "b", "--api-key-env", "OPENAI_API_KEY")) == 0
         assert server.headers[-1]["Authorization"] == f"Bearer {CANARY}"
-    from saytap_eval.harness.validate import openai_key_env
+    from saytap_eval.harness.providers import openai_key_env
     assert openai_key_env("https://api.openai.com/v1", None) == "OPENAI_API_KEY"
     assert openai_key_env("http://127.0.0.1:8000/v1", None) is None
 

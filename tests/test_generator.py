@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from saytap_eval.checkers import run_checker
-from saytap_eval.commands import get_command
-from saytap_eval.constants import GAITS
-from saytap_eval.generator import generate, generate_seeded
+from saytap_eval.language.checkers import run_checker
+from saytap_eval.language.commands import get_command
+from saytap_eval.language.constants import GAITS
+from saytap_eval.language.generator import generate, generate_seeded
 
 # gait -> the "in place" command whose checker it must pass.
 GAIT_COMMAND = {"BOUND": 6, "TROT": 7, "PACE": 8, "STAND_STILL": 1}

@@ -3,10 +3,10 @@
 import pytest
 
 from handwritten.answers import CORRECT_OURS, GAIT_ANSWERS, MALFORMED, PHASE_ANSWERS, SINUSOID_ANSWERS, TROT, ours
-from saytap_eval import interfaces
-from saytap_eval.commands import all_commands, get_command
-from saytap_eval.evaluate import derive_seed, evaluate
-from saytap_eval.prompts import render, version
+from saytap_eval.language import interfaces
+from saytap_eval.language.commands import all_commands, get_command
+from saytap_eval.language.judge import derive_seed, evaluate
+from saytap_eval.language.prompts import render, version
 
 
 @pytest.mark.parametrize("name", interfaces.names())
@@ -99,8 +99,8 @@ def test_phase_examples_compile_to_the_prompt_templates():
     """The phase prompt's three examples are the SayTap examples in Hz / offset / duty (issue 12)."""
     import numpy as np
 
-    from saytap_eval.interfaces import ours as ours_iface
-    from saytap_eval.interfaces import phase
+    from saytap_eval.language.interfaces import ours as ours_iface
+    from saytap_eval.language.interfaces import phase
 
     for ex, saytap in zip(phase.EXAMPLES, ours_iface.EXAMPLES):
         assert ex["input"] == saytap["input"] and ex["velocity"] == saytap["velocity"]
@@ -112,7 +112,7 @@ def test_phase_examples_compile_to_the_prompt_templates():
 
 
 def test_phase_cycle_length_follows_the_frequencies():
-    from saytap_eval.interfaces.phase import DEFAULT_T, cycle_length
+    from saytap_eval.language.interfaces.phase import DEFAULT_T, cycle_length
 
     assert cycle_length([2.0] * 4, [0.5] * 4) == 25          # 50 Hz / 2 Hz
     assert cycle_length([2.0, 3.0, 2.0, 2.0], [0.5] * 4) == 50  # 2 and 3 cycles per second share 1 s

@@ -41,7 +41,7 @@ def test_wheel_carries_the_data_and_nothing_generic_at_top_level(wheel):
     assert {n.split("/")[0] for n in names} == {"saytap_eval", f"{wheel.name.split('-py3')[0]}.dist-info"}
     data = "saytap_eval/_data/"
     expected = {
-        "saytap_eval/checkers/__init__.py", "saytap_eval/checkers/gaits.py",
+        "saytap_eval/language/checkers/__init__.py", "saytap_eval/language/checkers/gaits.py",
         "saytap_eval/report/report.html.j2", "saytap_eval/sim/assets/a1.xml",
         data + "policy/policy.pt", data + "policy/CARD.md", data + "policy/learning_curve.png",
         data + "policy/benchmark.csv",
@@ -50,7 +50,7 @@ def test_wheel_carries_the_data_and_nothing_generic_at_top_level(wheel):
     # every module (a new sub-package must be listed in pyproject.toml), prompt, command table and
     # shipped recording of the repository is in the wheel
     expected |= {p.relative_to(ROOT).as_posix() for p in (ROOT / "saytap_eval").rglob("*.py")}
-    expected |= {"saytap_eval/checkers/" + p.name for p in (ROOT / "checkers").glob("*.py")}
+    expected |= {"saytap_eval/language/checkers/" + p.name for p in (ROOT / "checkers").glob("*.py")}
     for folder, inside in (("prompts", "prompts"), ("commands", "commands"), ("results/recordings", "recordings")):
         expected |= {data + inside + "/" + p.relative_to(ROOT / folder).as_posix()
                      for p in (ROOT / folder).rglob("*") if p.is_file()}
@@ -62,7 +62,7 @@ def test_wheel_carries_the_data_and_nothing_generic_at_top_level(wheel):
     assert not [n for n in names if n.startswith(data + "policy/") and "/training/" in n]
     assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc")]
     entry = zipfile.ZipFile(wheel).read(next(n for n in names if n.endswith("entry_points.txt"))).decode()
-    assert "saytap-eval = saytap_eval.cli:main" in entry
+    assert "saytap-eval = saytap_eval.cli.main:main" in entry
 
 
 def test_installed_wheel_runs_from_an_empty_folder(wheel, tmp_path):
@@ -72,11 +72,11 @@ def test_installed_wheel_runs_from_an_empty_folder(wheel, tmp_path):
                     str(wheel)], check=True, capture_output=True)
     before = sorted(p for p in target.rglob("*") if "__pycache__" not in p.parts)
     env = {"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
-    where = subprocess.run([sys.executable, "-c", "import saytap_eval.paths as p, saytap_eval.checkers as c; "
+    where = subprocess.run([sys.executable, "-c", "import saytap_eval.paths as p, saytap_eval.language.checkers as c; "
                             "print(p.prompts_dir()); print(p.shipped_recordings_dir()); print(c.__file__)"],
                            cwd=cwd, env=env, check=True, capture_output=True, text=True).stdout.split()
     assert all(Path(w).is_relative_to(target) for w in where), where
-    run = subprocess.run([sys.executable, "-m", "saytap_eval.cli", "run", "--interface", "ours", "--commands", "1-3",
+    run = subprocess.run([sys.executable, "-m", "saytap_eval", "run", "--interface", "ours", "--commands", "1-3",
                           "--no-sim", "--quiet"], cwd=cwd, env=env, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert len(list((cwd / "results").glob("run-*/summary.json"))) == 1

@@ -3,9 +3,9 @@
 import pytest
 
 from handwritten.answers import CORRECT_OURS
-from saytap_eval.commands import get_command
-from saytap_eval.evaluate import evaluate
-from saytap_eval.parsing import find_velocity, read_velocity
+from saytap_eval.language.commands import get_command
+from saytap_eval.language.judge import evaluate
+from saytap_eval.language.parsing import find_velocity, read_velocity
 
 ANSWER = CORRECT_OURS[22]  # a correct answer at velocity 0.5
 ROWS = ANSWER.replace("Output: 0.5\n", "")

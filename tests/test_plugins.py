@@ -6,19 +6,19 @@ import textwrap
 
 import pytest
 
-from saytap_eval import plugins
-from saytap_eval.cli import main
+from saytap_eval import registry as plugins
+from saytap_eval.cli.main import main
 
 PLUGIN = '''
 """A tiny interface from another package: the model names "trot" or "stand" (hand-written test plugin)."""
 from dataclasses import dataclass
 from pathlib import Path
 
-from saytap_eval.checkers import ok
+from saytap_eval.language.checkers import ok
 from saytap_eval.harness.providers import ChatRequest, Completion, Provider, ProviderSpec
-from saytap_eval.interfaces import Interface
-from saytap_eval.parsing import ParseResult, with_velocity
-from saytap_eval.template import Template
+from saytap_eval.language.interfaces import Interface
+from saytap_eval.language.parsing import ParseResult, with_velocity
+from saytap_eval.language.template import Template
 
 TROT = ["11111111111111111000000000", "00000000011111111111111111",
         "00000000011111111111111111", "11111111111111111000000000"]
@@ -109,7 +109,7 @@ def test_the_plugin_is_listed_with_where_it_came_from(toy_plugin, capsys):
     out = capsys.readouterr().out
     assert "toy" in out and "plugin saytap-toy 0.1" in out
     assert "checker toy_always" in out and "provider toyfake" in out
-    from saytap_eval import interfaces
+    from saytap_eval.language import interfaces
 
     assert interfaces.names()[-1] == "toy"  # plugins come after the built-ins, whose order is kept
 
@@ -123,7 +123,7 @@ def test_the_plugin_renders_its_prompt_and_judges_answers(toy_plugin, tmp_path, 
     wrong.write_text("Output: 0.5\nGait: stand")
     assert main(["check", "--interface", "toy", "--command", "10", str(right)]) == 0
     assert main(["check", "--interface", "toy", "--command", "10", str(wrong)]) == 1
-    from saytap_eval.checkers import names, run_checker
+    from saytap_eval.language.checkers import names, run_checker
 
     assert "toy_always" in names() and run_checker("toy_always", None).correct
 

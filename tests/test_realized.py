@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from handwritten.answers import CORRECT_OURS, TROT
-from saytap_eval.checkers import run_checker
-from saytap_eval.commands import all_commands, get_command
-from saytap_eval.realized import (
+from saytap_eval.language.checkers import run_checker
+from saytap_eval.language.commands import all_commands, get_command
+from saytap_eval.language.realized import (
     PHASE_OFFSET,
     Realized,
     describe,
@@ -19,7 +19,7 @@ from saytap_eval.realized import (
     settle_steps,
     snap_velocity,
 )
-from saytap_eval.template import Template
+from saytap_eval.language.template import Template
 
 STEPS = 500  # 10 s at 50 Hz, the closed loop's default
 
@@ -151,8 +151,8 @@ def test_the_closed_loop_desired_series_folds_back_onto_its_template():
     # The shipped controller keeps the robots up (a robot that falls is reset, restarting its phase).
     pytest.importorskip("mujoco")
     from saytap_eval.paths import policy_dir
-    from saytap_eval.sim.evaluate import simulate
-    from saytap_eval.sim.policy import MLPPolicy
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+    from saytap_eval.sim.rollout import simulate
 
     if not (policy_dir() / "policy.pt").exists():
         pytest.skip("no shipped controller in policy/")
@@ -183,7 +183,7 @@ def _record(cid, trial, verdict, sim):
 
 
 def _sim(cid, t, contacts, vx, fell=False):
-    from saytap_eval.realized import realized_fields
+    from saytap_eval.language.realized import realized_fields
 
     base = {"status": "fell" if fell else "ok", "fell": fell, "contact_agreement": 1.0,
             "contact_agreement_per_foot": {f: 1.0 for f in ("FL", "FR", "RL", "RR")}, "mean_vx": float(np.mean(vx)),
@@ -192,7 +192,7 @@ def _sim(cid, t, contacts, vx, fell=False):
 
 
 def test_realized_accuracy_counts_unparsed_and_fallen_trials_as_failures():
-    from saytap_eval.harness.summary import scores_frame, summarize
+    from saytap_eval.runs.summary import scores_frame, summarize
 
     t = Template.from_rows(TROT, 0.5)
     walked = _sim(10, t, follow(t.pattern), np.full(STEPS, 0.5))
@@ -212,7 +212,7 @@ def test_realized_accuracy_counts_unparsed_and_fallen_trials_as_failures():
 
 
 def test_no_closed_loop_means_no_realized_accuracy():
-    from saytap_eval.harness.summary import format_table, scores_frame, summarize
+    from saytap_eval.runs.summary import format_table, scores_frame, summarize
 
     s = summarize(scores_frame([_record(10, 0, "correct", None), _record(10, 1, "incorrect", None)]))
     assert "realized_accuracy" not in s["interfaces"]["ours"]["basic"]
@@ -220,7 +220,7 @@ def test_no_closed_loop_means_no_realized_accuracy():
 
 
 def test_gait_family_names_pronks_and_near_gaits():
-    from saytap_eval.realized import gait_family
+    from saytap_eval.language.realized import gait_family
 
     pronk = Template.from_rows(["11110000"] * 4, 0.0)
     assert gait_family(pronk) == "pronk (all feet together)"

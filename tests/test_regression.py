@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from saytap_eval.cli import main
-from saytap_eval.harness.cli import RERECORD_HINT
-from saytap_eval.harness.outputs import compare_baseline
+from saytap_eval.cli.main import main
+from saytap_eval.cli.run import RERECORD_HINT
 from saytap_eval.harness.recordings import DEFAULT_SET, find_set
+from saytap_eval.runs.outputs import compare_baseline
 
 BASELINE = Path(__file__).parent / "baselines" / "replay_summary.json"
 BASELINE_STRUCTURED = Path(__file__).parent / "baselines" / "replay_summary_structured.json"

@@ -6,10 +6,10 @@ from dataclasses import replace
 import pytest
 
 from fakes import FakeProvider
-from saytap_eval.harness.config import default_config
 from saytap_eval.harness.providers import ChatRequest, Completion, FatalProviderError
 from saytap_eval.harness.recordings import RecordingWriter, ReplayProvider
 from saytap_eval.harness.run import sample_all
+from saytap_eval.runs.config import default_config
 
 CFG = replace(default_config(), interfaces=("ours", "gait"), commands=(1, 10, 26), trials=5, simulate=False)
 
@@ -78,7 +78,7 @@ def _user_set(cwd, name):
 
 
 def test_user_recordings_never_change_the_default(tmp_path, monkeypatch, no_network, capsys):
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
     from saytap_eval.harness.recordings import DEFAULT_SET, find_set, recording_sets
 
     monkeypatch.chdir(tmp_path)

@@ -6,10 +6,10 @@ import pandas as pd
 import pytest
 
 from fakes import FakeProvider
-from saytap_eval.harness.config import default_config
-from saytap_eval.harness.outputs import write_outputs
 from saytap_eval.harness.run import ConfigMismatch, plan, sample_all
-from saytap_eval.runfolder import RunFolderError
+from saytap_eval.runs.config import default_config
+from saytap_eval.runs.folder import RunFolderError
+from saytap_eval.runs.outputs import write_outputs
 
 CFG = replace(default_config(), interfaces=("ours", "gait", "sinusoid"), commands=(1, 7, 10, 23, 26), trials=5,
               simulate=False, concurrency=3)

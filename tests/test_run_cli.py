@@ -2,7 +2,7 @@
 
 import json
 
-from saytap_eval.cli import main
+from saytap_eval.cli.main import main
 
 REPLAY = ["run", "--no-sim", "--no-report", "--quiet"]
 
@@ -72,7 +72,7 @@ def test_a_registered_provider_is_used_by_name(tmp_path):
         assert res.summary["interfaces"]["gait"]["basic"]["trials"] == 5
         assert json.loads((tmp_path / "r" / "config.json").read_text())["provider"]["provider"] == "fake"
     finally:
-        del providers._REGISTRY[spec.name]
+        providers.REGISTRY.unregister(spec.name)
 
 
 def test_closed_loop_dependencies_are_checked_before_sampling(tmp_path, monkeypatch, capsys):
@@ -96,19 +96,19 @@ def test_missing_extra_names_it():
 
 def test_provider_plugins_come_from_the_entry_point_group(tmp_path, monkeypatch, capsys):
     from fakes import FakeProvider
-    from saytap_eval import plugins
+    from saytap_eval import registry as plugins
     from saytap_eval.harness import providers
 
     spec = providers.ProviderSpec("plugged", providers.ReplayOptions, lambda name, opts: FakeProvider())
     found = {"plugged": plugins.Plugin("saytap_eval.providers", "plugged", "pkg:SPEC", "pkg", "1.0", spec)}
-    monkeypatch.setattr(plugins, "load", lambda group: found if group == "saytap_eval.providers" else {})
+    monkeypatch.setattr(plugins, "entry_points", lambda group: found if group == "saytap_eval.providers" else {})
     plugins.reset()  # forget what an earlier test loaded
-    monkeypatch.setattr(providers, "_REGISTRY", dict(providers._REGISTRY))
     assert providers.names()[-1] == "plugged"
     assert main(REPLAY + ["--model", "plugged/x", "--commands", "1", "--out", str(tmp_path / "r")]) == 0
 
     found["plugged"] = plugins.Plugin("saytap_eval.providers", "plugged", "pkg:OOPS", "pkg", "1.0", object())
     plugins.reset()
-    monkeypatch.setattr(providers, "_REGISTRY", {k: v for k, v in providers._REGISTRY.items() if k != "plugged"})
     assert main(REPLAY + ["--commands", "1", "--out", str(tmp_path / "s")]) == 3
     assert "plugin 'plugged'" in capsys.readouterr().err
+    monkeypatch.undo()
+    plugins.reset()

@@ -3,7 +3,7 @@
 import os
 
 from fakes import ScriptedServer
-from saytap_eval.cli import main
+from saytap_eval.cli.main import main
 
 CANARY = "sk-canary-7f3a9c1e5b2d4680"
 

@@ -6,15 +6,15 @@ from dataclasses import replace
 import pytest
 
 from fakes import ScriptedServer, chat_body
-from saytap_eval import interfaces
-from saytap_eval.commands import get_command
-from saytap_eval.evaluate import evaluate
-from saytap_eval.harness.config import default_config
 from saytap_eval.harness.openai_provider import OpenAIProvider
 from saytap_eval.harness.providers import ChatRequest, Completion, Provider
 from saytap_eval.harness.run import sample_all
-from saytap_eval.harness.summary import scores_frame, summarize
-from saytap_eval.structured import extract_json, response_format, validate, wire_format
+from saytap_eval.language import interfaces
+from saytap_eval.language.commands import get_command
+from saytap_eval.language.judge import evaluate
+from saytap_eval.language.structured import extract_json, response_format, validate, wire_format
+from saytap_eval.runs.config import default_config
+from saytap_eval.runs.summary import scores_frame, summarize
 
 FEET = ("FL", "FR", "RL", "RR")
 
@@ -146,7 +146,7 @@ def _fake_set(cwd, name="fake-json"):
 
 
 def test_replaying_all_interfaces_takes_those_the_set_has_recorded_in_each_format(tmp_path, monkeypatch, capsys):
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
 
     monkeypatch.chdir(tmp_path)
     args = _fake_set(tmp_path) + ["--no-report", "--interface", "all"]
@@ -159,7 +159,7 @@ def test_replaying_all_interfaces_takes_those_the_set_has_recorded_in_each_forma
 
 
 def test_answer_format_both_makes_two_runs_and_one_paired_report(tmp_path, monkeypatch, capsys):
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
 
     monkeypatch.chdir(tmp_path)
     args = _fake_set(tmp_path) + ["--interface", "gait", "--answer-format", "both"]

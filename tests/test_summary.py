@@ -5,7 +5,7 @@ import json
 import pandas as pd
 import pytest
 
-from saytap_eval.harness.summary import (
+from saytap_eval.runs.summary import (
     costs,
     load_prices,
     mcnemar_exact,
@@ -35,7 +35,7 @@ def test_pass_all_and_pass_any():
 
 
 def test_per_command_scores_carry_the_pass_k_shares():
-    from saytap_eval.harness.summary import per_command
+    from saytap_eval.runs.summary import per_command
 
     pc = per_command(frame({1: "CCCCC", 2: "CICCC", 3: "IIIII"})).set_index("command")
     assert pc["all_correct"].tolist() == [True, False, False] and pc["any_correct"].tolist() == [True, True, False]
@@ -99,7 +99,7 @@ def test_bad_price_files_say_what_is_wrong(tmp_path, body, word):
 
 
 def test_report_of_two_runs_shows_the_paired_test_and_the_cost(tmp_path, capsys):
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
 
     a, b = tmp_path / "a", tmp_path / "b"
     for out, ifaces in ((a, "ours"), (b, "ours,gait")):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from saytap_eval.template import Template, TemplateError
+from saytap_eval.language.template import Template, TemplateError
 
 
 def test_valid_template_round_trips_rows():

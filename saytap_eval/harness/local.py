@@ -27,8 +27,8 @@ from pathlib import Path
 
 import httpx
 
-from .openai_provider import OpenAIProvider
-from .providers import ChatRequest, Completion, FatalProviderError, Provider
+from saytap_eval.harness.base import ChatRequest, Completion, FatalProviderError, Provider
+from saytap_eval.harness.openai_provider import OpenAIProvider
 
 
 def sha256_file(path: Path, chunk: int = 1 << 22) -> str:

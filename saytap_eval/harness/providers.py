@@ -1,108 +1,57 @@
-"""The language-model boundary: one small abstract class, the errors a provider may raise, and
-the registry of providers by name.
+"""Providers by name: each provider's frozen options, its rules, and the registry.
 
 Providers: ``openai`` (any OpenAI-compatible server, over httpx), ``local`` (llama.cpp's server
 for a GGUF file, spoken to through ``openai``) and ``replay`` (recorded answers, no network).
 Each is registered under the prefix ``--model`` uses (``openai/<name>``) with its own frozen
 options object; more can come from plugins (entry-point group ``saytap_eval.providers``).
-Tests use a tiny fake behind the same interface.
 """
 
 from __future__ import annotations
 
-import abc
-import hashlib
-import json
 import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable
 
-from ..errors import ToolError
+from saytap_eval.errors import UsageError, check_url, number
+from saytap_eval.harness.base import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
+from saytap_eval.registry import Registry
+
+__all__ = ["ChatRequest", "Completion", "FatalProviderError", "Provider", "ProviderError", "ProviderSpec",
+           "OpenAIOptions", "LocalOptions", "ReplayOptions", "REGISTRY", "register", "names", "get_spec"]
+
+OPENAI_HOST = "api.openai.com"
+DEFAULT_KEY_ENV = "OPENAI_API_KEY"
+MAX_TIMEOUT_S = 600.0
+"""s: beyond it ``--timeout`` is a typo, not an experiment."""
 
 
-@dataclass(frozen=True)
-class ChatRequest:
-    """One sampling request. ``trial`` and ``seed`` make the five trials of a prompt distinct.
+def openai_key_env(base_url: str, api_key_env: str | None) -> str | None:
+    """Which environment variable's key goes to ``base_url``.
 
-    ``metadata`` travels beside the messages (interface, command, trial) for providers that want
-    to know what they are answering, such as test doubles; it is not sent to a model and is not
-    part of the recording key.
+    The named one when ``--api-key-env`` is given; otherwise ``$OPENAI_API_KEY``, but only for
+    OpenAI's own host: a key for OpenAI must not be sent to an arbitrary endpoint.
     """
+    if api_key_env:
+        return api_key_env
+    try:
+        import httpx
 
-    model: str
-    prompt: str
-    temperature: float
-    max_tokens: int
-    seed: int
-    trial: int
-    metadata: Mapping[str, Any] = field(default_factory=dict, compare=False, hash=False)
-    # the interface's JSON schema as an OpenAI ``response_format`` (``run --structured``); None = free text
-    response_format: Mapping[str, Any] | None = field(default=None, hash=False)
-
-    def canonical(self) -> dict:
-        """The request's content without the model or trial: what a recording is keyed by.
-
-        ``response_format`` is part of it only when set, so structured and free answers are keyed
-        apart and the keys of free-text recordings stay what they were.
-        """
-        body = {"messages": [{"role": "user", "content": self.prompt}],
-                "temperature": self.temperature, "max_tokens": self.max_tokens}
-        if self.response_format is not None:
-            body["response_format"] = self.response_format
-        return body
-
-    def key(self) -> str:
-        """Recording key: hash of the canonical request plus the trial index."""
-        blob = json.dumps(self.canonical(), sort_keys=True, ensure_ascii=False).encode()
-        return f"{hashlib.sha256(blob).hexdigest()[:20]}-t{self.trial}"
+        host = httpx.URL(str(base_url)).host
+    except Exception:
+        return None
+    return DEFAULT_KEY_ENV if host == OPENAI_HOST else None
 
 
-@dataclass(frozen=True)
-class Completion:
-    """What a provider returned for one request."""
-
-    text: str
-    finish_reason: str | None = None
-    usage: dict = field(default_factory=dict)
-    latency_s: float = 0.0
-    retries: int = 0
-    model_id: str | None = None
-    replayed: bool = False
-    provenance: dict = field(default_factory=dict)
-    # why the server's answer held no text (content that was not a string): a noanswer with this reason
-    content_error: str | None = None
-
-
-class ProviderError(Exception):
-    """A request failed for this trial only (recorded as status=error; the run goes on)."""
-
-
-class FatalProviderError(ToolError):
-    """The run cannot go on (bad key, no quota, no recording): stop at once with this message."""
-
-
-class Provider(abc.ABC):
-    """A language model that answers ChatRequests."""
-
-    name: str = "provider"
-
-    @abc.abstractmethod
-    def complete(self, request: ChatRequest) -> Completion:
-        """Answer one request, or raise ProviderError / FatalProviderError."""
-
-    def describe(self) -> dict:
-        """Provenance of this provider (never secrets)."""
-        return {"provider": self.name}
-
-    def close(self) -> None:  # noqa: B027  (a no-op default: not every provider holds resources)
-        """Release connections or processes."""
-
-    def __enter__(self) -> Provider:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
+def check_openai_options(opts: Any) -> None:
+    """The openai provider's options (raises ValueError, which the experiment reports as exit 2)."""
+    try:
+        check_url(opts.base_url)
+        number(opts.timeout, "--timeout", 0, MAX_TIMEOUT_S, lo_open=True)
+        if opts.api_key_env is not None and not str(opts.api_key_env).strip():
+            raise UsageError("--api-key-env: give the name of an environment variable")
+    except UsageError as exc:
+        raise ValueError(str(exc)) from None
 
 
 # --- the registry -------------------------------------------------------------------------------
@@ -125,8 +74,6 @@ class OpenAIOptions:
     timeout: float = option(60.0, "--timeout", "seconds one HTTP request may take; each trial gets at most 180 s")
 
     def check(self) -> None:
-        from .validate import check_openai_options
-
         check_openai_options(self)
 
 
@@ -172,45 +119,30 @@ class ProviderSpec:
     describe: Callable[[str, Any], str] | None = None
 
 
-_REGISTRY: dict[str, ProviderSpec] = {}
+def _check(obj) -> str | None:
+    if isinstance(obj, ProviderSpec):
+        return None
+    return f"names a {type(obj).__name__}, not a saytap_eval.harness.providers.ProviderSpec"
+
+
+REGISTRY: Registry[ProviderSpec] = Registry("provider", group="saytap_eval.providers",
+                                            builtins=("saytap_eval.harness.providers",), check=_check,
+                                            name_of=lambda s: s.name)
 
 
 def register(spec: ProviderSpec) -> ProviderSpec:
-    if spec.name in _REGISTRY:
-        raise ValueError(f"provider {spec.name!r} is registered twice")
-    _REGISTRY[spec.name] = spec
-    return spec
-
-
-def _load_plugins() -> None:
-    """Register providers from other packages (entry-point group ``saytap_eval.providers``).
-
-    The entry point names a :class:`ProviderSpec` whose ``name`` equals the entry point's name.
-    """
-    from ..plugins import register_group
-
-    def check(p) -> str | None:
-        if not isinstance(p.obj, ProviderSpec):
-            return f"names a {type(p.obj).__name__}, not a saytap_eval.harness.providers.ProviderSpec"
-        if p.obj.name != p.name:
-            return f"names the provider {p.obj.name!r}; the entry point must carry the same name"
-        return None
-
-    register_group("saytap_eval.providers", _REGISTRY, "provider", check)
+    """Register a built-in provider under its own name."""
+    return REGISTRY.register(spec.name, spec)
 
 
 def names() -> list[str]:
     """Registered provider names, built-ins first."""
-    _load_plugins()
-    return list(_REGISTRY)
+    return REGISTRY.names()
 
 
 def get_spec(name: str) -> ProviderSpec:
-    _load_plugins()
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        raise KeyError(f"unknown provider {name!r}; registered: {', '.join(_REGISTRY)}") from None
+    """The provider registered as ``name``; an unknown name lists the registered ones."""
+    return REGISTRY.get(name)
 
 
 def option_flags() -> dict[str, tuple[str, str, Any]]:
@@ -223,21 +155,20 @@ def option_flags() -> dict[str, tuple[str, str, Any]]:
 
 
 def _make_openai(model: str, opts: OpenAIOptions) -> Provider:
-    from .openai_provider import OpenAIProvider
-    from .validate import openai_key_env
+    from saytap_eval.harness.openai_provider import OpenAIProvider
 
     return OpenAIProvider(model, base_url=opts.base_url, api_key_env=openai_key_env(opts.base_url, opts.api_key_env),
                           timeout_s=float(opts.timeout))
 
 
 def _make_local(model: str, opts: LocalOptions) -> Provider:
-    from .local import LocalProvider
+    from saytap_eval.harness.local import LocalProvider
 
     return LocalProvider(opts.gguf, log_path=Path(opts.log_path), server=opts.server)
 
 
 def _make_replay(name: str, opts: ReplayOptions) -> Provider:
-    from .recordings import ReplayProvider
+    from saytap_eval.harness.recordings import ReplayProvider
 
     return ReplayProvider(name or None)
 

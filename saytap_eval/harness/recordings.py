@@ -18,9 +18,10 @@ import threading
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
-from ..paths import recordings_dir, shipped_recordings_dir
-from .providers import ChatRequest, Completion, FatalProviderError, Provider
+from saytap_eval.harness.base import ChatRequest, Completion, FatalProviderError, Provider
+from saytap_eval.paths import recordings_dir, shipped_recordings_dir
 
 MANIFEST_NOTE = "Genuine model outputs captured by saytap-eval run --record. Do not edit by hand."
 _BOOKKEEPING = ("created", "note", "additions")
@@ -203,7 +204,7 @@ class ReplayProvider(Provider):
     def complete(self, request: ChatRequest) -> Completion:
         rec = self._answers.get(request.key())
         if rec is None:
-            from .validate import replay_miss_message
+            from saytap_eval.harness.recordings import replay_miss_message
 
             meta = request.metadata or {}
             old = self._by_trial.get((meta.get("interface"), meta.get("command"), meta.get("trial"),
@@ -215,3 +216,34 @@ class ReplayProvider(Provider):
     def describe(self) -> dict:
         return {"provider": self.name, "recording": self.folder.name, "model": self.model,
                 "recorded_with": {k: v for k, v in self.manifest.items() if k != "note"}}
+
+
+# --- what a replay miss says ---------------------------------------------------------------------
+
+REPLAY_FIX = ("If the change is intended: re-record with `saytap-eval run --record --model local/<name> --gguf FILE "
+              "--interface all --commands all [--structured]`, or re-baseline with `saytap-eval run --interface all "
+              "--no-sim --write-baseline tests/baselines/replay_summary.json` (and with `--structured --write-baseline "
+              "tests/baselines/replay_summary_structured.json`).")
+
+
+def replay_miss_message(request: Any, recorded: dict | None, folder: Path) -> str:
+    """Why a request has no recorded answer: which trial, and what differs from the recording."""
+    from saytap_eval.language.prompts import version
+
+    meta = request.metadata or {}
+    which = (f"{meta.get('interface')} command {meta.get('command')} trial {meta.get('trial')}"
+             if meta.get("interface") else f"trial {request.trial}")
+    what = []
+    if recorded is None:
+        form = "--structured " if request.response_format is not None else "free-text "
+        what.append(f"the recording has no {form}answer for this trial at all")
+    else:
+        if recorded.get("prompt_version") and recorded["prompt_version"] != version(request.prompt):
+            what.append(f"the {meta.get('interface')} prompt changed (recorded with prompt version "
+                        f"{recorded['prompt_version']}, this run's is {version(request.prompt)})")
+        for k in ("temperature", "max_tokens"):
+            if k in recorded and recorded[k] != getattr(request, k):
+                what.append(f"{k} is {getattr(request, k)} (recorded at {recorded[k]})")
+        if not what:
+            what.append("the request differs from the recorded one (e.g. --structured)")
+    return (f"no recorded answer for key {request.key()} ({which}) in {folder}: {'; '.join(what)}. " + REPLAY_FIX)

@@ -1,7 +1,7 @@
 """``saytap-eval run``: render, sample, parse, build, check, and keep every answer safely.
 
 For each (interface, command, trial) one TrialRecord is appended to ``responses.jsonl`` and
-flushed (see :mod:`saytap_eval.runfolder`), so a killed run loses at most the trials in flight;
+flushed (see :mod:`saytap_eval.runs.folder`), so a killed run loses at most the trials in flight;
 ``--resume`` skips finished keys and refuses when the experiment's identity changed: its options,
 the prompt versions, the parser/checker version or the toolkit version.
 
@@ -23,11 +23,15 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from .. import __version__
-from ..commands import get_command
-from ..evaluate import derive_seed, evaluate
-from ..prompts import render, version
-from ..runfolder import (
+from saytap_eval import __version__
+from saytap_eval.harness.providers import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
+from saytap_eval.harness.recordings import RecordingWriter
+from saytap_eval.harness.redact import mask, redact, secrets_from_env
+from saytap_eval.language.commands import get_command
+from saytap_eval.language.judge import derive_seed, evaluate, judge_version, trial_key
+from saytap_eval.language.prompts import render, version
+from saytap_eval.runs.config import RunConfig
+from saytap_eval.runs.folder import (
     RAW_TEXT_CAP,
     RunFolderError,
     RunLock,
@@ -39,13 +43,8 @@ from ..runfolder import (
     latest,
     read_config,
     read_trials,
-    trial_key,
     write_config,
 )
-from .config import RunConfig
-from .providers import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
-from .recordings import RecordingWriter
-from .redact import mask, redact, secrets_from_env
 
 # Stop early when this many trials in a row failed in the tool and none succeeded: a dead endpoint
 # must not cost hours of retries (the trials are resumable).
@@ -84,24 +83,6 @@ def plan(cfg: RunConfig) -> list[Job]:
             for trial in range(cfg.trials):
                 jobs.append(Job(iface, cid, trial, prompt, version(prompt), derive_seed(iface, cid, trial)))
     return jobs
-
-
-def judge_version() -> str:
-    """A version id of the code that turns an answer into a verdict (parsers, builders, checkers).
-
-    The sha256 of their sources: any edit to how answers are read or judged changes it, so a
-    resumed run never mixes verdicts of two judges.
-    """
-    from .. import evaluate as ev_mod
-
-    checkers = sys.modules[ev_mod.run_checker.__module__]
-    pkg = Path(__file__).resolve().parents[1]
-    files = [pkg / "parsing.py", pkg / "template.py", pkg / "evaluate.py", *sorted((pkg / "interfaces").glob("*.py")),
-             *sorted(Path(checkers.__file__).resolve().parent.glob("*.py"))]
-    h = hashlib.sha256()
-    for f in files:
-        h.update(f.name.encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()[:12]
 
 
 def run_identity(cfg: RunConfig) -> dict:
@@ -170,8 +151,8 @@ def _request(cfg: RunConfig, job: Job) -> ChatRequest:
 
 
 def _response_format(interface: str) -> dict | None:
-    from ..interfaces import get_interface
-    from ..structured import response_format
+    from saytap_eval.language.interfaces import get_interface
+    from saytap_eval.language.structured import response_format
 
     return response_format(get_interface(interface))
 
@@ -245,7 +226,7 @@ def sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool = Fal
     with RunLock(out):
         done = prepare_out(cfg, out, resume, warn)  # again under the lock: another process may have won
         if not resume:
-            from .validate import option_dests
+            from saytap_eval.runs.config import option_dests
 
             write_config(out, {"identity": run_identity(cfg), "provider": provider.describe(),
                                "provider_options": option_dests(options) if options is not None else {},
@@ -328,7 +309,7 @@ def _recent(out: Path, n: int) -> list[TrialRecord]:
 
 
 def default_out() -> Path:
-    from ..paths import results_dir
+    from saytap_eval.paths import results_dir
 
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     return results_dir() / f"run-{stamp}-{int(time.time() * 1000) % 1000:03d}"

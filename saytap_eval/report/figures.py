@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import paper
-from ..commands import all_commands
-from ..constants import CONTROL_HZ, SAYTAP_FOOT_ORDER
-from .load import RunData
+from saytap_eval.language import paper
+from saytap_eval.language.commands import all_commands
+from saytap_eval.language.constants import CONTROL_HZ, SAYTAP_FOOT_ORDER
+from saytap_eval.report.load import RunData
 
 PALETTE = ("#2b6cb0", "#dd6b20", "#38a169", "#805ad5", "#d53f8c", "#319795", "#b7791f", "#4a5568")
 
@@ -20,7 +20,7 @@ class _RegistryColours(Mapping):
     interface is named here and a plugin gets a colour of its own."""
 
     def __getitem__(self, iface: str) -> str:
-        from ..interfaces import names
+        from saytap_eval.language.interfaces import names
 
         order = names()
         if iface not in order:
@@ -28,12 +28,12 @@ class _RegistryColours(Mapping):
         return PALETTE[order.index(iface) % len(PALETTE)]
 
     def __iter__(self):
-        from ..interfaces import names
+        from saytap_eval.language.interfaces import names
 
         return iter(names())
 
     def __len__(self) -> int:
-        from ..interfaces import names
+        from saytap_eval.language.interfaces import names
 
         return len(names())
 
@@ -170,3 +170,10 @@ def sim_view(series: tuple, command_vx: float, path: Path, title: str) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def plot(result, path: Path, title: str = "") -> None:
+    """Figure 6's view of one ``SimResult`` (``saytap-eval simulate --plot``)."""
+    title = title or (f"contact agreement {result.contact_agreement:.2f} (all feet down: {result.chance_agreement:.2f}), "
+                      f"status {result.status}")
+    sim_view((result.vx, result.desired, result.realized), result.command_vx, path, title)

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..harness.summary import _sim_columns
-from ..runfolder import latest, read_summary, read_trials
+from saytap_eval.runs.folder import latest, read_summary, read_trials
+from saytap_eval.runs.summary import sim_columns
 
 
 @dataclass
@@ -28,7 +28,7 @@ class RunData:
 
 
 def load_run(path: Path) -> RunData:
-    """A finished run folder, read through :mod:`saytap_eval.runfolder` (RunFolderError when broken)."""
+    """A finished run folder, read through :mod:`saytap_eval.runs.folder` (RunFolderError when broken)."""
     path = Path(path)
     summary = read_summary(path)
     records = sorted((r.to_dict() for r in latest(read_trials(path)).values()),
@@ -41,5 +41,5 @@ def load_run(path: Path) -> RunData:
                 series[str(k)] = (z["vx"][j], z["desired"][j], z["realized"][j])
     for r in records:  # the closed-loop result is nested in each record; the report reads it flat
         if r.get("sim"):
-            r.setdefault("sim_row", dict(_sim_columns(r["sim"]), sim_status=r["sim"].get("status")))
+            r.setdefault("sim_row", dict(sim_columns(r["sim"]), sim_status=r["sim"].get("status")))
     return RunData(path, records, summary, summary.get("provenance", {}), series)

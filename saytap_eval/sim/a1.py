@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..constants import CONTROL_HZ, MENAGERIE_FOOT_ORDER, WINDOW
+from saytap_eval.language.constants import CONTROL_HZ, MENAGERIE_FOOT_ORDER, WINDOW
 
 LEGS = MENAGERIE_FOOT_ORDER
 JOINTS_PER_LEG = ("hip", "thigh", "calf")

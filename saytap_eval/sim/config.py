@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..constants import WINDOW
-from .a1 import DEFAULT_POSE  # noqa: F401  (re-exported: the pose is an A1 fact, see a1.py)
-from .dynamics import Randomization
-from .obs import ObsOptions
+from saytap_eval.language.constants import WINDOW
+from saytap_eval.sim.a1 import DEFAULT_POSE  # noqa: F401  (re-exported: the pose is an A1 fact, see a1.py)
+from saytap_eval.sim.dynamics import Randomization
+from saytap_eval.sim.obs import ObsOptions
 
 MACHINE_FIELDS = ("num_envs", "nthread")  # how a run is spread over the machine, not what it trains
 

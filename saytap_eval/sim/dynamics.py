@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import UsageError
+from saytap_eval.errors import UsageError
 
 TRUNK = "trunk"
 

@@ -23,16 +23,17 @@ from dataclasses import asdict
 
 import numpy as np
 
-from ..constants import MENAGERIE_TO_SAYTAP, saytap_to_menagerie
-from ..template import Template
-from . import dynamics as dyn
-from . import rewards, wide
-from .a1 import CONTROL_DT, DEFAULT_POSE, OBS_SCALES, TORQUE_LIMIT
-from .config import SimConfig
-from .kinematics import FootKinematics
-from .model import load_model
-from .obs import BASE_DIM, ObsOptions
-from .privileged import PrivilegedObs
+from saytap_eval.language.constants import MENAGERIE_TO_SAYTAP, saytap_to_menagerie
+from saytap_eval.language.template import Template
+from saytap_eval.sim import dynamics as dyn
+from saytap_eval.sim import patterns as wide
+from saytap_eval.sim import rewards
+from saytap_eval.sim.a1 import CONTROL_DT, DEFAULT_POSE, OBS_SCALES, TORQUE_LIMIT
+from saytap_eval.sim.config import SimConfig
+from saytap_eval.sim.kinematics import FootKinematics
+from saytap_eval.sim.model import load_model
+from saytap_eval.sim.obs import BASE_DIM, ObsOptions
+from saytap_eval.sim.privileged import PrivilegedObs
 
 MAX_T = 200
 DT = CONTROL_DT

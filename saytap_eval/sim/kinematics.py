@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..constants import MENAGERIE_FOOT_ORDER
-from .a1 import FOOT_RADIUS
+from saytap_eval.language.constants import MENAGERIE_FOOT_ORDER
+from saytap_eval.sim.a1 import FOOT_RADIUS
 
 
 def quat_to_mat(q: np.ndarray) -> np.ndarray:

@@ -14,9 +14,9 @@ from functools import cache
 
 import numpy as np
 
-from ..constants import MENAGERIE_FOOT_ORDER
-from .a1 import ACT_DIM, OBS_DIM  # noqa: F401  (ACT_DIM re-exported for policy.py)
-from .obs import BASE_DIM, PAPER, ObsOptions
+from saytap_eval.language.constants import MENAGERIE_FOOT_ORDER
+from saytap_eval.sim.a1 import ACT_DIM, OBS_DIM  # noqa: F401  (ACT_DIM re-exported for policy.py)
+from saytap_eval.sim.obs import BASE_DIM, PAPER, ObsOptions
 
 _SWAP_FEET = [MENAGERIE_FOOT_ORDER.index(f) for f in ("FL", "FR", "RL", "RR")]  # new slot i holds mirrored foot
 assert [MENAGERIE_FOOT_ORDER[i] for i in _SWAP_FEET] == ["FL", "FR", "RL", "RR"]

@@ -18,9 +18,9 @@ Decisions (documented in README "Simulation"):
 
 from __future__ import annotations
 
-from ..constants import MENAGERIE_FOOT_ORDER
-from ..paths import a1_asset
-from .a1 import TORQUE_LIMIT  # noqa: F401  (used in the template below; re-exported)
+from saytap_eval.language.constants import MENAGERIE_FOOT_ORDER
+from saytap_eval.paths import a1_asset
+from saytap_eval.sim.a1 import TORQUE_LIMIT  # noqa: F401  (used in the template below; re-exported)
 
 ASSET = a1_asset()
 HIP_X, HIP_Y, THIGH_Y = 0.183, 0.047, 0.08505

@@ -10,9 +10,9 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..constants import MENAGERIE_FOOT_ORDER
-from .a1 import TORQUE_LIMIT, TOUCH_SITES
-from .mjcf import ASSET, build_xml
+from saytap_eval.language.constants import MENAGERIE_FOOT_ORDER
+from saytap_eval.sim.a1 import TORQUE_LIMIT, TOUCH_SITES
+from saytap_eval.sim.mjcf import ASSET, build_xml
 
 SITES = TOUCH_SITES
 

@@ -27,9 +27,9 @@ from dataclasses import dataclass, is_dataclass, replace
 
 import numpy as np
 
-from ..constants import WINDOW
-from .a1 import OBS_DIM, OBS_LAYOUT
-from .dynamics import PARAMETERS
+from saytap_eval.language.constants import WINDOW
+from saytap_eval.sim.a1 import OBS_DIM, OBS_LAYOUT
+from saytap_eval.sim.dynamics import PARAMETERS
 
 BASE_DIM = OBS_LAYOUT["desired_contacts"][0]  # everything before the contact window (45)
 MAX_LOOK_AHEAD = 25

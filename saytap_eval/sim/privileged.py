@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import dynamics as dyn
-from .kinematics import FootKinematics
+from saytap_eval.sim import dynamics as dyn
+from saytap_eval.sim.kinematics import FootKinematics
 
 HEIGHT_SCALE = 10.0  # swing heights are ~0.1 m: x10 puts them beside the other O(1) inputs
 

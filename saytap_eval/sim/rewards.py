@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .a1 import HIP_JOINTS
+from saytap_eval.sim.a1 import HIP_JOINTS
 
 HIP = HIP_JOINTS  # hip-abduction joints in the 12-vector (Menagerie order, 3 per leg)
 

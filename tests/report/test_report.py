@@ -8,13 +8,13 @@ import pandas as pd
 import pytest
 
 from fakes import FakeProvider
-from saytap_eval import paper
-from saytap_eval.cli import main
-from saytap_eval.experiment import OutputOptions, run_experiment
-from saytap_eval.harness.config import default_config
+from saytap_eval.cli.main import main
+from saytap_eval.experiment.runner import OutputOptions, run_experiment
 from saytap_eval.harness.providers import Completion
+from saytap_eval.language import paper
 from saytap_eval.paths import policy_dir
 from saytap_eval.report import write_report
+from saytap_eval.runs.config import default_config
 
 CFG = replace(default_config(), interfaces=("ours", "gait"), commands=(1, 6, 10, 20, 26), trials=3, simulate=False)
 

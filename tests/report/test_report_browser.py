@@ -3,7 +3,7 @@
 import pytest
 
 from browser import chromium, inspect_page
-from saytap_eval.cli import main
+from saytap_eval.cli.main import main
 from saytap_eval.harness.recordings import available
 
 

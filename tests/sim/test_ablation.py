@@ -8,8 +8,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from saytap_eval.sim.ablation import Variant, parse_variant, parse_variants, table
 from saytap_eval.sim.config import RewardScales, default_config, wide_config
+from saytap_eval.sim.train.ablation import Variant, parse_variant, parse_variants, table
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[2]
                                   ["--paper-share", "1"], ["--paper-share", "0.4", "--distribution", "paper"]])
 def test_train_ablation_flags_are_checked_before_any_work(argv, capsys, tmp_path):
     pytest.importorskip("rsl_rl")
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
 
     assert main(["train", *argv, "--out", str(tmp_path / "t")]) == 2
     err = capsys.readouterr().err.strip()
@@ -33,8 +33,8 @@ def test_train_ablation_flags_are_checked_before_any_work(argv, capsys, tmp_path
 
 def test_train_flags_reach_the_environment_config(monkeypatch, tmp_path):
     pytest.importorskip("rsl_rl")
-    import saytap_eval.sim.train as train_mod
-    from saytap_eval.cli import main
+    import saytap_eval.sim.train.ppo as train_mod
+    from saytap_eval.cli.main import main
 
     seen = {}
     monkeypatch.setattr(train_mod, "train", lambda out, envs, its, sim=None, **kw: seen.update(sim=sim))
@@ -105,7 +105,7 @@ def test_the_table_gives_each_suite_and_the_ratio_to_the_baseline():
 
 
 def test_the_card_lists_the_options_and_old_metadata_shows_no_change(tmp_path):
-    from saytap_eval.sim.card import _changes_section, write_card
+    from saytap_eval.sim.benchmark.card import _changes_section, write_card
     from saytap_eval.sim.config import SimConfig
     from saytap_eval.sim.obs import PAPER
 

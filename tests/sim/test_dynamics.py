@@ -11,11 +11,11 @@ from saytap_eval.sim import dynamics as dyn
 mujoco = pytest.importorskip("mujoco")
 
 from saytap_eval.sim.config import eval_config, wide_config  # noqa: E402
+from saytap_eval.sim.controllers.policy import MLPPolicy  # noqa: E402
 from saytap_eval.sim.env import A1Env  # noqa: E402
 from saytap_eval.sim.mjcf import TORQUE_LIMIT  # noqa: E402
 from saytap_eval.sim.model import load_model  # noqa: E402
-from saytap_eval.sim.policy import MLPPolicy  # noqa: E402
-from saytap_eval.sim.wide import build  # noqa: E402
+from saytap_eval.sim.patterns import build  # noqa: E402
 
 
 def applied(name_or_dyn):

@@ -7,10 +7,10 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from saytap_eval.constants import GAITS  # noqa: E402
+from saytap_eval.language.constants import GAITS  # noqa: E402
+from saytap_eval.language.template import Template  # noqa: E402
 from saytap_eval.sim.config import default_config, eval_config  # noqa: E402
 from saytap_eval.sim.env import A1Env  # noqa: E402
-from saytap_eval.template import Template  # noqa: E402
 
 
 def test_reset_and_step_shapes():

@@ -4,7 +4,7 @@ import math
 
 import pandas as pd
 
-from saytap_eval.sim.goals import all_goals, markdown, paper_goals, preset_goals, wide_goals
+from saytap_eval.sim.benchmark.goals import all_goals, markdown, paper_goals, preset_goals, wide_goals
 
 
 def _runs(family, n, agreement=0.95, kappa=0.9, vx_error=0.05, drift=2.0, fell=False, met=True):

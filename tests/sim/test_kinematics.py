@@ -7,7 +7,7 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from saytap_eval.constants import MENAGERIE_FOOT_ORDER  # noqa: E402
+from saytap_eval.language.constants import MENAGERIE_FOOT_ORDER  # noqa: E402
 from saytap_eval.sim.a1 import FOOT_RADIUS  # noqa: E402
 from saytap_eval.sim.config import RewardScales, default_config, eval_config  # noqa: E402
 from saytap_eval.sim.env import A1Env  # noqa: E402

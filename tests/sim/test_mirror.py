@@ -47,9 +47,9 @@ def test_a_longer_window_and_the_phase_mirror_consistently():
 
 def test_the_mirrored_observation_is_the_mirrored_templates_observation():
     pytest.importorskip("mujoco")
+    from saytap_eval.language.template import Template
     from saytap_eval.sim.config import eval_config
     from saytap_eval.sim.env import A1Env
-    from saytap_eval.template import Template
 
     rows = ["1100110", "0011001", "1110000", "0000111"]  # FL, FR, RL, RR: every foot different
     mirrored = [rows[1], rows[0], rows[3], rows[2]]  # left and right legs trade places

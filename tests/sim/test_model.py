@@ -5,7 +5,7 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from saytap_eval.constants import MENAGERIE_FOOT_ORDER  # noqa: E402
+from saytap_eval.language.constants import MENAGERIE_FOOT_ORDER  # noqa: E402
 from saytap_eval.sim.mjcf import ASSET, build_xml  # noqa: E402
 from saytap_eval.sim.model import load_model  # noqa: E402
 

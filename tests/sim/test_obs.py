@@ -9,10 +9,10 @@ from saytap_eval.sim.obs import MAX_LOOK_AHEAD, PAPER, ObsOptions, column_map
 
 mujoco = pytest.importorskip("mujoco")
 
+from saytap_eval.language.template import Template  # noqa: E402
 from saytap_eval.sim.a1 import DEFAULT_POSE, OBS_SCALES  # noqa: E402
 from saytap_eval.sim.config import SimConfig, default_config, eval_config  # noqa: E402
 from saytap_eval.sim.env import NOISE, A1Env, quat_rotate_inv  # noqa: E402
-from saytap_eval.template import Template  # noqa: E402
 
 
 def paper_formula(env: A1Env) -> tuple[np.ndarray, np.ndarray]:

@@ -6,8 +6,8 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from saytap_eval.paths import policy_dir  # noqa: E402
+from saytap_eval.sim.controllers.policy import build_mlp, double_pass  # noqa: E402
 from saytap_eval.sim.mirror import mirror_act, mirror_obs  # noqa: E402
-from saytap_eval.sim.policy import build_mlp, double_pass  # noqa: E402
 
 
 def test_double_pass_is_mirror_equivariant():
@@ -23,10 +23,10 @@ def test_double_pass_is_mirror_equivariant():
 @pytest.mark.skipif(not (policy_dir() / "policy.pt").exists(), reason="no shipped controller in policy/")
 def test_shipped_policy_keeps_the_robot_upright_trotting():
     pytest.importorskip("mujoco")
-    from saytap_eval.interfaces.ours import EXAMPLES
-    from saytap_eval.sim.evaluate import simulate
-    from saytap_eval.sim.policy import MLPPolicy
-    from saytap_eval.template import Template
+    from saytap_eval.language.interfaces.ours import EXAMPLES
+    from saytap_eval.language.template import Template
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+    from saytap_eval.sim.rollout import simulate
 
     ex = EXAMPLES[0]
     t = Template.from_rows([ex["rows"][f] for f in ("FL", "FR", "RL", "RR")], ex["velocity"])
@@ -37,9 +37,9 @@ def test_shipped_policy_keeps_the_robot_upright_trotting():
 
 def test_rollouts_are_deterministic_for_a_seed():
     pytest.importorskip("mujoco")
-    from saytap_eval.sim.evaluate import simulate
-    from saytap_eval.sim.policy import ZeroPolicy
-    from saytap_eval.template import Template
+    from saytap_eval.language.template import Template
+    from saytap_eval.sim.controllers.base import ZeroPolicy
+    from saytap_eval.sim.rollout import simulate
 
     t = Template.from_rows(["1100"] * 4, 0.5)
     a = simulate([t], ZeroPolicy(), seconds=1.0, seed=4)[0]
@@ -50,9 +50,9 @@ def test_rollouts_are_deterministic_for_a_seed():
 
 def test_a_templates_rollout_does_not_depend_on_its_batch():
     pytest.importorskip("mujoco")
-    from saytap_eval.generator import generate_seeded
-    from saytap_eval.sim.evaluate import simulate
-    from saytap_eval.sim.policy import ZeroPolicy
+    from saytap_eval.language.generator import generate_seeded
+    from saytap_eval.sim.controllers.base import ZeroPolicy
+    from saytap_eval.sim.rollout import simulate
 
     t = generate_seeded("TROT", 3, 0.5)
     alone = simulate([t], ZeroPolicy(), seconds=1.0)[0]
@@ -74,8 +74,8 @@ class _Collapse:
 
 def test_a_fall_counts_every_later_step_as_a_mismatch():
     pytest.importorskip("mujoco")
-    from saytap_eval.sim.evaluate import simulate
-    from saytap_eval.template import Template
+    from saytap_eval.language.template import Template
+    from saytap_eval.sim.rollout import simulate
 
     t = Template.from_rows(["1100"] * 4, 0.0)
     r = simulate([t], _Collapse(), seconds=2.0)[0]
@@ -89,9 +89,9 @@ def test_a_fall_counts_every_later_step_as_a_mismatch():
 
 def test_batched_and_single_runs_give_identical_numbers():
     pytest.importorskip("mujoco")
-    from saytap_eval.generator import generate_seeded
-    from saytap_eval.sim.evaluate import simulate
-    from saytap_eval.sim.policy import ZeroPolicy
+    from saytap_eval.language.generator import generate_seeded
+    from saytap_eval.sim.controllers.base import ZeroPolicy
+    from saytap_eval.sim.rollout import simulate
 
     t = generate_seeded("BOUND", 2, 0.5)
     others = [generate_seeded("PACE", 1, 1.0), generate_seeded("TROT", 5, -0.5)]
@@ -107,10 +107,10 @@ PRESET_FIELDS = {"damped": "dof_damping", "slippery": "geom_friction", "payload"
 @pytest.mark.parametrize("name", sorted(PRESET_FIELDS))
 def test_each_model_preset_changes_the_simulated_model(name):
     pytest.importorskip("mujoco")
+    from saytap_eval.language.template import Template
     from saytap_eval.sim.config import eval_config
     from saytap_eval.sim.dynamics import get_preset
     from saytap_eval.sim.env import A1Env
-    from saytap_eval.template import Template
 
     t = [Template.from_rows(["1100"] * 4, 0.0)]
     nominal = A1Env(eval_config(1), fixed_templates=t).models[0]
@@ -126,9 +126,9 @@ def test_each_model_preset_changes_the_simulated_model(name):
 @pytest.mark.parametrize("name", ["damped", "slippery", "payload", "push"])
 def test_each_preset_changes_the_rollout_and_is_deterministic_per_seed(name):
     pytest.importorskip("mujoco")
-    from saytap_eval.sim.evaluate import simulate
-    from saytap_eval.sim.policy import MLPPolicy
-    from saytap_eval.sim.wide import build
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+    from saytap_eval.sim.patterns import build
+    from saytap_eval.sim.rollout import simulate
 
     policy = MLPPolicy()
     ts = [build("TROT", 20, 0.5, 0.5), build("STAND_STILL", 20, 1.0, 0.0)]
@@ -146,9 +146,9 @@ def test_each_preset_changes_the_rollout_and_is_deterministic_per_seed(name):
 
 
 def test_rollout_reports_progress_once_per_simulated_second():
-    from saytap_eval.sim.evaluate import simulate
-    from saytap_eval.sim.policy import MLPPolicy
-    from saytap_eval.sim.wide import build
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+    from saytap_eval.sim.patterns import build
+    from saytap_eval.sim.rollout import simulate
 
     calls = []
     simulate([build("STAND_STILL", 20, 1.0)], MLPPolicy(), seconds=2.5, progress=lambda k, h: calls.append((k, h)))

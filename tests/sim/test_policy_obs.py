@@ -10,10 +10,11 @@ pytest.importorskip("mujoco")
 
 from saytap_eval.paths import policy_dir  # noqa: E402
 from saytap_eval.sim.config import SimConfig  # noqa: E402
-from saytap_eval.sim.evaluate import policy_eval_config, simulate  # noqa: E402
+from saytap_eval.sim.controllers.base import ZeroPolicy  # noqa: E402
+from saytap_eval.sim.controllers.policy import MLPPolicy, PolicyLoadError, build_mlp  # noqa: E402
 from saytap_eval.sim.obs import PAPER, ObsOptions  # noqa: E402
-from saytap_eval.sim.policy import MLPPolicy, PolicyLoadError, ZeroPolicy, build_mlp  # noqa: E402
-from saytap_eval.sim.wide import build  # noqa: E402
+from saytap_eval.sim.patterns import build  # noqa: E402
+from saytap_eval.sim.rollout import policy_eval_config, simulate  # noqa: E402
 
 
 def save(path, in_dim: int, config: dict | None) -> str:
@@ -92,7 +93,7 @@ def test_a_width_that_contradicts_the_stated_options_is_refused(tmp_path, width,
 
 
 def test_simulate_cli_runs_a_look_ahead_policy_and_refuses_a_contradicting_one(tmp_path, capsys):
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
 
     tpl = tmp_path / "t.txt"
     tpl.write_text("\n".join(["1" * 20] * 4))
@@ -105,8 +106,8 @@ def test_simulate_cli_runs_a_look_ahead_policy_and_refuses_a_contradicting_one(t
 
 
 def test_the_double_pass_of_a_wider_policy_is_mirror_equivariant():
+    from saytap_eval.sim.controllers.policy import double_pass
     from saytap_eval.sim.mirror import mirror_act, mirror_obs
-    from saytap_eval.sim.policy import double_pass
 
     opts = ObsOptions(9, True)
     mlp = build_mlp(opts.dim, hidden=(32,))

@@ -10,9 +10,9 @@ pytest.importorskip("mujoco")
 pytest.importorskip("torch")
 
 from saytap_eval.paths import policy_dir  # noqa: E402
-from saytap_eval.sim.evaluate import simulate  # noqa: E402
-from saytap_eval.sim.policy import MLPPolicy  # noqa: E402
-from saytap_eval.sim.wide import build  # noqa: E402
+from saytap_eval.sim.controllers.policy import MLPPolicy  # noqa: E402
+from saytap_eval.sim.patterns import build  # noqa: E402
+from saytap_eval.sim.rollout import simulate  # noqa: E402
 
 SHIPPED = ["policy.pt"] + sorted(p.relative_to(policy_dir()).as_posix() for p in policy_dir().glob("*/policy.pt"))
 

@@ -8,8 +8,8 @@ torch = pytest.importorskip("torch")
 pytest.importorskip("mujoco")
 
 from handwritten.answers import CORRECT_OURS, TROT  # noqa: E402
-from saytap_eval.cli import main  # noqa: E402
-from saytap_eval.sim.policy import HIDDEN, build_mlp  # noqa: E402
+from saytap_eval.cli.main import main  # noqa: E402
+from saytap_eval.sim.controllers.policy import HIDDEN, build_mlp  # noqa: E402
 
 
 @pytest.fixture
@@ -155,7 +155,7 @@ def test_simulate_with_a_preset(tmp_path, policy_file, capsys):
                                   ["bench-controller", "--seeds", "0"], ["train", "--envs", "0"],
                                   ["train", "--iterations", "-3"], ["train", "--max-minutes", "inf"]])
 def test_bench_and_train_numbers_are_checked_before_any_work(argv, capsys, tmp_path):
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
 
     assert main(argv + (["--out", str(tmp_path / "t")] if argv[0] == "train" else [])) == 2
     err = capsys.readouterr().err

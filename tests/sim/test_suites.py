@@ -4,8 +4,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from saytap_eval.sim import bench, suites
-from saytap_eval.sim.card import write_card
+from saytap_eval.sim.benchmark import run as bench
+from saytap_eval.sim.benchmark import suites
+from saytap_eval.sim.benchmark.card import write_card
 
 
 def test_wide_suite_covers_the_grid_and_the_extra_gaits():
@@ -73,9 +74,9 @@ def test_card_is_generated_from_frames_and_keeps_the_learning_curve(tmp_path):
     frames = {("paper", "nominal"): _frame([{"suite": "paper"}]), ("wide", "nominal"): _frame([{}, {"fell": True}]),
               ("wide", "damped"): _frame([{"dynamics": "damped", "contact_agreement": 0.7}])}
     card = write_card(tmp_path, frames, meta={"iterations": 3, "env_steps": 1000}, skipped={"menagerie": "no root"},
-                      command="python -m saytap_eval.sim.card X")
+                      command="python -m saytap_eval.sim.benchmark.card X")
     text = card.read_text()
-    assert "do not edit by hand" in text and "python -m saytap_eval.sim.card X" in text
+    assert "do not edit by hand" in text and "python -m saytap_eval.sim.benchmark.card X" in text
     assert "| wide | damped | 1 | 0% | 0.700 |" in text and "`menagerie` (no root)" in text
     assert "Suite `paper`, nominal dynamics" in text and "dynamics `damped` (by gait family)" in text
     assert "iterations: 3" in text and (tmp_path / "learning_curve.png").stat().st_size > 1000
@@ -89,8 +90,8 @@ def test_card_rebuilds_from_its_csv(tmp_path, monkeypatch):
     pytest.importorskip("torch")
     import torch
 
-    from saytap_eval.sim.card import main
-    from saytap_eval.sim.policy import HIDDEN, build_mlp
+    from saytap_eval.sim.benchmark.card import main
+    from saytap_eval.sim.controllers.policy import HIDDEN, build_mlp
 
     torch.save({"mlp": build_mlp().state_dict(), "hidden": list(HIDDEN), "meta": {"iterations": 7}}, tmp_path / "policy.pt")
     write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta={})
@@ -114,8 +115,8 @@ def test_card_shows_the_ablation_kept_beside_the_weights(tmp_path):
 def test_bench_controller_cli_runs_a_suite(tmp_path, capsys):
     pytest.importorskip("mujoco")
     torch = pytest.importorskip("torch")
-    from saytap_eval.cli import main
-    from saytap_eval.sim.policy import HIDDEN, build_mlp
+    from saytap_eval.cli.main import main
+    from saytap_eval.sim.controllers.policy import HIDDEN, build_mlp
 
     mlp = build_mlp()
     for p in mlp.parameters():

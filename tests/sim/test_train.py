@@ -6,7 +6,7 @@ from dataclasses import asdict, replace
 import pytest
 
 from saytap_eval.sim.config import PPOConfig, RewardScales, wide_config
-from saytap_eval.sim.train import config_difference
+from saytap_eval.sim.train.ppo import config_difference
 
 
 def _meta(sim, ppo=None) -> dict:
@@ -43,7 +43,7 @@ def test_a_field_older_runs_lack_counts_as_its_default():
 
 def test_resume_with_other_options_exits_2_and_keeps_the_run(tmp_path, capsys):
     pytest.importorskip("rsl_rl")
-    from saytap_eval.cli import main
+    from saytap_eval.cli.main import main
 
     out = tmp_path / "run"
     out.mkdir()

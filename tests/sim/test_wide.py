@@ -6,11 +6,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from saytap_eval.checkers import run_checker
-from saytap_eval.commands import get_command
-from saytap_eval.constants import VELOCITIES
-from saytap_eval.generator import generate
-from saytap_eval.sim import wide
+from saytap_eval.language.checkers import run_checker
+from saytap_eval.language.commands import get_command
+from saytap_eval.language.constants import VELOCITIES
+from saytap_eval.language.generator import generate
+from saytap_eval.sim import patterns as wide
 
 
 @pytest.mark.parametrize("family", wide.WIDE_FAMILIES)

@@ -5,9 +5,9 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
+from saytap_eval.sim.controllers.policy import build_mlp, double_pass  # noqa: E402
 from saytap_eval.sim.obs import PAPER, ObsOptions, column_map  # noqa: E402
-from saytap_eval.sim.policy import build_mlp, double_pass  # noqa: E402
-from saytap_eval.sim.widen import adapt_checkpoint, checkpoint_obs  # noqa: E402
+from saytap_eval.sim.train.warm_start import adapt_checkpoint, checkpoint_obs  # noqa: E402
 
 HID = (16, 8)
 

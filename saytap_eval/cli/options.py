@@ -1,0 +1,151 @@
+"""Check every option of ``saytap-eval run`` before any work, and rebuild a resumed run's options.
+
+Every check raises :class:`~saytap_eval.errors.UsageError` with one line naming the option, so a
+typo costs nothing: no request is sent, no folder is created, no simulation starts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from saytap_eval.errors import UsageError, check_url, number
+from saytap_eval.harness.providers import MAX_TIMEOUT_S
+
+# Caps: beyond them an option is a typo, not an experiment (a 1e8 s rollout would exhaust memory).
+MAX_SIM_SECONDS = 600.0
+MAX_TRIALS = 1000
+MAX_CONCURRENCY = 64
+MAX_TOKENS = 32768
+
+EXIT_CODES_HELP = """exit status:
+  0    done (for check: the answer is correct)
+  1    scores fell below --baseline (for check: the answer is not correct)
+  2    bad input: an option, a file or a run folder that cannot be used
+  3    the tool failed: a provider refused, every trial failed, a recording is missing
+  130  interrupted (Ctrl-C); finished trials are kept, continue with --resume DIR"""
+
+
+def check_commands_spec(spec: str) -> None:
+    """Reversed ranges (``5-1``) and ids given twice (``1,1``, ``1-3,2``) are refused."""
+    s = str(spec).strip().lower()
+    if s in ("basic", "extended", "all"):
+        return
+    seen: set[int] = set()
+    for part in s.split(","):
+        part = part.strip()
+        try:
+            lo, _, hi = part.partition("-")
+            ids = range(int(lo), int(hi or lo) + 1)
+        except ValueError:
+            continue  # commands.select names the malformed part
+        if hi and int(hi) < int(lo):
+            raise UsageError(f"--commands {spec}: the range {part} goes down; write {hi}-{lo}")
+        twice = seen.intersection(ids)
+        if twice:
+            raise UsageError(f"--commands {spec}: command {min(twice)} is given twice")
+        seen.update(ids)
+
+
+def check_baseline_paths(baseline: str | None, write_baseline: str | None) -> None:
+    if baseline:
+        p = Path(baseline)
+        if not p.is_file():
+            raise UsageError(f"--baseline {p}: no such file")
+        try:
+            body = json.loads(p.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError) as exc:
+            raise UsageError(f"--baseline {p}: cannot be read ({exc})") from None
+        except json.JSONDecodeError as exc:
+            raise UsageError(f"--baseline {p}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+        if not isinstance(body, dict) or not isinstance(body.get("interfaces"), dict):
+            raise UsageError(f"--baseline {p}: not a baseline (no 'interfaces' object); write one with --write-baseline")
+    check_output_file(write_baseline, "--write-baseline")
+
+
+PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
+
+
+def check_output_file(path: str | None, flag: str, suffixes: tuple[str, ...] = ()) -> None:
+    """A file the command will write: not a folder, in an existing writable folder, a known suffix."""
+    if not path:
+        return
+    p = Path(path)
+    if p.is_dir():
+        raise UsageError(f"{flag} {p}: is a folder; give a file name")
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise UsageError(f"{flag} {p}: use one of {', '.join(suffixes)}")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise UsageError(f"{flag} {p}: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise UsageError(f"{flag} {p}: not writable")
+
+
+def check_run_args(args: argparse.Namespace) -> None:
+    """Every numeric option and path of ``run``, before sampling (raises UsageError)."""
+    from saytap_eval.runs.folder import check_out_folder
+
+    number(args.temperature, "--temperature", 0, 2)
+    number(args.max_tokens, "--max-tokens", 1, MAX_TOKENS, integer=True)
+    number(args.trials, "--trials", 1, MAX_TRIALS, integer=True)
+    number(args.concurrency, "--concurrency", 1, MAX_CONCURRENCY, integer=True)
+    number(args.sim_seconds, "--sim-seconds", 0, MAX_SIM_SECONDS, lo_open=True)
+    if getattr(args, "timeout", None) is not None:
+        number(args.timeout, "--timeout", 0, MAX_TIMEOUT_S, lo_open=True)
+    if getattr(args, "base_url", None) is not None:
+        check_url(args.base_url)
+    check_commands_spec(args.commands)
+    check_baseline_paths(args.baseline, args.write_baseline)
+    if args.resume and args.out:
+        raise UsageError("give either --out or --resume, not both")
+    if args.resume or args.out:
+        check_out_folder(Path(args.resume or args.out), resume=bool(args.resume))
+
+
+# --- --resume DIR: the run's own options -----------------------------------------------------------
+
+def _from_identity(identity: dict) -> dict[str, Any]:
+    """Command-line values (dest -> value) that reproduce a stored identity."""
+    out: dict[str, Any] = {}
+    if "interfaces" in identity:
+        out["interface"] = ",".join(identity["interfaces"])
+    if "commands" in identity:
+        out["commands"] = ",".join(str(c) for c in identity["commands"])
+    for k in ("model", "trials", "temperature", "max_tokens", "sim_seconds"):
+        if k in identity:
+            out[k] = identity[k]
+    if "simulate" in identity:
+        out["no_sim"] = not identity["simulate"]
+    if "structured" in identity:
+        out["answer_format"] = "structured" if identity["structured"] else "free"
+    if "sim_dynamics" in identity:
+        out["dynamics"] = identity["sim_dynamics"]
+    if identity.get("sim_policy"):
+        out["policy"] = identity["sim_policy"]
+    return out
+
+
+def resume_args(args: argparse.Namespace, defaults: dict[str, Any]) -> argparse.Namespace:
+    """``args`` with every option the user left at its default taken from the run being resumed.
+
+    An option given on the command line is kept, so a different value is then refused by the
+    identity check with a message naming it. ``defaults`` are the parser's defaults.
+    """
+    from saytap_eval.runs.folder import check_out_folder, read_config
+
+    folder = Path(args.resume)
+    check_out_folder(folder, resume=True)
+    stored = read_config(folder)
+    values = _from_identity(stored["identity"])
+    for dest, value in (stored.get("provider_options") or {}).items():
+        if value is not None:
+            values[dest] = str(value)
+    new = argparse.Namespace(**vars(args))
+    for dest, value in values.items():
+        if hasattr(new, dest) and getattr(new, dest) == defaults.get(dest):
+            setattr(new, dest, value)
+    return new

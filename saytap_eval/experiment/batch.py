@@ -1,0 +1,75 @@
+"""Closed loop for a whole run: every valid template of the run, executed at once (one robot each).
+
+Every answer that parsed into a valid template is executed, right or wrong: that is what a robot
+would do with it. The summary reports closed-loop figures over the accepted (checker-correct)
+trials and over all executed ones. Time series go to ``sim_series.npz`` for the report.
+"""
+
+from __future__ import annotations
+
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from saytap_eval.language.judge import trial_key
+from saytap_eval.language.template import Template
+
+
+@contextmanager
+def _progress_bar():
+    """A bar over simulated control steps on an interactive stderr (the batch runs all templates at once)."""
+    if not sys.stderr.isatty():
+        yield None
+        return
+    from tqdm import tqdm
+
+    bar = tqdm(desc="closed loop", unit="step", file=sys.stderr, leave=False)
+
+    def update(done: int, horizon: int) -> None:
+        bar.total = horizon
+        bar.n = done
+        bar.refresh()
+
+    try:
+        yield update
+    finally:
+        bar.close()
+
+
+def simulate_records(records: list[dict], out: Path, seconds: float, say=print, policy=None, seed: int = 0,
+                     dynamics: str | None = None) -> list[dict]:
+    from saytap_eval.language.realized import realized_fields
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+    from saytap_eval.sim.rollout import simulate
+
+    policy = policy or MLPPolicy()
+    todo = [i for i, r in enumerate(records) if r.get("status") == "ok" and r.get("template")]
+    say(f"closed loop: executing {len(todo)} templates for {seconds:g} s each with {policy.describe().get('policy')}"
+        f", dynamics {dynamics or 'nominal'}")
+    templates = [Template.from_rows(records[i]["template"], records[i]["velocity"]) for i in todo]
+    # one batched rollout (dynamics: a preset name of sim/dynamics.py; None or nominal is the toolkit's model)
+    with _progress_bar() as progress:
+        results = simulate(templates, policy, seconds=seconds, seed=seed, progress=progress,
+                           dynamics=None if dynamics in (None, "nominal") else dynamics) if templates else []
+    steps = int(round(seconds * 50))
+    vx = np.full((len(todo), steps), np.nan, dtype=np.float32)
+    desired = np.zeros((len(todo), 4, steps), dtype=np.uint8)
+    realized = np.zeros((len(todo), 4, steps), dtype=np.uint8)
+    keys = []
+    out_records = [dict(r) for r in records]
+    for j, (i, res) in enumerate(zip(todo, results)):
+        out_records[i]["sim"] = res.as_dict()
+        # what the robot did, judged by the command's own checker (saytap_eval/realized.py)
+        out_records[i]["sim"].update(realized_fields(records[i]["command"], res.realized, res.vx, templates[j].T,
+                                                     res.fell, res.steps))
+        vx[j, : res.steps] = res.vx
+        desired[j, :, : res.steps] = res.desired
+        realized[j, :, : res.steps] = res.realized
+        keys.append(trial_key(records[i]["interface"], records[i]["command"], records[i]["trial"]))
+    np.savez_compressed(out / "sim_series.npz", keys=np.array(keys), vx=vx, desired=desired, realized=realized)
+    meta = policy.describe()
+    for r in out_records:
+        r["controller"] = {k: meta.get(k) for k in ("policy", "path", "iterations", "env_steps")}
+    return out_records

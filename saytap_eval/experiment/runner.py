@@ -1,0 +1,336 @@
+"""The paper's experiment as a Python API (Sec. 4.1): sample, check, simulate, summarize, report.
+
+::
+
+    from saytap_eval import RunConfig, OutputOptions, run_experiment, load_run
+
+    result = run_experiment(RunConfig(interfaces=("ours",), commands=(1, 10)), output=OutputOptions(report=False))
+    print(result.summary["interfaces"]["ours"]["basic"]["accuracy"], result.out)
+    run = load_run(result.out)
+
+The command line (``saytap-eval run``) only parses its arguments into these objects and maps the
+errors to exit codes: :class:`~saytap_eval.errors.UsageError` (2),
+:class:`~saytap_eval.errors.ToolError` (3), and ``result.fell`` (1). mujoco and torch are imported
+only when the closed loop runs.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Callable
+
+from saytap_eval.errors import ToolError, UsageError
+from saytap_eval.harness.providers import FatalProviderError, Provider, get_spec
+from saytap_eval.harness.providers import names as provider_names
+from saytap_eval.runs.config import RunConfig
+
+
+@dataclass(frozen=True)
+class OutputOptions:
+    """Where a run goes and what is written besides the run folder.
+
+    Attributes:
+        out: the run folder; default a new ``./results/run-<time>/``.
+        resume: continue the interrupted run in ``out`` (finished trials are kept).
+        report: write the HTML report (default ``./reports/<run>/``).
+        report_out: the report's folder instead of the default.
+        baseline: a stored summary to compare with; ``ExperimentResult.fell`` lists what fell below it.
+        write_baseline: store this run's summary here as a baseline.
+    """
+
+    out: Path | None = None
+    resume: bool = False
+    report: bool = True
+    report_out: Path | None = None
+    baseline: Path | None = None
+    write_baseline: Path | None = None
+
+
+@dataclass(frozen=True)
+class ExperimentResult:
+    """What a run produced.
+
+    Attributes:
+        out: the run folder.
+        summary: the run's ``summary.json`` content.
+        records: the latest record of every trial, as dicts.
+        report: the report page, or None when none was written.
+        fell: scores below the baseline (empty without a baseline).
+        moved: other differences from the baseline (higher scores, changed noanswer rates).
+    """
+
+    out: Path
+    summary: dict
+    records: list[dict] = field(repr=False)
+    report: Path | None = None
+    fell: tuple[str, ...] = ()
+    moved: tuple[str, ...] = ()
+
+
+def check_config(cfg: RunConfig) -> None:
+    """Refuse a configuration that cannot run, in one line, before anything is written.
+
+    Raises:
+        UsageError: unknown interface, command or provider; a model name missing; bad counts.
+    """
+    from saytap_eval.language.commands import get_command
+    from saytap_eval.language.interfaces import names as interface_names
+
+    unknown = [i for i in cfg.interfaces if i not in interface_names()]
+    if unknown or not cfg.interfaces:
+        raise UsageError(f"unknown interface {', '.join(unknown) or '(none given)'}; registered: "
+                         f"{', '.join(interface_names())}, or all")
+    for cid in cfg.commands:
+        try:
+            get_command(cid)
+        except KeyError as exc:
+            raise UsageError(exc.args[0]) from None
+    if cfg.trials < 1 or cfg.concurrency < 1:
+        raise UsageError("trials and concurrency must be at least 1")
+    if cfg.provider not in provider_names():
+        raise UsageError(f"model {cfg.model!r}: use <provider>/<name> with a provider of "
+                         f"{', '.join(provider_names())}, or replay")
+    spec = get_spec(cfg.provider)
+    if spec.needs_name and not cfg.model_name:
+        raise UsageError(f"model {cfg.model!r}: use {cfg.provider}/<name>")
+    if cfg.record and not spec.live:
+        raise UsageError("recording needs a live model (openai/... or local/...)")
+    if cfg.simulate and cfg.sim_seconds <= 0:
+        raise UsageError("sim_seconds must be positive")
+
+
+def provider_options(cfg: RunConfig, options: Any = None) -> Any:
+    """The options object of ``cfg``'s provider: ``options`` checked, or the provider's defaults.
+
+    Raises:
+        UsageError: options of another provider, or options the provider refuses (a missing GGUF).
+    """
+    spec = get_spec(cfg.provider)
+    opts = spec.options() if options is None else options
+    if not isinstance(opts, spec.options):
+        raise UsageError(f"the {spec.name} provider takes {spec.options.__name__}, not {type(opts).__name__}")
+    try:
+        getattr(opts, "check", lambda: None)()
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    return opts
+
+
+def make_provider(cfg: RunConfig, options: Any = None) -> Provider:
+    """The provider ``cfg.model`` names, built from its options.
+
+    Raises:
+        UsageError: bad options.
+        ToolError: the provider cannot start (no key, no recording set, no llama.cpp).
+    """
+    opts = provider_options(cfg, options)
+    return get_spec(cfg.provider).make(cfg.model_name, opts)
+
+
+def _check_closed_loop() -> None:
+    # mujoco and torch are default dependencies; a --no-deps install may still lack them, and
+    # finding that out after minutes of sampling would lose the user's time.
+    missing = [m for m in ("mujoco", "torch") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise ToolError(f"the closed loop needs {' and '.join(missing)} (dependencies of saytap-eval: "
+                        f"pip install torch==2.13.0 mujoco); or run without the simulation (--no-sim)")
+
+
+def _read_baseline(path: Path) -> dict:
+    try:
+        return json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise UsageError(f"baseline file not found: {path}") from None
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"baseline {path} is not JSON: {exc}") from None
+
+
+def _say_start(cfg: RunConfig, opts: Any, say: Callable[..., None]) -> None:
+    spec = get_spec(cfg.provider)
+    if not spec.live:
+        from saytap_eval.harness.recordings import find_set
+
+        try:
+            name = find_set(cfg.model_name or None).name
+        except FatalProviderError:
+            name = cfg.model_name or "the shipped set"
+        say(f"Replaying recorded answers (no model is called): {cfg.provider}/{name}")
+    else:
+        where = spec.describe(cfg.model_name, opts) if spec.describe else cfg.model_name
+        say(f"Sampling live from {cfg.provider}/{where}")
+
+
+def run_experiment(config: RunConfig | None = None, *, options: Any = None, output: OutputOptions | None = None,
+                   provider: Provider | None = None, say: Callable[..., None] | None = None,
+                   progress: Callable[[int, int], None] | None = None) -> ExperimentResult:
+    """Run the experiment: sample (or replay) every trial, check it, execute it, summarize, report.
+
+    Args:
+        config: what to run (default: the shipped recordings, interface ``ours``, all commands).
+        options: the provider's options object (``OpenAIOptions``, ``LocalOptions``, ...);
+            default the provider's defaults.
+        output: the run folder, resume, report and baseline (default: a new folder under ./results).
+        provider: a ready provider to use instead of building one from ``config.model`` (tests,
+            benchmarks); it is not closed here.
+        say: receives progress lines (default: silent).
+        progress: called with (finished, total) as answers arrive.
+
+    Returns:
+        The run folder, summary, records, report path and any baseline differences.
+
+    Raises:
+        UsageError: bad configuration, or a run folder that cannot be used (nothing is lost).
+        ToolError: the provider or the closed loop cannot go on; answers received are kept.
+        KeyboardInterrupt: finished trials are kept and the run can be resumed.
+    """
+    from saytap_eval.harness.run import default_out, sample_all
+
+    cfg = config or RunConfig()
+    output = output or OutputOptions()
+    say = say or (lambda *a: None)
+    check_config(cfg)
+    opts = provider_options(cfg, options) if provider is None else options
+    if output.resume and output.out is None:
+        raise UsageError("resume needs the run folder to continue")
+    controller = None
+    if cfg.simulate:
+        _check_closed_loop()
+        if cfg.sim_policy is not None:
+            from saytap_eval.sim.controllers.policy import MLPPolicy
+
+            # loaded once, before sampling: missing or unreadable weights stop the run here (exit 2)
+            try:
+                controller = MLPPolicy(cfg.sim_policy)
+            except FileNotFoundError:
+                raise UsageError(f"--policy {cfg.sim_policy}: no such file (a controller's policy.pt, "
+                                 "e.g. policy/paper/policy.pt)") from None
+    baseline = _read_baseline(output.baseline) if output.baseline else None
+    out = Path(output.out) if output.out else default_out()
+    if provider is None:
+        _say_start(cfg, opts, say)
+    else:
+        say(f"Sampling from the given provider {provider.name!r}")
+    owned = provider is None
+    provider = provider or make_provider(cfg, opts)
+    recorder = None
+    try:
+        if cfg.record:
+            from saytap_eval.harness.recordings import RecordingWriter
+            from saytap_eval.paths import recordings_dir
+
+            desc = provider.describe()
+            recorder = RecordingWriter(recordings_dir() / str(desc.get("model", cfg.model)).replace("/", "_"),
+                                       dict(desc, temperature=cfg.temperature, max_tokens=cfg.max_tokens,
+                                            seeds="derive_seed(interface, command, trial)"))
+        try:
+            records = sample_all(cfg, out, provider, resume=output.resume, recorder=recorder, progress=progress,
+                                 options=opts)
+        except FatalProviderError as exc:
+            if (out / "responses.jsonl").exists():
+                raise ToolError(f"{exc}\nAnswers received so far are kept in {out}") from exc
+            raise
+    finally:
+        if recorder is not None:
+            recorder.close()
+        if owned:
+            provider.close()
+    return _finish(cfg, out, records, output, baseline, say, controller)
+
+
+def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOptions, baseline: dict | None,
+            say: Callable[..., None], controller=None) -> ExperimentResult:
+    from saytap_eval.runs.folder import read_config
+    from saytap_eval.runs.outputs import baseline_body, compare_baseline, write_outputs
+    from saytap_eval.runs.summary import format_table
+
+    provenance = read_config(out)
+    if cfg.simulate:
+        from saytap_eval.experiment.closed_loop import add_closed_loop
+
+        records = add_closed_loop(records, out, cfg.sim_seconds, say=say, dynamics=cfg.sim_dynamics,
+                                  policy=controller)
+    summary = write_outputs(out, records, provenance)
+    say(format_table(summary))
+    say(f"results: {out}")
+    report = None
+    if output.report:
+        from saytap_eval.report import write_report
+
+        report = write_report([out], Path(output.report_out) if output.report_out else None)
+        say(f"report: {report}")
+    if output.write_baseline:
+        Path(output.write_baseline).write_text(json.dumps(baseline_body(summary), indent=2) + "\n")
+        say(f"baseline written: {output.write_baseline}")
+    fell, moved = compare_baseline(summary, baseline) if baseline is not None else ([], [])
+    return ExperimentResult(out, summary, records, report, tuple(fell), tuple(moved))
+
+
+ANSWER_FORMATS = ("free", "structured", "both")
+"""``run --answer-format``: free text (the paper's setting), JSON-schema structured output, or both."""
+
+
+def structured_sibling(out: Path) -> Path:
+    """Where ``--answer-format both`` puts the structured run: beside the free one, ``<out>-structured``."""
+    out = Path(out)
+    return out.with_name(out.name + "-structured")
+
+
+def run_answer_formats(config: RunConfig | None = None, *, options: Any = None, output: OutputOptions | None = None,
+                       say: Callable[..., None] | None = None,
+                       progress: Callable[[int, int], None] | None = None) -> tuple[ExperimentResult, ExperimentResult]:
+    """Run the experiment in free text, then with structured output, and write one report over both.
+
+    Each answer format is its own run folder (a run has one request format, so its identity and
+    resume stay simple): ``out`` for free text and :func:`structured_sibling` for structured. The
+    report shows both runs side by side and pairs them per command (issue 12: free vs structured is
+    a paired comparison of the same model on the same prompts).
+
+    Raises:
+        UsageError: ``resume`` or a baseline was asked for (resume each run folder on its own, and
+            compare each with its own baseline), or the configuration cannot run.
+    """
+    from saytap_eval.harness.run import default_out
+
+    cfg = config or RunConfig()
+    output = output or OutputOptions()
+    if output.resume or output.baseline or output.write_baseline:
+        raise UsageError("--answer-format both makes two run folders: resume each with --resume DIR, and compare "
+                         "each with its own --baseline (give --answer-format free or structured)")
+    # Checked here too (run_experiment checks again, cheaply): a bad setting must stop the job
+    # before the free-text run has spent its requests, not between the two runs.
+    check_config(cfg)
+    base = Path(output.out) if output.out else default_out()
+    if structured_sibling(base).exists():
+        raise UsageError(f"{structured_sibling(base)} exists already; choose another --out")
+    free = run_experiment(replace(cfg, structured=False), options=options, say=say, progress=progress,
+                          output=replace(output, out=base, report=False))
+    structured = run_experiment(replace(cfg, structured=True), options=options, say=say, progress=progress,
+                                output=replace(output, out=structured_sibling(base), report=False))
+    report = None
+    if output.report:
+        from saytap_eval.report import write_report
+
+        report = write_report([free.out, structured.out], Path(output.report_out) if output.report_out else None)
+        (say or (lambda *a: None))(f"report: {report}")
+    return replace(free, report=report), replace(structured, report=report)
+
+
+def load_run(path: str | Path):
+    """Read a finished run folder back (records, summary, provenance, closed-loop series).
+
+    Raises:
+        UsageError: ``path`` is not a finished run folder.
+    """
+    from saytap_eval.report.load import load_run as _load
+
+    try:
+        return _load(Path(path))
+    except FileNotFoundError as exc:
+        raise UsageError(str(exc)) from None
+
+
+__all__ = ["RunConfig", "OutputOptions", "ExperimentResult", "run_experiment", "run_answer_formats", "load_run",
+           "check_config", "make_provider", "provider_options"]

@@ -1,0 +1,82 @@
+"""Run configuration: a frozen dataclass; overrides make a copy (dataclasses.replace)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """What one ``saytap-eval run`` does. The paper: 5 trials at temperature 0.5, top-1 each (Sec. 4.1).
+
+    Attributes:
+        interfaces: interface names to evaluate.
+        commands: command ids.
+        model: ``<provider>/<name>`` (``openai/gpt-4o``, ``local/qwen``, ``replay/<set>``) or
+            ``replay`` for the shipped recording set. The provider's own options (endpoint, key
+            variable, GGUF file) are not part of this config: each provider has its options object
+            (:mod:`saytap_eval.harness.providers`).
+        trials: samples per (interface, command).
+        temperature: sampling temperature.
+        max_tokens: answer length cap; long enough for a 4 x 26 pattern with some prose.
+        concurrency: requests in flight at once.
+        record: write received answers to ./results/recordings/<model>/.
+        simulate: run accepted templates in the simulator (closed loop).
+        sim_seconds: seconds per closed-loop rollout.
+        structured: send each interface's JSON schema as ``response_format`` (saytap_eval/structured.py).
+        sim_dynamics: the closed loop's dynamics preset (saytap_eval/sim/dynamics.py).
+        sim_policy: the closed loop's controller weights (a policy.pt); None is the shipped default
+            (``policy/policy.pt``), so controllers can be compared on the same answers (issue 9).
+    """
+
+    interfaces: tuple[str, ...] = ("ours",)
+    commands: tuple[int, ...] = tuple(range(1, 31))
+    model: str = "replay"
+    trials: int = 5
+    temperature: float = 0.5
+    max_tokens: int = 256
+    concurrency: int = 4
+    record: bool = False
+    simulate: bool = True
+    sim_seconds: float = 10.0
+    structured: bool = False
+    sim_dynamics: str = "nominal"
+    sim_policy: str | None = None
+
+    def identity(self) -> dict:
+        """The fields that define the experiment; ``--resume`` refuses when any of them changed."""
+        d = asdict(self)
+        for k in ("concurrency", "record"):
+            d.pop(k)
+        if d["sim_policy"] is None:
+            d.pop("sim_policy")  # the default controller: runs from before the option have the same identity
+        d["interfaces"] = list(d["interfaces"])
+        d["commands"] = list(d["commands"])
+        return d
+
+    @property
+    def provider(self) -> str:
+        """The provider's registry name: the part of ``model`` before the slash."""
+        return self.model.partition("/")[0]
+
+    @property
+    def model_name(self) -> str:
+        """The part of ``model`` after the slash (empty for plain ``replay``)."""
+        return self.model.partition("/")[2]
+
+
+def default_config() -> RunConfig:
+    return RunConfig()
+
+
+def option_dests(options: Any) -> dict[str, Any]:
+    """A provider options object as ``{argparse dest: value}`` (what config.json keeps for resume)."""
+    from dataclasses import fields
+
+    out = {}
+    for f in fields(options):
+        flag = f.metadata.get("flag") if f.metadata else None
+        if flag:
+            out[flag.lstrip("-").replace("-", "_")] = getattr(options, f.name)
+    return out

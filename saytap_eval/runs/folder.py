@@ -1,0 +1,391 @@
+"""The run folder: the one module that writes and reads it.
+
+A run folder holds ``config.json`` (what was run), ``responses.jsonl`` (one TrialRecord per line,
+appended and flushed as each trial finishes), ``summary.json``, ``scores.csv``/``per_command.csv``
+(flat views for spreadsheets) and ``sim_series.npz`` (closed-loop time series). Everything that
+reads a run (``--resume``, the report, :func:`saytap_eval.load_run`) goes through here, so a torn
+or hand-edited file is caught in one place: a half-written last line (a kill mid-write) is set
+aside into ``responses.torn.jsonl`` with a warning and its trial is done again; any other line
+that is not a trial record, and a malformed ``config.json``/``summary.json``, is a
+:class:`RunFolderError` naming the file and line.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+from saytap_eval.errors import UsageError
+from saytap_eval.language.judge import trial_key
+
+SCHEMA_VERSION = 1
+TOOL = "saytap-eval"
+RESPONSES = "responses.jsonl"
+TORN = "responses.torn.jsonl"
+CONFIG = "config.json"
+SUMMARY = "summary.json"
+LOCK = ".lock"
+# A 4 x 26 pattern with prose is under 2 KiB; 64 KiB keeps any honest answer whole and stops a
+# runaway server from filling the disk and the report.
+RAW_TEXT_CAP = 64 * 1024
+REASON_CAP = 400
+
+
+class RunFolderError(UsageError, ValueError):
+    """A run folder (or a path given as one) that cannot be used; the message names file and line."""
+
+
+def cap_text(text: str | None, limit: int) -> tuple[str | None, bool]:
+    """``text`` cut to ``limit`` characters, and whether it was cut."""
+    if text is None or len(text) <= limit:
+        return text, False
+    return text[:limit], True
+
+
+def cap_reason(reason: str | None) -> str | None:
+    """A reason short enough to read (a 50 MB answer must not make a 7 MB reason)."""
+    if reason is None or len(reason) <= REASON_CAP:
+        return reason
+    return reason[:REASON_CAP] + f" ... [{len(reason) - REASON_CAP} more characters]"
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One trial: the request, the answer, its verdict and (after the closed loop) its rollout.
+
+    Attributes:
+        interface, command, trial: which trial (see :func:`trial_key`).
+        status: ``ok`` (the model answered) or ``error`` (the tool failed; retried by ``--resume``).
+        raw_text: the answer, at most RAW_TEXT_CAP characters; ``raw_truncated`` says it was cut.
+        finish_reason: the server's (``length`` means the answer hit ``max_tokens``).
+        verdict, reason: ``correct``/``incorrect``/``noanswer`` and why (None for errors).
+        sim: the closed-loop result (``ClosedLoopResult.as_dict()``), None when not executed.
+        controller: which controller executed it.
+        extra: further fields of the evaluation (``Evaluation.as_record()``) kept as they are, so the
+            judge can grow a field without a new schema.
+        schema_version: this layout's version (SCHEMA_VERSION).
+    """
+
+    interface: str
+    command: int
+    trial: int
+    status: str
+    model: str | None = None
+    provider: str | None = None
+    temperature: float | None = None
+    seed: int | None = None
+    prompt_version: str | None = None
+    request_key: str | None = None
+    error: str | None = None
+    raw_text: str | None = None
+    raw_truncated: bool = False
+    finish_reason: str | None = None
+    usage: dict = field(default_factory=dict)
+    latency_s: float | None = None
+    retries: int | None = None
+    replayed: bool | None = None
+    model_id: str | None = None
+    parse_status: str | None = None
+    template: list | None = None
+    velocity: float | None = None
+    verdict: str | None = None
+    reason: str | None = None
+    parsed: dict = field(default_factory=dict)
+    sim: dict | None = None
+    controller: dict | None = None
+    extra: dict = field(default_factory=dict)
+    schema_version: int = SCHEMA_VERSION
+
+    @property
+    def key(self) -> str:
+        return trial_key(self.interface, self.command, self.trial)
+
+    def to_dict(self) -> dict:
+        """The record as a plain dict (with its key as ``id``), the form the summaries consume."""
+        d = asdict(self)
+        return dict(d.pop("extra"), id=self.key, **d)
+
+    @classmethod
+    def build(cls, **values: Any) -> TrialRecord:
+        """A record from named values; names that are not fields go to ``extra``."""
+        names = {f.name for f in fields(cls)} - {"extra"}
+        extra = dict(values.pop("extra", None) or {})
+        extra.update({k: values.pop(k) for k in list(values) if k not in names})
+        return cls(extra=extra, **values)
+
+    @classmethod
+    def from_dict(cls, data: Any, where: str = "record") -> TrialRecord:
+        """Check and build a record; ``where`` (file:line) names it in the error."""
+        if not isinstance(data, dict):
+            raise RunFolderError(f"{where}: not a JSON object (found {type(data).__name__})")
+        version = data.get("schema_version", 0)  # 0: written before the schema was versioned
+        if not isinstance(version, int) or version > SCHEMA_VERSION:
+            raise RunFolderError(f"{where}: schema_version {version!r} is newer than this toolkit's "
+                                 f"({SCHEMA_VERSION}); upgrade saytap-eval to read it")
+        missing = [k for k in ("interface", "command", "trial", "status") if k not in data]
+        if missing:
+            raise RunFolderError(f"{where}: not a trial record (missing {', '.join(missing)})")
+        if not isinstance(data["interface"], str) or not all(
+                isinstance(data[k], int) and not isinstance(data[k], bool) for k in ("command", "trial")):
+            raise RunFolderError(f"{where}: interface must be a string and command/trial integers")
+        kept = {k: v for k, v in data.items() if k != "id"}
+        kept["schema_version"] = SCHEMA_VERSION
+        return cls.build(**kept)
+
+
+def _jsonable(obj: Any):
+    # numpy scalars and arrays reach here from the simulator's results
+    if hasattr(obj, "tolist"):
+        return obj.tolist()
+    if hasattr(obj, "item"):
+        return obj.item()
+    raise TypeError(f"{type(obj).__name__} is not JSON serializable")
+
+
+def _clean(obj: Any):
+    """NaN/inf become null so every file stays strict JSON."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def dumps_line(record: TrialRecord) -> str:
+    """One responses.jsonl line (with its newline)."""
+    body = json.loads(json.dumps(record.to_dict(), ensure_ascii=False, default=_jsonable))
+    return json.dumps(_clean(body), ensure_ascii=False, allow_nan=False) + "\n"
+
+
+class TrialLog:
+    """Appends TrialRecords to ``responses.jsonl``, each line written whole and flushed at once."""
+
+    def __init__(self, folder: Path):
+        self.path = Path(folder) / RESPONSES
+        self._fh = open(self.path, "a", encoding="utf-8")
+
+    def write(self, record: TrialRecord) -> None:
+        self._fh.write(dumps_line(record))
+        self._fh.flush()
+
+    def close(self) -> None:
+        self._fh.close()
+
+    def __enter__(self) -> TrialLog:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def read_trials(folder: Path, repair: bool = False, warn: Callable[[str], None] | None = None) -> list[TrialRecord]:
+    """Every trial record of a run folder, in file order.
+
+    A last line without its newline was torn by a kill mid-write: it is skipped with a warning,
+    and with ``repair`` (``--resume``) moved to ``responses.torn.jsonl`` so the next record starts
+    on a line of its own. Any other bad line raises RunFolderError naming file and line.
+    """
+    path = Path(folder) / RESPONSES
+    if not path.exists():
+        return []
+    data = path.read_bytes()
+    complete_end = data.rfind(b"\n") + 1
+    body, tail = data[:complete_end], data[complete_end:]
+    out = []
+    for lineno, raw in enumerate(body.decode("utf-8", errors="replace").split("\n")[:-1], start=1):
+        if not raw.strip():
+            continue
+        where = f"{path}:{lineno}"
+        try:
+            obj = json.loads(raw)
+        except json.JSONDecodeError as exc:
+            raise RunFolderError(f"{where}: not a JSON line ({exc.msg} at column {exc.colno}); "
+                                 "fix or delete that line, then resume") from None
+        out.append(TrialRecord.from_dict(obj, where))
+    if tail.strip():
+        lineno = body.count(b"\n") + 1
+        msg = f"{path}:{lineno}: the last line is incomplete (a run was killed mid-write)"
+        if repair:
+            with open(Path(folder) / TORN, "ab") as fh:
+                fh.write(tail + b"\n")
+            with open(path, "r+b") as fh:
+                fh.truncate(complete_end)
+            msg += f"; set aside in {TORN}, its trial will be done again"
+        else:
+            msg += "; ignored"
+        (warn or (lambda m: None))(msg)
+    elif tail and repair:
+        with open(path, "r+b") as fh:
+            fh.truncate(complete_end)
+    return out
+
+
+def latest(records: Iterable[TrialRecord]) -> dict[str, TrialRecord]:
+    """The last record of every key (a resumed trial supersedes its failed attempt)."""
+    out: dict[str, TrialRecord] = {}
+    for r in records:
+        out[r.key] = r
+    return out
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def write_trials(folder: Path, records: Iterable[TrialRecord | dict]) -> None:
+    """Replace responses.jsonl with one line per trial (after the closed loop added ``sim``).
+
+    Written to a temporary file and renamed, so a kill leaves either the old file or the new one.
+    """
+    recs = [r if isinstance(r, TrialRecord) else TrialRecord.from_dict(r) for r in records]
+    _atomic_write(Path(folder) / RESPONSES, "".join(dumps_line(r) for r in recs))
+
+
+def _read_json_object(path: Path, what: str) -> dict:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise RunFolderError(f"{path} not found: {what}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RunFolderError(f"{path}: cannot be read ({exc})") from None
+    try:
+        obj = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise RunFolderError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg} at column {exc.colno})") from None
+    if not isinstance(obj, dict):
+        raise RunFolderError(f"{path}:1: expected a JSON object, found {type(obj).__name__}")
+    return obj
+
+
+def write_config(folder: Path, meta: dict) -> None:
+    """config.json: the run's identity (what ``--resume`` checks) and provenance."""
+    body = dict(tool=TOOL, schema_version=SCHEMA_VERSION, **meta)
+    _atomic_write(Path(folder) / CONFIG, json.dumps(_clean(body), indent=2, default=_jsonable) + "\n")
+
+
+def read_config(folder: Path) -> dict:
+    path = Path(folder) / CONFIG
+    cfg = _read_json_object(path, "not a run folder of saytap-eval")
+    if not isinstance(cfg.get("identity"), dict):
+        raise RunFolderError(f"{path}:1: no 'identity' object: not a config.json written by saytap-eval")
+    if cfg.get("schema_version", 0) > SCHEMA_VERSION:
+        raise RunFolderError(f"{path}: schema_version {cfg['schema_version']} is newer than this toolkit's")
+    return cfg
+
+
+def write_summary(folder: Path, summary: dict) -> None:
+    body = dict(summary, schema_version=SCHEMA_VERSION)
+    _atomic_write(Path(folder) / SUMMARY, json.dumps(_clean(body), indent=2, default=_jsonable) + "\n")
+
+
+def read_summary(folder: Path) -> dict:
+    path = Path(folder) / SUMMARY
+    summary = _read_json_object(path, "not a finished run folder (no summary.json)")
+    if not isinstance(summary.get("interfaces"), dict):
+        raise RunFolderError(f"{path}:1: no 'interfaces' object: not a summary.json written by saytap-eval")
+    return summary
+
+
+def is_run_folder(folder: Path) -> bool:
+    """Whether ``folder`` holds a run of this tool (its config.json has the identity)."""
+    try:
+        read_config(folder)
+    except RunFolderError:
+        return False
+    return True
+
+
+def check_out_folder(path: Path, resume: bool) -> None:
+    """Refuse, before any request, a folder that must not be written (nothing is touched).
+
+    New runs need a missing or empty folder (a stale ``.lock`` alone counts as empty) whose
+    nearest existing parent is writable; ``--resume`` needs an existing run folder.
+    """
+    path = Path(path)
+    if resume:
+        if not path.exists():
+            raise RunFolderError(f"--resume {path}: no such folder")
+        if not path.is_dir():
+            raise RunFolderError(f"--resume {path}: not a folder")
+        read_config(path)  # names the file when it is missing or broken
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise RunFolderError(f"--resume {path}: the folder is not writable")
+        return
+    if path.exists():
+        if not path.is_dir():
+            raise RunFolderError(f"--out {path}: is a file, not a folder")
+        entries = [p.name for p in path.iterdir() if p.name != LOCK]
+        if entries:
+            if is_run_folder(path):
+                raise RunFolderError(f"{path} already holds a run; use --resume {path} or another --out")
+            raise RunFolderError(f"--out {path}: the folder is not empty and is not a saytap-eval run "
+                                 f"(holds {', '.join(sorted(entries)[:3])}{', ...' if len(entries) > 3 else ''}); "
+                                 "refusing to write into it")
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise RunFolderError(f"--out {path}: the folder is not writable")
+        return
+    parent = path.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise RunFolderError(f"--out {path}: cannot create it ({parent} is not a writable folder)")
+
+
+class RunLock:
+    """An exclusive lock on a run folder (``.lock``, flock) so a run and a resume never both write it.
+
+    The kernel drops the lock when the process dies, so a killed run never leaves a stale lock.
+    Re-entrant within one process (the CLI holds it around the whole run, the sampler again).
+    """
+
+    _held: dict[str, list] = {}
+
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+        self._key = str(self.folder.resolve())
+
+    def __enter__(self) -> RunLock:
+        held = RunLock._held.get(self._key)
+        if held is not None:
+            held[1] += 1
+            return self
+        self.folder.mkdir(parents=True, exist_ok=True)
+        fh = open(self.folder / LOCK, "a+")
+        try:
+            import fcntl
+
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except ImportError:  # no flock on this platform: run unlocked
+            pass
+        except OSError:
+            fh.seek(0)
+            owner = fh.read().strip() or "unknown"
+            fh.close()
+            raise RunFolderError(f"{self.folder} is being written by another saytap-eval process (pid {owner}); "
+                                 "wait for it to finish or stop it first") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(str(os.getpid()))
+        fh.flush()
+        RunLock._held[self._key] = [fh, 1]
+        return self
+
+    def __exit__(self, *exc) -> None:
+        held = RunLock._held[self._key]
+        held[1] -= 1
+        if held[1] == 0:
+            del RunLock._held[self._key]
+            held[0].close()
+
+
+__all__ = ["SCHEMA_VERSION", "TrialRecord", "TrialLog", "RunFolderError", "RunLock", "read_trials",
+           "latest", "write_trials", "write_config", "read_config", "write_summary", "read_summary",
+           "is_run_folder", "check_out_folder", "cap_text", "cap_reason"]

@@ -1,0 +1,325 @@
+"""Generate a controller's card from its benchmark runs: ``CARD.md``, the CSVs and the learning curve.
+
+The card is never edited by hand. One command regenerates it for a policy folder (``policy.pt``,
+and ``progress.csv`` if the controller was trained here)::
+
+    python -m saytap_eval.sim.benchmark.card policy/ --seeds 2
+
+It runs the ``paper`` and ``wide`` suites (``suites.py``) on the nominal model and on every other
+dynamics preset (``dynamics.py``; ``menagerie`` only where ``MENAGERIE_ROOT`` is set), then writes
+``benchmark.csv`` (one row per rollout, with its suite and dynamics), ``benchmark_summary.csv``
+(one row per suite and dynamics) and ``CARD.md`` into the folder. ``write_card`` takes the frames,
+so the text can be rebuilt from the stored CSV (``--from-csv``) without simulating again.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+import pandas as pd
+
+SUITE_ORDER = ("paper", "wide")
+
+
+def learning_curve(progress: pd.DataFrame, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    families = [c for c in progress.columns if c.startswith("contact_") and c != "contact_agreement"]
+    fig, ax = plt.subplots(1, 4 if families else 3, figsize=(16 if families else 12, 3.2))
+    x = progress["env_steps"] / 1e6
+    for a, col, label in ((ax[0], "step_reward", "reward per step"), (ax[1], "contact_agreement", "contact agreement"),
+                          (ax[2], "mean_episode_len", "mean episode length (steps)")):
+        if col not in progress:
+            continue
+        a.plot(x, progress[col], lw=1)
+        a.plot(x, progress[col].rolling(20, min_periods=1).mean(), lw=2)
+        a.set_xlabel("environment steps (millions)")
+        a.set_title(label, fontsize=10)
+    if families:  # the per-family curve (issue 9): which gait families the training is still learning
+        for col in families:
+            ax[3].plot(x, progress[col].rolling(20, min_periods=1).mean(), lw=1.2, label=col[len("contact_"):])
+        ax[3].set_xlabel("environment steps (millions)")
+        ax[3].set_title("contact agreement by family (20-it mean)", fontsize=10)
+        ax[3].legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _training_section(folder: Path, meta: dict) -> str:
+    lines = ["## Training"]
+    if meta.get("iterations") is not None:
+        line = f"- iterations: {meta['iterations']}"
+        if isinstance(meta.get("env_steps"), int):
+            line += f"; environment steps: {meta['env_steps']:,}"
+            if meta.get("num_envs"):
+                line += f" ({meta['num_envs']} robots x 24 steps per iteration)"
+        lines.append(line)
+    if meta.get("wall_s") is not None:
+        lines.append(f"- wall time: {meta['wall_s'] / 60:.1f} min on {meta.get('machine', '?')} (CPU only), "
+                     f"torch threads {meta.get('torch_threads', '?')}")
+    if meta.get("ppo"):
+        lines.append(f"- PPO (rsl-rl-lib, legged_gym settings): `{json.dumps(meta['ppo'])}`")
+    if meta.get("config"):
+        lines.append(f"- environment: `{json.dumps(meta['config'])}`")
+    progress = folder / "progress.csv"
+    if progress.exists():
+        p = pd.read_csv(progress)
+        learning_curve(p, folder / "learning_curve.png")
+        last = p.tail(20).mean(numeric_only=True)
+        lines.append(f"- last 20 iterations: reward/step {last.get('step_reward', float('nan')):.4f}, contact agreement "
+                     f"(stochastic policy) {last.get('contact_agreement', float('nan')):.3f}, mean episode length "
+                     f"{last.get('mean_episode_len', float('nan')):.0f} steps")
+        lines += ["", "![learning curve](learning_curve.png)"]
+    else:
+        lines.append("- no `progress.csv` in this folder: no learning curve")
+    return "\n".join(lines)
+
+
+def _changes_section(meta: dict) -> str:
+    """What this controller's training changed from the paper's configuration (read from its metadata)."""
+    from dataclasses import asdict
+
+    from saytap_eval.sim.config import MACHINE_FIELDS, PPOConfig, default_config
+
+    def differ(a, b) -> bool:
+        return json.dumps(a, sort_keys=True) != json.dumps(b, sort_keys=True)
+
+    lines = []
+    for label, got, base in (("environment", meta.get("config") or {}, asdict(default_config())),
+                             ("PPO", meta.get("ppo") or {}, asdict(PPOConfig()))):
+        for k, v in got.items():
+            if k not in base or k in MACHINE_FIELDS or not differ(base[k], v):
+                continue
+            if isinstance(v, dict) and isinstance(base[k], dict):
+                # field by field (e.g. `rewards.foot_clearance`); a field the metadata lacks is older than
+                # the option and means its default, so it is no change
+                for sub, sv in v.items():
+                    if sub in base[k] and differ(base[k][sub], sv):
+                        lines.append(f"- {label} `{k}.{sub}`: `{json.dumps(sv)}` (paper configuration: "
+                                     f"`{json.dumps(base[k][sub])}`)")
+                continue
+            lines.append(f"- {label} `{k}`: `{json.dumps(v)}` (paper configuration: `{json.dumps(base[k])}`)")
+    start = meta.get("init_from") or {}
+    if start.get("checkpoint"):
+        lines.append(f"- started from `{start['checkpoint']}` (iteration {start.get('iterations')}, "
+                     f"{start.get('env_steps', 0):,} environment steps of that run)")
+        if start.get("obs"):
+            lines.append(f"- that checkpoint's observation (`{json.dumps(start['obs'])}`) was adapted to this one's: "
+                         "shared inputs keep their weights, new ones start at zero (`saytap_eval/sim/widen.py`)")
+    if not lines:
+        return ""
+    return "\n".join(["## Changes from the paper's configuration", ""] + lines)
+
+
+def _ablation_section(folder: Path) -> str:
+    """The ablation that chose this controller's changes (``bench/ablate.py``'s ablation.md, kept beside the weights)."""
+    path = folder / "ablation.md"
+    if not path.exists():
+        return ""
+    return "\n".join(["### Measured effect of the changes", "",
+                      "The ablation the changes were chosen by (`bench/ablate.py`, its `ablation.md` kept in this folder; "
+                      "each variant trained alike from the same start, then benchmarked):", "",
+                      path.read_text().strip()])
+
+
+def _comparison(frames: dict[tuple[str, str], pd.DataFrame], other: Path) -> str:
+    """This controller beside another one's ``benchmark_summary.csv`` (the measured effect of the changes)."""
+    from saytap_eval.sim.benchmark.run import summary_row
+
+    path = Path(other) / "benchmark_summary.csv"
+    if not path.exists():
+        return ""
+    theirs = {(r["suite"], r["dynamics"]): r for r in pd.read_csv(path).to_dict("records")}
+    lines = [f"## Compared with `{other}`", "",
+             "| suite | dynamics | goals met (this / that) | agreement | kappa | swing recall | falls |",
+             "|---|---|---|---|---|---|---|"]
+    for key, df in frames.items():
+        if not len(df) or key not in theirs:
+            continue
+        a, b = summary_row(df), theirs[key]
+        lines.append(f"| {key[0]} | {key[1]} | {a['goals_met']:.0%} / {b['goals_met']:.0%} | {a['agreement']:.3f} / "
+                     f"{b['agreement']:.3f} | {a['kappa']:.3f} / {b['kappa']:.3f} | {a['swing_recall']:.3f} / "
+                     f"{b['swing_recall']:.3f} | {a['falls']}/{a['runs']} / {b['falls']}/{b['runs']} |")
+    return "\n".join(lines)
+
+
+def _overview(frames: dict[tuple[str, str], pd.DataFrame]) -> str:
+    from saytap_eval.sim.benchmark.run import summary_row
+
+    rows = [summary_row(df) for df in frames.values() if len(df)]
+    lines = ["| suite | dynamics | runs | goals met | agreement | all-feet-down | kappa | stance recall | swing recall | "
+             "mean vx error (m/s) | mean abs heading drift (deg) | mean abs sideways drift (m) | falls |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        f = lambda x, fmt=".3f": "-" if x != x else format(x, fmt)  # noqa: E731
+        lines.append(f"| {r['suite']} | {r['dynamics']} | {r['runs']} | {r['goals_met']:.0%} | {f(r['agreement'])} | "
+                     f"{f(r['chance'])} | {f(r['kappa'])} | {f(r['stance_recall'])} | {f(r['swing_recall'])} | "
+                     f"{f(r['vx_error'])} | {f(r['abs_heading_deg'], '.1f')} | {f(r['abs_lateral_m'], '.2f')} | "
+                     f"{r['falls']}/{r['runs']} |")
+    return "\n".join(lines)
+
+
+def _by_family(df: pd.DataFrame) -> str:
+    from saytap_eval.sim.benchmark.run import _table, _total
+
+    return "\n".join(_table(df, ["family"], ["family"]) + [_total(df, 1)])
+
+
+def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: dict | None = None,
+               seconds: float = 10.0, skipped: dict[str, str] | None = None, command: str = "",
+               compare: Path | None = None) -> Path:
+    """Write ``CARD.md`` and the CSVs into ``folder`` from benchmark frames keyed by (suite, dynamics).
+
+    Args:
+        folder: the policy folder (``policy.pt`` and, if trained here, ``progress.csv``).
+        frames: ``bench.run_benchmark`` results; the nominal frames get full tables, the presets an overview
+            row and a by-family table each.
+        meta: the training metadata (``policy.pt``'s ``meta``); read from the folder when None.
+        seconds: the rollout length the frames were run with.
+        skipped: presets not run, with the reason (e.g. menagerie without ``MENAGERIE_ROOT``).
+        command: the command line that produced the frames, quoted in the card.
+        compare: another controller's folder whose ``benchmark_summary.csv`` is shown beside this one.
+    """
+    from saytap_eval.sim.benchmark.goals import all_goals
+    from saytap_eval.sim.benchmark.goals import markdown as goals_markdown
+    from saytap_eval.sim.benchmark.run import GOAL_CONTACT, GOAL_VX, benchmark_tables, summary_row
+    from saytap_eval.sim.obs import ObsOptions
+
+    folder = Path(folder)
+    if meta is None:
+        meta = _read_meta(folder)
+    obs = ObsOptions.from_config(meta.get("config")).actor  # the weights' input; the critic shows under changes
+    pd.concat(list(frames.values()), ignore_index=True).to_csv(folder / "benchmark.csv", index=False)
+    summary = pd.DataFrame([summary_row(df) for df in frames.values() if len(df)])
+    summary.to_csv(folder / "benchmark_summary.csv", index=False)
+    seeds = sorted({int(s) for df in frames.values() for s in df["seed"].unique()})
+    parts = [
+        "# Controller card", "",
+        "Generated by `saytap_eval/sim/card.py` from the benchmark runs below; do not edit by hand.", "",
+        "PPO-trained contact-pattern controller for the toolkit's simulated Unitree A1 (paper Sec. 3.2, App. B-D).",
+        f"Weights: `policy.pt` (actor MLP {obs.dim} -> [512, 256, 128] -> 12, ELU, used through the double pass"
+        + ("" if obs.is_paper else f"; observation: {obs.describe()}, see `saytap_eval/sim/obs.py`") + ").", "",
+        _training_section(folder, meta), "", _changes_section(meta), "", _ablation_section(folder), "",
+        "## Benchmark", "",
+        f"Deterministic policy, seeds {', '.join(map(str, seeds))}, {seconds:g} s per rollout"
+        + (f"; regenerate with `{command}`" if command else "") + ".",
+        f"A run meets its goals when contact agreement >= {GOAL_CONTACT} over the whole horizon (steps after a fall "
+        f"count as mismatches), |mean vx - command| <= {GOAL_VX} m/s after the first second, and it does not fall. "
+        "`all-feet-down` is the agreement a controller that never lifts a foot would score on the same templates "
+        "(the chance level); kappa is Cohen's kappa between desired and realized contact (undefined on stands); "
+        "stance/swing recall are the shares of desired-down/desired-up cells realized so. Drift is measured after "
+        "the first second (heading) and from the start (sideways, in the starting heading's frame).", "",
+        "Suites: `paper` = the training generator's five gaits at each velocity plus the prompt's three examples "
+        "(new draws per seed); `wide` = trot, pace and bound at T 10-30 and duty 0.4-0.6 at five velocities, the "
+        "examples, stands with a lifted leg, a four-beat walk, a pronk, three-legged walks and limps "
+        "(`saytap_eval/sim/suites.py`). Dynamics presets: `saytap-eval simulate --dynamics list`.", "",
+        "### Overview", "", _overview(frames), ""]
+    if skipped:
+        parts += ["Not run: " + "; ".join(f"`{k}` ({v})" for k, v in skipped.items()) + ".", ""]
+    goals = all_goals(frames)
+    if goals:
+        parts += ["### Goals of issue 9", "", "Measured on the runs above (`saytap_eval/sim/goals.py` says where "
+                  "each is measured); the replayed experiment's goal is measured on model answers instead "
+                  "(`bench/replay_controllers.py`).", "", goals_markdown(goals), ""]
+    if compare is not None:
+        parts += [_comparison(frames, compare), ""]
+    for suite in SUITE_ORDER:
+        df = frames.get((suite, "nominal"))
+        if df is not None and len(df):
+            parts += [f"### Suite `{suite}`, nominal dynamics", "", benchmark_tables(df), ""]
+    for (suite, dyn), df in frames.items():
+        if dyn != "nominal" and len(df):
+            parts += [f"### Suite `{suite}`, dynamics `{dyn}` (by gait family)", "", _by_family(df), ""]
+    (folder / "CARD.md").write_text("\n".join(parts))
+    return folder / "CARD.md"
+
+
+def _read_meta(folder: Path) -> dict:
+    if not (folder / "policy.pt").exists():
+        return {}
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+
+    return MLPPolicy(folder / "policy.pt").meta
+
+
+def available_presets() -> tuple[list[str], dict[str, str]]:
+    """Preset names that can run here, and those that cannot with the reason."""
+    from saytap_eval.sim.dynamics import PRESETS
+
+    run, skipped = [], {}
+    for name, p in PRESETS.items():
+        if p.model_source == "menagerie" and not os.environ.get("MENAGERIE_ROOT"):
+            skipped[name] = "MENAGERIE_ROOT is not set"
+        else:
+            run.append(name)
+    return run, skipped
+
+
+def run_all(folder: Path, seeds: int = 2, seconds: float = 10.0, suites=SUITE_ORDER, presets=None,
+            say=lambda msg: print(msg, flush=True)) -> tuple[dict[tuple[str, str], pd.DataFrame], dict[str, str]]:
+    """Benchmark the folder's controller on every suite x preset; returns the frames and the skipped presets."""
+    from saytap_eval.sim.benchmark.run import run_suites
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+
+    policy = MLPPolicy(Path(folder) / "policy.pt")
+    names, skipped = available_presets()
+    if presets is not None:
+        skipped = {k: v for k, v in skipped.items() if k in presets}
+        names = [n for n in names if n in presets]
+    frames = {}
+    for dyn in names:
+        t0 = time.perf_counter()
+        got = run_suites(policy, tuple(suites), seeds, seconds, dynamics=None if dyn == "nominal" else dyn)
+        for suite in suites:
+            frames[(suite, dyn)] = got[suite]
+        say(f"{dyn:<10} {sum(len(df) for df in got.values()):>5} runs ({', '.join(suites)}) in "
+            f"{time.perf_counter() - t0:.0f} s")
+    return frames, skipped
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m saytap_eval.sim.benchmark.card", description=__doc__.split("\n\n")[0])
+    ap.add_argument("folder", help="the policy folder (policy.pt, progress.csv)")
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--suites", nargs="+", choices=SUITE_ORDER, default=list(SUITE_ORDER))
+    ap.add_argument("--dynamics", nargs="+", default=None, metavar="NAME", help="presets to run (default: all)")
+    ap.add_argument("--from-csv", action="store_true", help="rebuild CARD.md from the folder's benchmark.csv")
+    ap.add_argument("--compare", default=None, metavar="FOLDER",
+                    help="show another controller's benchmark_summary.csv beside this one (e.g. policy/paper)")
+    args = ap.parse_args(argv)
+    folder = Path(args.folder)
+    if not (folder / "policy.pt").exists():
+        ap.error(f"{folder}: no policy.pt")
+    cmd = "python -m saytap_eval.sim.benchmark.card " + " ".join(argv if argv is not None else __import__("sys").argv[1:])
+    if args.from_csv:
+        csv = folder / "benchmark.csv"
+        df = pd.read_csv(csv) if csv.exists() else pd.DataFrame()
+        if "suite" not in df or "dynamics" not in df:
+            ap.error(f"{csv}: no per-rollout benchmark rows (suite, dynamics, ...) to rebuild from")
+        frames = {(s, d): g.reset_index(drop=True) for (s, d), g in df.groupby(["suite", "dynamics"], sort=False)}
+        args.seconds = float(df["seconds"].iloc[0]) if "seconds" in df else args.seconds
+        # a preset the rows lack because it cannot run here is still named as not run
+        skipped = {k: v for k, v in available_presets()[1].items() if k not in set(df["dynamics"])}
+    else:
+        from saytap_eval.sim.dynamics import preset_names
+
+        unknown = [d for d in args.dynamics or [] if d not in preset_names()]
+        if unknown:
+            ap.error(f"unknown dynamics preset {', '.join(unknown)}; choose from {', '.join(preset_names())}")
+        frames, skipped = run_all(folder, args.seeds, args.seconds, args.suites, args.dynamics)
+    print(write_card(folder, frames, seconds=args.seconds, skipped=skipped, command=cmd,
+                     compare=Path(args.compare) if args.compare else None))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

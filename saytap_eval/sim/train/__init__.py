@@ -1,0 +1,6 @@
+"""Training: PPO on the batched environment (``ppo``), rsl_rl's model wrappers (``rsl_models``),
+warm starts across observation layouts (``warm_start``) and ablation variants (``ablation``).
+
+Rule: imports the sim core and ``sim.controllers``; nothing in sim imports this package except
+``sim.benchmark.card`` (a card shows the training configuration).
+"""
