@@ -8,7 +8,7 @@ import pytest
 from saytap_eval.cli.main import main
 from saytap_eval.paths import policy_dir
 
-pytestmark = pytest.mark.skipif(not (policy_dir() / "policy.pt").exists(), reason="no shipped controller in policy/")
+pytestmark = pytest.mark.skipif(not (policy_dir() / "default.toml").exists(), reason="no shipped controller in policy/")
 
 
 def test_run_with_simulation_adds_closed_loop_results(tmp_path):

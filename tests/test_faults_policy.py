@@ -7,7 +7,6 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from saytap_eval.cli.main import main  # noqa: E402
-from saytap_eval.paths import policy_dir  # noqa: E402
 from saytap_eval.sim.controllers.policy import MLPPolicy, PolicyLoadError, build_mlp  # noqa: E402
 
 
@@ -22,7 +21,7 @@ class Payload:
 
 
 def test_the_shipped_controller_loads_safely():
-    p = MLPPolicy(policy_dir() / "policy.pt")
+    p = MLPPolicy()
     assert p.act(torch.zeros(2, 65).numpy()).shape == (2, 12)
 
 

@@ -43,8 +43,8 @@ def test_wheel_carries_the_data_and_nothing_generic_at_top_level(wheel):
     expected = {
         "saytap_eval/language/checkers/__init__.py", "saytap_eval/language/checkers/gaits.py",
         "saytap_eval/report/report.html.j2", "saytap_eval/sim/assets/a1.xml",
-        data + "policy/policy.pt", data + "policy/CARD.md", data + "policy/learning_curve.png",
-        data + "policy/benchmark.csv",
+        data + "policy/default.toml", data + "policy/v4/policy.pt", data + "policy/v4/CARD.md",
+        data + "policy/v4/learning_curve.png", data + "policy/v4/benchmark.csv",
         data + f"recordings/{DEFAULT_SET}/answers.jsonl", data + f"recordings/{DEFAULT_SET}/manifest.json",
     }
     # every module (a new sub-package must be listed in pyproject.toml), prompt, command table and

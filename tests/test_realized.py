@@ -154,7 +154,7 @@ def test_the_closed_loop_desired_series_folds_back_onto_its_template():
     from saytap_eval.sim.controllers.policy import MLPPolicy
     from saytap_eval.sim.rollout import simulate
 
-    if not (policy_dir() / "policy.pt").exists():
+    if not (policy_dir() / "default.toml").exists():
         pytest.skip("no shipped controller in policy/")
     ts = [Template.from_rows(TROT, 0.5), templates()[25], templates()[29]]
     results = simulate(ts, MLPPolicy(), seconds=3.0)  # the settled 2 s cover every T here

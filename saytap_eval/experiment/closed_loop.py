@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from saytap_eval.paths import policy_dir
+from saytap_eval.sim.controllers.default import DEFAULT_FILE
 
 
 def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print, dynamics: str = "nominal",
@@ -19,7 +20,7 @@ def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print, d
         dynamics: a dynamics preset name (``saytap-eval simulate --dynamics list``).
         policy: the controller (a loaded ``Policy``, e.g. from ``run --policy``); None is the shipped default.
     """
-    if policy is None and not (policy_dir() / "policy.pt").exists():
+    if policy is None and not (policy_dir() / DEFAULT_FILE).exists():
         say("closed loop skipped: no trained controller in policy/")
         return records
     from saytap_eval.experiment.batch import simulate_records

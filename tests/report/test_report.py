@@ -67,7 +67,7 @@ def test_report_without_closed_loop_says_so_in_the_extended_table(tmp_path):
 def test_run_with_closed_loop_reports_realized_accuracy_and_the_extended_table(tmp_path, capsys):
     # The real pipeline: replayed answers, the shipped controller, 3 s rollouts (the settled 2 s cover T <= 100).
     pytest.importorskip("mujoco")
-    if not (policy_dir() / "policy.pt").exists():
+    if not (policy_dir() / "default.toml").exists():
         pytest.skip("no shipped controller in policy/")
     out = tmp_path / "run"
     assert main(["run", "--interface", "ours", "--commands", "1,10,26-30", "--sim-seconds", "3", "--out", str(out),

@@ -20,7 +20,7 @@ def test_double_pass_is_mirror_equivariant():
     np.testing.assert_allclose(b, mirror_act(a), atol=1e-5)
 
 
-@pytest.mark.skipif(not (policy_dir() / "policy.pt").exists(), reason="no shipped controller in policy/")
+@pytest.mark.skipif(not (policy_dir() / "default.toml").exists(), reason="no shipped controller in policy/")
 def test_shipped_policy_keeps_the_robot_upright_trotting():
     pytest.importorskip("mujoco")
     from saytap_eval.language.interfaces.ours import EXAMPLES
@@ -122,7 +122,7 @@ def test_each_model_preset_changes_the_simulated_model(name):
         assert np.allclose(getattr(nominal, f), getattr(varied, f)), f
 
 
-@pytest.mark.skipif(not (policy_dir() / "policy.pt").exists(), reason="no shipped controller in policy/")
+@pytest.mark.skipif(not (policy_dir() / "default.toml").exists(), reason="no shipped controller in policy/")
 @pytest.mark.parametrize("name", ["damped", "slippery", "payload", "push"])
 def test_each_preset_changes_the_rollout_and_is_deterministic_per_seed(name):
     pytest.importorskip("mujoco")

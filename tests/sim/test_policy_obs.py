@@ -69,8 +69,8 @@ def test_a_privileged_critic_leaves_the_policy_and_its_evaluation_as_they_were(t
     assert p.obs == PAPER and "obs" not in p.describe() and not policy_eval_config(p, 2).privileged_critic
 
 
-@pytest.mark.skipif(not (policy_dir() / "policy.pt").exists(), reason="no shipped controllers in policy/")
-@pytest.mark.parametrize("name", ["policy.pt", "paper/policy.pt", "v2/policy.pt"])
+@pytest.mark.skipif(not (policy_dir() / "default.toml").exists(), reason="no shipped controllers in policy/")
+@pytest.mark.parametrize("name", ["v4/policy.pt", "paper/policy.pt", "v2/policy.pt"])
 def test_the_shipped_controllers_state_the_papers_observation(name):
     p = MLPPolicy(policy_dir() / name)
     assert p.obs == PAPER and p.mlp[0].in_features == 65

@@ -1,7 +1,7 @@
 """The shipped controllers walk (issue 9): a trot at 0.5 m/s is realized, not just stood through.
 
-Every shipped controller is checked: the default (``policy/policy.pt``) and each one kept beside it
-for comparison (``policy/<name>/policy.pt``: the paper controller, v2, v3, v4).
+Every shipped controller is checked: each folder of ``policy/`` with a ``policy.pt``
+(the paper controller, v2, v3, v4), and ``policy/default.toml`` names one of them.
 """
 
 import pytest
@@ -14,11 +14,17 @@ from saytap_eval.sim.controllers.policy import MLPPolicy  # noqa: E402
 from saytap_eval.sim.patterns import build  # noqa: E402
 from saytap_eval.sim.rollout import simulate  # noqa: E402
 
-SHIPPED = ["policy.pt"] + sorted(p.relative_to(policy_dir()).as_posix() for p in policy_dir().glob("*/policy.pt"))
+SHIPPED = sorted(p.relative_to(policy_dir()).as_posix() for p in policy_dir().glob("*/policy.pt"))
 
 
 def test_the_default_and_the_paper_controller_are_shipped():
-    assert SHIPPED[0] == "policy.pt" and "paper/policy.pt" in SHIPPED
+    from saytap_eval.sim.controllers.default import default_policy_path
+    from saytap_eval.sim.controllers.names import get_controller, names
+
+    assert "paper/policy.pt" in SHIPPED and default_policy_path().relative_to(policy_dir()).as_posix() in SHIPPED
+    assert {"default", "paper", "v4"} <= set(names())
+    assert get_controller("default").path == default_policy_path()  # a name, not a copy of the weights
+    assert not (policy_dir() / "policy.pt").exists()
 
 
 @pytest.mark.parametrize("weights", SHIPPED)

@@ -1,7 +1,9 @@
 """The controller boundary: one small abstract class a controller implements, and a tiny fake.
 
-A :class:`Policy` maps a batch of observations to joint-target actions; the simulator
-(``sim.rollout``) steps the robots with them. Imports: numpy and the sim core only.
+A :class:`Controller` is anything the closed loop can run. A learned :class:`Policy` maps a batch
+of observations to joint-target actions and the simulator (``sim.rollout``) steps the robots with
+them; a :class:`ReferenceController` (model-based) drives the physics itself and returns the same
+measured arrays. Imports: numpy and the sim core only.
 """
 
 from __future__ import annotations
@@ -14,7 +16,24 @@ from saytap_eval.sim.a1 import ACT_DIM
 from saytap_eval.sim.obs import PAPER, ObsOptions
 
 
-class Policy(abc.ABC):
+class Controller(abc.ABC):  # noqa: B024  (a marker base: Policy and ReferenceController add the methods)
+    """What the closed loop runs: a name and a description for the run's records."""
+
+    name = "controller"
+
+    def describe(self) -> dict:
+        return {"policy": self.name}
+
+
+class ReferenceController(Controller):
+    """A controller that steps the simulator itself (it needs more than a policy's observation)."""
+
+    @abc.abstractmethod
+    def rollout(self, templates: list, seconds: float, seed: int, dynamics, progress=None) -> dict:
+        """The raw arrays ``sim.rollout.rollout`` returns, for the same templates, seed and dynamics."""
+
+
+class Policy(Controller):
     """Maps a batch of observations (N, ``obs.dim``; the paper's 65) to actions (N, 12).
 
     ``obs`` is the observation the policy expects; the evaluation builds its environment with it.
@@ -26,9 +45,6 @@ class Policy(abc.ABC):
     @abc.abstractmethod
     def act(self, obs: np.ndarray) -> np.ndarray:
         """Deterministic actions for a batch of observations."""
-
-    def describe(self) -> dict:
-        return {"policy": self.name}
 
 
 class ZeroPolicy(Policy):

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.errors import UsageError
-from saytap_eval.paths import policy_dir
 from saytap_eval.sim.controllers.base import Policy
+from saytap_eval.sim.controllers.default import default_policy_path
 from saytap_eval.sim.mirror import ACT_DIM, JOINT_PERM, JOINT_SIGN, OBS_DIM, obs_perm_and_sign
 from saytap_eval.sim.obs import ObsOptions
 
@@ -87,14 +87,14 @@ def load_weights(path: Path) -> dict:
 
 
 class MLPPolicy(Policy):
-    """The trained controller shipped in ``policy/policy.pt`` (weights of the MLP only)."""
+    """A trained controller's MLP (``policy/<name>/policy.pt``; None: the default, policy/default.toml)."""
 
     name = "mlp"
 
     def __init__(self, path: str | Path | None = None):
         import torch
 
-        self.path = Path(path or policy_dir() / "policy.pt")
+        self.path = Path(path) if path else default_policy_path()
         if not self.path.exists():
             raise FileNotFoundError(f"no trained controller at {self.path}; train one with `saytap-eval train`")
         blob = load_weights(self.path)

@@ -1,0 +1,88 @@
+"""Controllers by name: the learned ones shipped in ``policy/`` and the reference controllers.
+
+``default`` is the controller ``policy/default.toml`` names; every folder of ``policy/`` holding a
+``policy.pt`` is a learned controller under the folder's name (``paper``, ``v2``, ``v3``, ``v4``).
+A registry entry is a :class:`ControllerSpec`; loading the weights (torch) happens in ``load``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from saytap_eval.errors import UsageError
+from saytap_eval.paths import policy_dir
+from saytap_eval.registry import Registry
+from saytap_eval.sim.controllers.base import Controller
+from saytap_eval.sim.controllers.default import DEFAULT_FILE, default_name
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """One controller by name.
+
+    Attributes:
+        name: what ``--controller`` takes.
+        load: ``() -> Controller`` (imports torch or the solver lazily).
+        summary: one line for ``saytap-eval controllers`` (from the controller's card).
+        path: the weights file of a learned controller (None for a reference controller).
+    """
+
+    name: str
+    load: Callable[[], Controller]
+    summary: str = ""
+    path: Path | None = None
+
+
+REGISTRY: Registry[ControllerSpec] = Registry("controller", builtins=("saytap_eval.sim.controllers.names",))
+
+
+def _card_line(folder: Path) -> str:
+    """The first line of the card's text after its title (a controller's one-line description)."""
+    card = folder / "CARD.md"
+    if not card.is_file():
+        return ""
+    for line in card.read_text(errors="replace").splitlines()[1:]:
+        if line.strip() and not line.startswith(("#", "|", "!")):
+            return line.strip()[:160]
+    return ""
+
+
+def _learned(path: Path) -> Callable[[], Controller]:
+    def load() -> Controller:
+        from saytap_eval.sim.controllers.policy import MLPPolicy
+
+        return MLPPolicy(path)
+
+    return load
+
+
+def _register_learned() -> None:
+    if not policy_dir().is_dir():
+        return
+    for weights in sorted(policy_dir().glob("*/policy.pt")):
+        name = weights.parent.name
+        REGISTRY.register(name, ControllerSpec(name, _learned(weights), _card_line(weights.parent), weights))
+    if (policy_dir() / DEFAULT_FILE).is_file():
+        try:
+            target = default_name()
+        except UsageError:
+            return  # named when the default is asked for, not when the names are listed
+        weights = policy_dir() / target / "policy.pt"
+        REGISTRY.register("default", ControllerSpec("default", _learned(weights), f"= {target}", weights))
+
+
+def get_controller(name: str) -> ControllerSpec:
+    """The controller registered as ``name``; an unknown name lists the registered ones (exit 2)."""
+    try:
+        return REGISTRY.get(name)
+    except KeyError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def names() -> list[str]:
+    return REGISTRY.names()
+
+
+_register_learned()
