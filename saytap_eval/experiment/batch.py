@@ -15,6 +15,7 @@ import numpy as np
 
 from saytap_eval.language.judge import trial_key
 from saytap_eval.language.template import Template
+from saytap_eval.runs.folder import write_series
 
 
 @contextmanager
@@ -68,7 +69,7 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
         desired[j, :, : res.steps] = res.desired
         realized[j, :, : res.steps] = res.realized
         keys.append(trial_key(records[i]["interface"], records[i]["command"], records[i]["trial"]))
-    np.savez_compressed(out / "sim_series.npz", keys=np.array(keys), vx=vx, desired=desired, realized=realized)
+    write_series(out, keys, vx, desired, realized)
     meta = policy.describe()
     for r in out_records:
         r["controller"] = {k: meta.get(k) for k in ("policy", "path", "iterations", "env_steps")}

@@ -5,9 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
-from saytap_eval.runs.folder import latest, read_summary, read_trials
+from saytap_eval.runs.folder import latest, read_series, read_summary, read_trials
 from saytap_eval.runs.summary import sim_columns
 
 
@@ -33,12 +31,7 @@ def load_run(path: Path) -> RunData:
     summary = read_summary(path)
     records = sorted((r.to_dict() for r in latest(read_trials(path)).values()),
                      key=lambda r: (r["interface"], r["command"], r["trial"]))
-    series = {}
-    npz = path / "sim_series.npz"
-    if npz.exists():
-        with np.load(npz) as z:
-            for j, k in enumerate(z["keys"]):
-                series[str(k)] = (z["vx"][j], z["desired"][j], z["realized"][j])
+    series = read_series(path)
     for r in records:  # the closed-loop result is nested in each record; the report reads it flat
         if r.get("sim"):
             r.setdefault("sim_row", dict(sim_columns(r["sim"]), sim_status=r["sim"].get("status")))

@@ -13,156 +13,33 @@ that is not a trial record, and a malformed ``config.json``/``summary.json``, is
 from __future__ import annotations
 
 import json
-import math
 import os
-from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from saytap_eval.errors import UsageError
-from saytap_eval.language.judge import trial_key
+from saytap_eval.runs.records import (
+    RAW_TEXT_CAP,
+    REASON_CAP,
+    SCHEMA_VERSION,
+    TOOL,
+    RunFolderError,
+    TrialRecord,
+    cap_reason,
+    cap_text,
+    clean,
+    dumps_line,
+    jsonable,
+    latest,
+)
 
-SCHEMA_VERSION = 1
-TOOL = "saytap-eval"
 RESPONSES = "responses.jsonl"
 TORN = "responses.torn.jsonl"
 CONFIG = "config.json"
 SUMMARY = "summary.json"
+SCORES = "scores.csv"
+PER_COMMAND = "per_command.csv"
+SERIES = "sim_series.npz"
 LOCK = ".lock"
-# A 4 x 26 pattern with prose is under 2 KiB; 64 KiB keeps any honest answer whole and stops a
-# runaway server from filling the disk and the report.
-RAW_TEXT_CAP = 64 * 1024
-REASON_CAP = 400
-
-
-class RunFolderError(UsageError, ValueError):
-    """A run folder (or a path given as one) that cannot be used; the message names file and line."""
-
-
-def cap_text(text: str | None, limit: int) -> tuple[str | None, bool]:
-    """``text`` cut to ``limit`` characters, and whether it was cut."""
-    if text is None or len(text) <= limit:
-        return text, False
-    return text[:limit], True
-
-
-def cap_reason(reason: str | None) -> str | None:
-    """A reason short enough to read (a 50 MB answer must not make a 7 MB reason)."""
-    if reason is None or len(reason) <= REASON_CAP:
-        return reason
-    return reason[:REASON_CAP] + f" ... [{len(reason) - REASON_CAP} more characters]"
-
-
-@dataclass(frozen=True)
-class TrialRecord:
-    """One trial: the request, the answer, its verdict and (after the closed loop) its rollout.
-
-    Attributes:
-        interface, command, trial: which trial (see :func:`trial_key`).
-        status: ``ok`` (the model answered) or ``error`` (the tool failed; retried by ``--resume``).
-        raw_text: the answer, at most RAW_TEXT_CAP characters; ``raw_truncated`` says it was cut.
-        finish_reason: the server's (``length`` means the answer hit ``max_tokens``).
-        verdict, reason: ``correct``/``incorrect``/``noanswer`` and why (None for errors).
-        sim: the closed-loop result (``ClosedLoopResult.as_dict()``), None when not executed.
-        controller: which controller executed it.
-        extra: further fields of the evaluation (``Evaluation.as_record()``) kept as they are, so the
-            judge can grow a field without a new schema.
-        schema_version: this layout's version (SCHEMA_VERSION).
-    """
-
-    interface: str
-    command: int
-    trial: int
-    status: str
-    model: str | None = None
-    provider: str | None = None
-    temperature: float | None = None
-    seed: int | None = None
-    prompt_version: str | None = None
-    request_key: str | None = None
-    error: str | None = None
-    raw_text: str | None = None
-    raw_truncated: bool = False
-    finish_reason: str | None = None
-    usage: dict = field(default_factory=dict)
-    latency_s: float | None = None
-    retries: int | None = None
-    replayed: bool | None = None
-    model_id: str | None = None
-    parse_status: str | None = None
-    template: list | None = None
-    velocity: float | None = None
-    verdict: str | None = None
-    reason: str | None = None
-    parsed: dict = field(default_factory=dict)
-    sim: dict | None = None
-    controller: dict | None = None
-    extra: dict = field(default_factory=dict)
-    schema_version: int = SCHEMA_VERSION
-
-    @property
-    def key(self) -> str:
-        return trial_key(self.interface, self.command, self.trial)
-
-    def to_dict(self) -> dict:
-        """The record as a plain dict (with its key as ``id``), the form the summaries consume."""
-        d = asdict(self)
-        return dict(d.pop("extra"), id=self.key, **d)
-
-    @classmethod
-    def build(cls, **values: Any) -> TrialRecord:
-        """A record from named values; names that are not fields go to ``extra``."""
-        names = {f.name for f in fields(cls)} - {"extra"}
-        extra = dict(values.pop("extra", None) or {})
-        extra.update({k: values.pop(k) for k in list(values) if k not in names})
-        return cls(extra=extra, **values)
-
-    @classmethod
-    def from_dict(cls, data: Any, where: str = "record") -> TrialRecord:
-        """Check and build a record; ``where`` (file:line) names it in the error."""
-        if not isinstance(data, dict):
-            raise RunFolderError(f"{where}: not a JSON object (found {type(data).__name__})")
-        version = data.get("schema_version", 0)  # 0: written before the schema was versioned
-        if not isinstance(version, int) or version > SCHEMA_VERSION:
-            raise RunFolderError(f"{where}: schema_version {version!r} is newer than this toolkit's "
-                                 f"({SCHEMA_VERSION}); upgrade saytap-eval to read it")
-        missing = [k for k in ("interface", "command", "trial", "status") if k not in data]
-        if missing:
-            raise RunFolderError(f"{where}: not a trial record (missing {', '.join(missing)})")
-        if not isinstance(data["interface"], str) or not all(
-                isinstance(data[k], int) and not isinstance(data[k], bool) for k in ("command", "trial")):
-            raise RunFolderError(f"{where}: interface must be a string and command/trial integers")
-        kept = {k: v for k, v in data.items() if k != "id"}
-        kept["schema_version"] = SCHEMA_VERSION
-        return cls.build(**kept)
-
-
-def _jsonable(obj: Any):
-    # numpy scalars and arrays reach here from the simulator's results
-    if hasattr(obj, "tolist"):
-        return obj.tolist()
-    if hasattr(obj, "item"):
-        return obj.item()
-    raise TypeError(f"{type(obj).__name__} is not JSON serializable")
-
-
-def _clean(obj: Any):
-    """NaN/inf become null so every file stays strict JSON."""
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    return obj
-
-
-def dumps_line(record: TrialRecord) -> str:
-    """One responses.jsonl line (with its newline)."""
-    body = json.loads(json.dumps(record.to_dict(), ensure_ascii=False, default=_jsonable))
-    return json.dumps(_clean(body), ensure_ascii=False, allow_nan=False) + "\n"
-
-
 class TrialLog:
     """Appends TrialRecords to ``responses.jsonl``, each line written whole and flushed at once."""
 
@@ -226,14 +103,6 @@ def read_trials(folder: Path, repair: bool = False, warn: Callable[[str], None] 
     return out
 
 
-def latest(records: Iterable[TrialRecord]) -> dict[str, TrialRecord]:
-    """The last record of every key (a resumed trial supersedes its failed attempt)."""
-    out: dict[str, TrialRecord] = {}
-    for r in records:
-        out[r.key] = r
-    return out
-
-
 def _atomic_write(path: Path, text: str) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(text, encoding="utf-8")
@@ -268,7 +137,7 @@ def _read_json_object(path: Path, what: str) -> dict:
 def write_config(folder: Path, meta: dict) -> None:
     """config.json: the run's identity (what ``--resume`` checks) and provenance."""
     body = dict(tool=TOOL, schema_version=SCHEMA_VERSION, **meta)
-    _atomic_write(Path(folder) / CONFIG, json.dumps(_clean(body), indent=2, default=_jsonable) + "\n")
+    _atomic_write(Path(folder) / CONFIG, json.dumps(clean(body), indent=2, default=jsonable) + "\n")
 
 
 def read_config(folder: Path) -> dict:
@@ -283,7 +152,7 @@ def read_config(folder: Path) -> dict:
 
 def write_summary(folder: Path, summary: dict) -> None:
     body = dict(summary, schema_version=SCHEMA_VERSION)
-    _atomic_write(Path(folder) / SUMMARY, json.dumps(_clean(body), indent=2, default=_jsonable) + "\n")
+    _atomic_write(Path(folder) / SUMMARY, json.dumps(clean(body), indent=2, default=jsonable) + "\n")
 
 
 def read_summary(folder: Path) -> dict:
@@ -292,6 +161,33 @@ def read_summary(folder: Path) -> dict:
     if not isinstance(summary.get("interfaces"), dict):
         raise RunFolderError(f"{path}:1: no 'interfaces' object: not a summary.json written by saytap-eval")
     return summary
+
+
+def write_tables(folder: Path, scores: Any, per_command: Any) -> None:
+    """The flat views for spreadsheets: ``scores.csv`` (one row per trial) and ``per_command.csv``."""
+    scores.to_csv(Path(folder) / SCORES, index=False)
+    per_command.to_csv(Path(folder) / PER_COMMAND, index=False)
+
+
+def write_series(folder: Path, keys: list[str], vx: Any, desired: Any, realized: Any) -> None:
+    """The closed loop's time series per trial key (forward velocity, desired and realized contacts)."""
+    import numpy as np
+
+    np.savez_compressed(Path(folder) / SERIES, keys=np.array(keys), vx=vx, desired=desired, realized=realized)
+
+
+def read_series(folder: Path) -> dict[str, tuple]:
+    """``trial key -> (vx, desired, realized)`` from ``sim_series.npz``; empty when the run has none."""
+    import numpy as np
+
+    path = Path(folder) / SERIES
+    if not path.exists():
+        return {}
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return {str(k): (z["vx"][j], z["desired"][j], z["realized"][j]) for j, k in enumerate(z["keys"])}
+    except (OSError, ValueError, KeyError) as exc:
+        raise RunFolderError(f"{path}: not a readable closed-loop series file ({type(exc).__name__}: {exc})") from None
 
 
 def is_run_folder(folder: Path) -> bool:
@@ -388,4 +284,6 @@ class RunLock:
 
 __all__ = ["SCHEMA_VERSION", "TrialRecord", "TrialLog", "RunFolderError", "RunLock", "read_trials",
            "latest", "write_trials", "write_config", "read_config", "write_summary", "read_summary",
-           "is_run_folder", "check_out_folder", "cap_text", "cap_reason"]
+           "is_run_folder", "check_out_folder", "cap_text", "cap_reason", "RAW_TEXT_CAP", "REASON_CAP", "dumps_line",
+           "write_tables", "write_series", "read_series", "RESPONSES", "CONFIG", "SUMMARY", "SCORES", "PER_COMMAND",
+           "SERIES"]

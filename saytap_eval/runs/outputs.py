@@ -1,14 +1,12 @@
-"""Write a run's tidy files (scores.csv, summary.json) and compare a summary with a baseline.
-
-summary.json and responses.jsonl are written through :mod:`saytap_eval.runs.folder`; the CSVs are flat views.
-"""
+"""A finished run's summary and tables (written through :mod:`saytap_eval.runs.folder`), and the
+comparison of a summary with a baseline."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from saytap_eval.language.interfaces import names as interface_names
-from saytap_eval.runs.folder import write_summary, write_trials
+from saytap_eval.runs.folder import write_summary, write_tables, write_trials
 from saytap_eval.runs.summary import per_command, scores_frame, summarize
 
 TOLERANCE = 1e-9
@@ -18,8 +16,7 @@ def write_outputs(out: Path, records: list[dict], provenance: dict) -> dict:
     order = {name: i for i, name in enumerate(interface_names())}
     records = sorted(records, key=lambda r: (order.get(r["interface"], 99), r["command"], r["trial"]))
     df = scores_frame(records)
-    df.to_csv(out / "scores.csv", index=False)
-    per_command(df).to_csv(out / "per_command.csv", index=False)
+    write_tables(out, df, per_command(df))
     summary = dict(summarize(df), provenance=provenance)
     if any(r.get("sim") for r in records):
         write_trials(out, records)  # the closed-loop results, nested in each trial record
