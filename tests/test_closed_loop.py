@@ -41,7 +41,7 @@ def test_run_dynamics_option_lists_and_rejects_bad_presets(tmp_path, capsys, mon
     assert main(["run", "--dynamics", "list", "--quiet"]) == 0
     assert "damped" in capsys.readouterr().out
     assert main(["run", "--dynamics", "icy", "--quiet", "--out", str(tmp_path / "a")]) == 2
-    assert "choose one of nominal" in capsys.readouterr().err
+    assert "registered: nominal, damped" in capsys.readouterr().err  # the registry lists the names
     monkeypatch.delenv("MENAGERIE_ROOT", raising=False)
     assert main(["run", "--dynamics", "menagerie", "--quiet", "--out", str(tmp_path / "b")]) == 2
     assert "MENAGERIE_ROOT" in capsys.readouterr().err

@@ -135,8 +135,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(dynamics_listing())
         return EXIT_OK
     cfg, options, output = config_from_args(args)
-    if check_dynamics(args.dynamics) is not None:
-        cfg = replace(cfg, sim_dynamics=args.dynamics)
+    cfg = replace(cfg, sim_dynamics=check_dynamics(args.dynamics).name)
     if args.policy is not None:
         cfg = replace(cfg, sim_policy=args.policy)
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))

@@ -40,7 +40,7 @@ def _progress_bar():
 
 
 def simulate_records(records: list[dict], out: Path, seconds: float, say=print, policy=None, seed: int = 0,
-                     dynamics: str | None = None) -> list[dict]:
+                     dynamics: str = "nominal") -> list[dict]:
     from saytap_eval.language.realized import realized_fields
     from saytap_eval.sim.controllers.policy import MLPPolicy
     from saytap_eval.sim.rollout import simulate
@@ -48,12 +48,12 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
     policy = policy or MLPPolicy()
     todo = [i for i, r in enumerate(records) if r.get("status") == "ok" and r.get("template")]
     say(f"closed loop: executing {len(todo)} templates for {seconds:g} s each with {policy.describe().get('policy')}"
-        f", dynamics {dynamics or 'nominal'}")
+        f", dynamics {dynamics}")
     templates = [Template.from_rows(records[i]["template"], records[i]["velocity"]) for i in todo]
-    # one batched rollout (dynamics: a preset name of sim/dynamics.py; None or nominal is the toolkit's model)
+    # one batched rollout (dynamics: a preset name of sim/dynamics.py, resolved there)
     with _progress_bar() as progress:
         results = simulate(templates, policy, seconds=seconds, seed=seed, progress=progress,
-                           dynamics=None if dynamics in (None, "nominal") else dynamics) if templates else []
+                           dynamics=dynamics) if templates else []
     steps = int(round(seconds * 50))
     vx = np.full((len(todo), steps), np.nan, dtype=np.float32)
     desired = np.zeros((len(todo), 4, steps), dtype=np.uint8)

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.errors import UsageError
+from saytap_eval.registry import Registry
 
 TRUNK = "trunk"
 
@@ -61,10 +62,11 @@ class Dynamics:
 
 
 NOMINAL = "nominal"
-"""The environment's own model: no preset object is applied (``check_dynamics`` returns None)."""
+"""The name of the toolkit's own model as trained (the default everywhere a preset is chosen)."""
 
-PRESETS: dict[str, Dynamics] = {p.name: p for p in (
-    Dynamics("nominal", "the toolkit's A1 as trained", "saytap_eval/sim/mjcf.py"),
+REGISTRY: Registry[Dynamics] = Registry("dynamics preset")
+for _p in (
+    Dynamics(NOMINAL, "the toolkit's A1 as trained", "saytap_eval/sim/mjcf.py"),
     Dynamics("damped", "passive joint damping 1 (hip abduction) / 2 (thigh, calf) N m s/rad",
              "MuJoCo Menagerie unitree_a1", joint_damping=(1.0, 2.0, 2.0)),
     Dynamics("slippery", "ground friction 0.4", "MuJoCo Playground Go1 joystick: floor friction U(0.4, 1.0)",
@@ -75,38 +77,42 @@ PRESETS: dict[str, Dynamics] = {p.name: p for p in (
              "legged_gym (max 1 m/s), MuJoCo Playground (every 1-3 s)", push=(0.5, 1.0), push_interval_s=(2.0, 3.0)),
     Dynamics("menagerie", "MuJoCo Menagerie's own A1 ($MENAGERIE_ROOT), adapted to the toolkit's sensors and servos",
              "MuJoCo Menagerie unitree_a1", model_source="menagerie"),
-)}
+):
+    REGISTRY.register(_p.name, _p)
 
 
 def preset_names() -> list[str]:
-    return list(PRESETS)
+    return REGISTRY.names()
 
 
 def get_preset(name: str) -> Dynamics:
     """The preset called ``name``; a KeyError lists the known names."""
-    try:
-        return PRESETS[name]
-    except KeyError:
-        raise KeyError(f"unknown dynamics preset {name!r}; choose one of {', '.join(PRESETS)}") from None
+    return REGISTRY.get(name)
+
+
+def resolve(dynamics: str | Dynamics | None) -> Dynamics:
+    """A preset name or a preset -> the preset; None is the nominal model. The one place a name
+    becomes a preset, so the simulator only ever sees :class:`Dynamics` objects."""
+    if dynamics is None:
+        return get_preset(NOMINAL)
+    return get_preset(dynamics) if isinstance(dynamics, str) else dynamics
 
 
 def dynamics_listing() -> str:
     lines = []
-    for name, p in PRESETS.items():
+    for name in preset_names():
+        p = get_preset(name)
         lines.append(f"{name:<10} {p.description}")
         lines.append(f"{'':<10} source: {p.source}")
     return "\n".join(lines)
 
 
-def check_dynamics(name: str) -> str:
-    """Validate a preset name (exit 2 with the known names otherwise); returns it, or None for nominal
-    (the environment's own model, so the nominal path needs no preset object)."""
-    if name == NOMINAL:
-        return None
+def check_dynamics(name: str) -> Dynamics:
+    """The preset called ``name`` (exit 2 with the known names otherwise), checked before any work."""
     try:
         preset = get_preset(name)
     except KeyError as exc:
-        raise UsageError(str(exc.args[0]) if exc.args else f"unknown dynamics preset {name!r}") from None
+        raise UsageError(str(exc)) from None
     if preset.model_source == "menagerie":
         # fail before minutes of sampling or simulating, not after
         root = os.environ.get("MENAGERIE_ROOT")
@@ -114,7 +120,7 @@ def check_dynamics(name: str) -> str:
             where = f"; {root}/unitree_a1/scene.xml does not exist" if root else ""
             raise UsageError(f"--dynamics {name} needs MENAGERIE_ROOT pointing at a folder with unitree_a1/ "
                              f"(a clone of github.com/google-deepmind/mujoco_menagerie){where}")
-    return name
+    return preset
 
 
 def set_gains(m, kp: float, kd: float, strength: float = 1.0, torque_limit: float | None = None):

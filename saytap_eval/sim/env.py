@@ -63,7 +63,7 @@ class A1Env:
     Args:
         cfg: the environment's configuration.
         fixed_templates: one template per robot (evaluation); None samples from ``cfg.distribution``.
-        dynamics: a named variant (dynamics.PRESETS) every robot runs on, for evaluation; None is the
+        dynamics: a preset (``dynamics.get_preset``) every robot runs on, for evaluation; None is the
             nominal model (or, with ``cfg.dynamics_randomization``, a random bank of variants).
     """
 
@@ -130,19 +130,19 @@ class A1Env:
         """
         cfg = self.cfg
         if not cfg.randomize:
-            variant = self.dynamics or dyn.PRESETS["nominal"]
+            variant = self.dynamics or dyn.get_preset(dyn.NOMINAL)
             return [dyn.apply(copy.copy(self.model), variant, cfg.kp, cfg.kd, TORQUE_LIMIT)], [variant]
         if not cfg.dynamics_randomization:
             b = max(1, cfg.gain_buckets)
             kps = cfg.kp + np.linspace(*cfg.kp_range, b)
             kds = cfg.kd + np.linspace(*cfg.kd_range, b)
-            nominal = dyn.PRESETS["nominal"]
+            nominal = dyn.get_preset(dyn.NOMINAL)
             models = [dyn.set_gains(copy.copy(self.model), kp, kd) for kp in kps for kd in kds]
             return models, [nominal] * len(models)
         r, g = cfg.randomization, np.random.default_rng([cfg.seed, 1])
         models, variants = [], []
         for k in range(r.bank):
-            v = dyn.PRESETS["nominal"] if k < round(r.nominal_share * r.bank) else dyn.draw(g, r)
+            v = dyn.get_preset(dyn.NOMINAL) if k < round(r.nominal_share * r.bank) else dyn.draw(g, r)
             kp, kd = cfg.kp + g.uniform(*cfg.kp_range), cfg.kd + g.uniform(*cfg.kd_range)
             models.append(dyn.apply(copy.copy(self.model), v, kp, kd, TORQUE_LIMIT))
             variants.append(v)

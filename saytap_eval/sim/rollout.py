@@ -19,6 +19,7 @@ import numpy as np
 
 from saytap_eval.language.constants import CONTROL_HZ, MENAGERIE_TO_SAYTAP, SAYTAP_FOOT_ORDER
 from saytap_eval.language.template import Template
+from saytap_eval.sim import dynamics as dyn
 from saytap_eval.sim import metrics as M
 from saytap_eval.sim.config import eval_config
 from saytap_eval.sim.controllers.base import Policy
@@ -81,23 +82,10 @@ def _feet(values) -> dict[str, float | None]:
     return {f: _num(v) for f, v in zip(_FEET, values)}
 
 
-def _make_env(cfg, templates: list[Template], dynamics):
+def _make_env(cfg, templates: list[Template], dynamics: dyn.Dynamics):
     from saytap_eval.sim.env import A1Env
 
-    if dynamics is None:
-        return A1Env(cfg, fixed_templates=templates)
     return A1Env(cfg, fixed_templates=templates, dynamics=dynamics)
-
-
-def resolve_dynamics(dynamics):
-    """A preset name, a preset, or None (the environment's nominal model) -> (preset or None, name)."""
-    if dynamics is None:
-        return None, "nominal"
-    if isinstance(dynamics, str):
-        from saytap_eval.sim.dynamics import get_preset
-
-        dynamics = get_preset(dynamics)
-    return dynamics, dynamics.name
 
 
 @contextlib.contextmanager
@@ -139,7 +127,7 @@ def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, se
 
 
 def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: int, dynamics, progress=None) -> dict:
-    preset, _ = resolve_dynamics(dynamics)
+    preset = dyn.resolve(dynamics)
     n, H = len(templates), int(round(seconds * CONTROL_HZ))
     env = _make_env(policy_eval_config(policy, n, seed), list(templates), preset)
     alive = np.ones(n, dtype=bool)
@@ -177,7 +165,7 @@ def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: in
             "status": status, "horizon": H}
 
 
-def measure(raw: dict, templates: list[Template], dynamics_name: str = "nominal") -> list[SimResult]:
+def measure(raw: dict, templates: list[Template], dynamics_name: str = dyn.NOMINAL) -> list[SimResult]:
     """Turn ``rollout``'s arrays into one ``SimResult`` per template (metrics in ``metrics.py``)."""
     d, r, steps, H = raw["desired"], raw["realized"], raw["steps"], raw["horizon"]
     valid = M.valid_mask(steps, H)
@@ -220,7 +208,7 @@ def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, s
         dynamics: a preset name or ``dynamics.Dynamics`` (None: the nominal model).
         progress: called as ``progress(done_steps, horizon)`` once per simulated second.
     """
-    preset, name = resolve_dynamics(dynamics)
+    preset = dyn.resolve(dynamics)
     if not templates:
         return []
-    return measure(rollout(templates, policy, seconds, seed, preset, progress), templates, name)
+    return measure(rollout(templates, policy, seconds, seed, preset, progress), templates, preset.name)

@@ -89,7 +89,7 @@ def test_the_scaling_maps_each_range_to_minus_one_one():
 
 
 def test_an_evaluation_preset_is_what_the_columns_show():
-    env = A1Env(replace(eval_config(2), privileged_critic=True), dynamics=dyn.PRESETS["payload"])
+    env = A1Env(replace(eval_config(2), privileged_critic=True), dynamics=dyn.get_preset("payload"))
     _, critic = env.observe()
     assert critic.shape == (2, 84)
     np.testing.assert_allclose(critic[:, col("dyn.payload_kg")], (2.0 - 1.0) / 2.0)  # +2 kg in -1..+3 kg

@@ -252,10 +252,10 @@ def _read_meta(folder: Path) -> dict:
 
 def available_presets() -> tuple[list[str], dict[str, str]]:
     """Preset names that can run here, and those that cannot with the reason."""
-    from saytap_eval.sim.dynamics import PRESETS
+    from saytap_eval.sim.dynamics import get_preset, preset_names
 
     run, skipped = [], {}
-    for name, p in PRESETS.items():
+    for name, p in ((n, get_preset(n)) for n in preset_names()):
         if p.model_source == "menagerie" and not os.environ.get("MENAGERIE_ROOT"):
             skipped[name] = "MENAGERIE_ROOT is not set"
         else:

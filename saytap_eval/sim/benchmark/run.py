@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import pandas as pd
 
+from saytap_eval.sim import dynamics as dyn
 from saytap_eval.sim.benchmark.suites import cases
 from saytap_eval.sim.controllers.base import Policy
-from saytap_eval.sim.rollout import resolve_dynamics, simulate
+from saytap_eval.sim.rollout import simulate
 
 GOAL_CONTACT, GOAL_VX = 0.9, 0.1
 DEFAULT_SEEDS = {"paper": 3, "wide": 1}
@@ -41,7 +42,7 @@ def run_suites(policy: Policy, suites=("paper", "wide"), seeds: int = 3, seconds
     A template's numbers do not depend on its batch (the initial-state noise and pushes are seeded per
     template), so batching the suites together only saves the per-step overhead of small batches.
     """
-    _, dyn_name = resolve_dynamics(dynamics)
+    dyn_name = dyn.resolve(dynamics).name
     per_suite = {s: cases(s, seeds) for s in suites}
     rows: dict[str, list] = {s: [] for s in suites}
     for seed in range(seeds):  # one batch per seed: the simulator seed sets the initial-state noise
