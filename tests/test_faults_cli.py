@@ -206,7 +206,7 @@ def test_a_broken_recording_line_is_named(tmp_path, bad):
     (["--plot", "fig.txt"], "use one of .png"),
 ])
 def test_simulate_refuses_bad_options_before_simulating(tmp_path, capsys, opts, needle, monkeypatch):
-    import saytap_eval.sim.rollout as ev
+    import saytap_eval.cli.sim as ev  # patched where the command looks it up
 
     monkeypatch.setattr(ev, "simulate", lambda *a, **k: pytest.fail("simulated before checking its options"))
     t = tmp_path / "t.txt"
@@ -218,7 +218,7 @@ def test_simulate_refuses_bad_options_before_simulating(tmp_path, capsys, opts, 
 def test_simulate_prints_the_result_when_the_plot_fails(tmp_path, capsys, monkeypatch):
     pytest.importorskip("mujoco")
     pytest.importorskip("torch")
-    import saytap_eval.report.figures as ev
+    import saytap_eval.cli.sim as ev  # patched where the command looks it up
 
     def broken(*a, **k):
         raise RuntimeError("no display")

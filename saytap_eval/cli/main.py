@@ -13,12 +13,22 @@ import sys
 from pathlib import Path
 
 from saytap_eval import __version__
+from saytap_eval.cli import report as report_cli
+from saytap_eval.cli import run as harness_cli
+from saytap_eval.cli import sim as sim_cli
+from saytap_eval.cli.options import EXIT_CODES_HELP
 from saytap_eval.errors import EXIT_FAIL, EXIT_OK, EXIT_TOOL, EXIT_USAGE, ToolError, UsageError
+from saytap_eval.harness.providers import REGISTRY as PROVIDERS
+from saytap_eval.language.checkers.base import REGISTRY as CHECKERS
+from saytap_eval.language.commands import all_commands, get_command
+from saytap_eval.language.interfaces import names
+from saytap_eval.language.interfaces.base import REGISTRY as INTERFACES
+from saytap_eval.language.judge import derive_seed, evaluate
+from saytap_eval.language.prompts import render
+from saytap_eval.registry import PluginError
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    from saytap_eval.language.commands import get_command
-    from saytap_eval.language.judge import derive_seed, evaluate
 
     try:
         command = get_command(args.command)
@@ -52,8 +62,6 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_prompt(args: argparse.Namespace) -> int:
-    from saytap_eval.language.commands import get_command
-    from saytap_eval.language.prompts import render
 
     try:
         command = get_command(args.command)
@@ -64,7 +72,6 @@ def _cmd_prompt(args: argparse.Namespace) -> int:
 
 
 def _cmd_commands(args: argparse.Namespace) -> int:
-    from saytap_eval.language.commands import all_commands
 
     for c in all_commands():
         params = ", ".join(f"{k}={v}" for k, v in c.params.items())
@@ -73,9 +80,6 @@ def _cmd_commands(args: argparse.Namespace) -> int:
 
 
 def _cmd_interfaces(args: argparse.Namespace) -> int:
-    from saytap_eval.harness.providers import REGISTRY as PROVIDERS
-    from saytap_eval.language.checkers.base import REGISTRY as CHECKERS
-    from saytap_eval.language.interfaces.base import REGISTRY as INTERFACES
 
     for n in INTERFACES.names():
         iface = INTERFACES.get(n)
@@ -89,8 +93,6 @@ def _cmd_interfaces(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from saytap_eval.cli.options import EXIT_CODES_HELP
-    from saytap_eval.language.interfaces import names
 
     # plain text for the terminal: the docstring's reST markup would show as ``...``
     p = argparse.ArgumentParser(prog="saytap-eval", description="Evaluate language-to-gait interfaces the way "
@@ -115,9 +117,6 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("interfaces", help="list the registered interfaces").set_defaults(fn=_cmd_interfaces)
 
     # The heavier sub-commands register their own options; their modules import nothing back from here.
-    from saytap_eval.cli import report as report_cli
-    from saytap_eval.cli import run as harness_cli
-    from saytap_eval.cli import sim as sim_cli
 
     for mod in (harness_cli, sim_cli, report_cli):
         mod.add_subcommand(sub)
@@ -125,7 +124,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from saytap_eval.registry import PluginError
 
     try:
         parser = build_parser()

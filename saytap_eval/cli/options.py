@@ -14,6 +14,7 @@ from typing import Any
 
 from saytap_eval.errors import UsageError, check_url, number
 from saytap_eval.harness.providers import MAX_TIMEOUT_S
+from saytap_eval.runs.folder import check_out_folder, read_config
 
 # Caps: beyond them an option is a typo, not an experiment (a 1e8 s rollout would exhaust memory).
 MAX_SIM_SECONDS = 600.0
@@ -87,7 +88,6 @@ def check_output_file(path: str | None, flag: str, suffixes: tuple[str, ...] = (
 
 def check_run_args(args: argparse.Namespace) -> None:
     """Every numeric option and path of ``run``, before sampling (raises UsageError)."""
-    from saytap_eval.runs.folder import check_out_folder
 
     number(args.temperature, "--temperature", 0, 2)
     number(args.max_tokens, "--max-tokens", 1, MAX_TOKENS, integer=True)
@@ -135,7 +135,6 @@ def resume_args(args: argparse.Namespace, defaults: dict[str, Any]) -> argparse.
     An option given on the command line is kept, so a different value is then refused by the
     identity check with a message naming it. ``defaults`` are the parser's defaults.
     """
-    from saytap_eval.runs.folder import check_out_folder, read_config
 
     folder = Path(args.resume)
     check_out_folder(folder, resume=True)

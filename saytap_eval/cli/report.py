@@ -6,6 +6,9 @@ import argparse
 from pathlib import Path
 
 from saytap_eval.errors import EXIT_OK, UsageError
+from saytap_eval.report import write_report
+from saytap_eval.report.load import load_run
+from saytap_eval.runs.summary import format_paired, load_prices, report_tables
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
@@ -18,12 +21,10 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from saytap_eval.report import write_report
 
     for r in args.runs:
         if not (Path(r) / "summary.json").exists():
             raise UsageError(f"{r} is not a finished run folder (no summary.json)")
-    from saytap_eval.runs.summary import format_paired, load_prices, report_tables
 
     try:
         prices = load_prices(args.prices) if args.prices else None
@@ -31,7 +32,6 @@ def cmd_report(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     page = write_report([Path(r) for r in args.runs], Path(args.out) if args.out else None, prices=prices)
     if len(args.runs) == 2:  # the paired comparison on the terminal as well
-        from saytap_eval.report.load import load_run
 
         runs = [load_run(Path(r)) for r in args.runs]
         print(format_paired(report_tables([(r.label, r.records, r.summary) for r in runs])["paired"]))

@@ -10,13 +10,19 @@ import sys
 from dataclasses import fields, replace
 from pathlib import Path
 
+from saytap_eval.cli.options import EXIT_CODES_HELP, check_run_args, resume_args
 from saytap_eval.errors import EXIT_FAIL, EXIT_OK, UsageError
+from saytap_eval.experiment.runner import OutputOptions, run_answer_formats, run_experiment
+from saytap_eval.harness.providers import get_spec, names
 from saytap_eval.harness.recordings import REPLAY_FIX as RERECORD_HINT  # re-exported: the regression test names it
+from saytap_eval.harness.recordings import recorded_interfaces, recording_sets
+from saytap_eval.language.commands import select
+from saytap_eval.language.interfaces import names as interface_names
+from saytap_eval.runs.config import RunConfig
+from saytap_eval.sim.dynamics import check_dynamics, dynamics_listing
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
-    from saytap_eval.cli.options import EXIT_CODES_HELP
-    from saytap_eval.harness.providers import get_spec, names
 
     p = sub.add_parser("run", help="run the experiment (replays the shipped recordings when no --model is given)",
                        epilog=EXIT_CODES_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -63,11 +69,6 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
 
 def config_from_args(args: argparse.Namespace):
     """The run's config, its provider's options and the output options, from parsed arguments."""
-    from saytap_eval.experiment.runner import OutputOptions
-    from saytap_eval.harness.providers import get_spec, names
-    from saytap_eval.language.commands import select
-    from saytap_eval.language.interfaces import names as interface_names
-    from saytap_eval.runs.config import RunConfig
 
     interfaces = interface_names() if args.interface == "all" else [s.strip() for s in args.interface.split(",")]
     formats = {"free": (False,), "structured": (True,), "both": (False, True)}[args.answer_format]
@@ -107,7 +108,6 @@ def _recorded(interfaces: list[str], set_name: str | None, formats: tuple[bool, 
     """``--interface all`` in a replay: the registered interfaces the recording set has answers for
     in every asked format (free, ``--structured`` or both; a new interface has none until someone
     records it); the others are named on stderr."""
-    from saytap_eval.harness.recordings import recorded_interfaces
 
     found = recorded_interfaces(set_name)
     if found is None:
@@ -124,9 +124,6 @@ def _recorded(interfaces: list[str], set_name: str | None, formats: tuple[bool, 
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from saytap_eval.cli.options import check_run_args, resume_args
-    from saytap_eval.experiment.runner import run_experiment
-    from saytap_eval.sim.dynamics import check_dynamics, dynamics_listing
 
     if args.resume:  # the run's own options, unless given again (then they must match)
         args = resume_args(args, args.run_defaults)
@@ -141,7 +138,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     progress = None if args.quiet else _progress_bar()
     if args.answer_format == "both":
-        from saytap_eval.experiment.runner import run_answer_formats
 
         run_answer_formats(cfg, options=options, output=output, say=say, progress=progress)
         return EXIT_OK
@@ -156,7 +152,6 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_recordings(args: argparse.Namespace) -> int:
     import json
 
-    from saytap_eval.harness.recordings import recording_sets
 
     for s in recording_sets():
         try:

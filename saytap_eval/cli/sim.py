@@ -7,10 +7,23 @@ import json
 import sys
 from pathlib import Path
 
-from saytap_eval.errors import EXIT_FAIL, EXIT_OK, UsageError
+from saytap_eval.cli.options import MAX_SIM_SECONDS, PLOT_SUFFIXES, check_output_file
+from saytap_eval.errors import EXIT_FAIL, EXIT_OK, UsageError, number, require
+from saytap_eval.language.commands import get_command
 from saytap_eval.language.constants import WINDOW
+from saytap_eval.language.interfaces import names
+from saytap_eval.language.interfaces.ours import parse
+from saytap_eval.language.judge import evaluate
+from saytap_eval.language.template import Template, TemplateError
+from saytap_eval.report.figures import plot
+from saytap_eval.sim.benchmark.run import DEFAULT_SEEDS, benchmark_tables, run_benchmark
+from saytap_eval.sim.config import PPOConfig, RewardScales, default_config
+from saytap_eval.sim.controllers.policy import MLPPolicy
 from saytap_eval.sim.dynamics import NOMINAL, check_dynamics, dynamics_listing
 from saytap_eval.sim.obs import MAX_LOOK_AHEAD
+from saytap_eval.sim.rollout import simulate
+from saytap_eval.sim.train.ablation import PARSERS
+from saytap_eval.sim.train.ppo import train
 
 
 def add_dynamics_option(p: argparse.ArgumentParser) -> None:
@@ -20,7 +33,6 @@ def add_dynamics_option(p: argparse.ArgumentParser) -> None:
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
-    from saytap_eval.language.interfaces import names
 
     p = sub.add_parser("simulate", help="run answers or templates closed-loop with the shipped controller")
     src = p.add_mutually_exclusive_group()
@@ -85,8 +97,6 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
 
 
 def read_template(path: Path, velocity: float | None):
-    from saytap_eval.language.interfaces.ours import parse
-    from saytap_eval.language.template import Template, TemplateError
 
     text = path.read_text(errors="replace")
     parsed = parse(text)
@@ -100,9 +110,6 @@ def read_template(path: Path, velocity: float | None):
 
 
 def read_answer(path: Path, interface: str, velocity: float | None, seed: int):
-    from saytap_eval.language.commands import get_command
-    from saytap_eval.language.judge import evaluate
-    from saytap_eval.language.template import Template
 
     # the command only matters to the checker's verdict, not to reading the template
     ev = evaluate(interface, get_command(1), path.read_text(errors="replace"), seed=seed)
@@ -129,7 +136,6 @@ def expand_paths(items: list[str]) -> list[Path]:
 
 
 def load_policy(path: str | None):
-    from saytap_eval.sim.controllers.policy import MLPPolicy
 
     try:
         return MLPPolicy(path)
@@ -143,8 +149,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         return EXIT_OK
     if not (args.template or args.response_file):
         raise UsageError("give --template or --response-file (files or folders), or --dynamics list")
-    from saytap_eval.cli.options import MAX_SIM_SECONDS, PLOT_SUFFIXES, check_output_file
-    from saytap_eval.errors import number
 
     number(args.seconds, "--seconds", 0, MAX_SIM_SECONDS, lo_open=True)  # nan or 1e8: exit 2, not MemoryError
     check_output_file(args.plot, "--plot", PLOT_SUFFIXES)  # before minutes of simulation, not after
@@ -156,8 +160,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         templates = [read_template(p, args.velocity) for p in paths]
     else:
         templates = [read_answer(p, args.interface, args.velocity, args.seed) for p in paths]
-    from saytap_eval.report.figures import plot
-    from saytap_eval.sim.rollout import simulate
 
     policy = load_policy(args.policy)
     try:
@@ -211,12 +213,8 @@ def _one_line(path: Path, t, res) -> str:
 def cmd_train(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
-    from saytap_eval.errors import require
-    from saytap_eval.sim.config import PPOConfig, default_config
-    from saytap_eval.sim.train.ppo import train
 
     require("rsl_rl", "train", "saytap-eval train")  # one line naming the extra, before any simulation
-    from saytap_eval.errors import number
 
     number(args.envs, "--envs", 1, 65536, integer=True)
     number(args.iterations, "--iterations", 1, 10**7, integer=True)
@@ -246,9 +244,6 @@ def ablation_options(args: argparse.Namespace) -> dict:
     """
     from dataclasses import replace
 
-    from saytap_eval.errors import number
-    from saytap_eval.sim.config import RewardScales
-    from saytap_eval.sim.train.ablation import PARSERS
 
     out: dict = {}
     if args.look_ahead is not None:
@@ -288,14 +283,11 @@ def ablation_options(args: argparse.Namespace) -> dict:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from saytap_eval.sim.benchmark.run import DEFAULT_SEEDS, benchmark_tables, run_benchmark
 
     if args.dynamics == "list":
         print(dynamics_listing())
         return EXIT_OK
     dynamics = check_dynamics(args.dynamics)
-    from saytap_eval.cli.options import MAX_SIM_SECONDS
-    from saytap_eval.errors import number
 
     seeds = DEFAULT_SEEDS[args.suite] if args.seeds is None else args.seeds
     number(seeds, "--seeds", 1, 100, integer=True)

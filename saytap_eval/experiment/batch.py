@@ -14,8 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.language.judge import trial_key
+from saytap_eval.language.realized import realized_fields
 from saytap_eval.language.template import Template
 from saytap_eval.runs.folder import write_series
+from saytap_eval.sim.controllers.policy import MLPPolicy
+from saytap_eval.sim.rollout import simulate
 
 
 @contextmanager
@@ -41,9 +44,6 @@ def _progress_bar():
 
 def simulate_records(records: list[dict], out: Path, seconds: float, say=print, policy=None, seed: int = 0,
                      dynamics: str = "nominal") -> list[dict]:
-    from saytap_eval.language.realized import realized_fields
-    from saytap_eval.sim.controllers.policy import MLPPolicy
-    from saytap_eval.sim.rollout import simulate
 
     policy = policy or MLPPolicy()
     todo = [i for i, r in enumerate(records) if r.get("status") == "ok" and r.get("template")]

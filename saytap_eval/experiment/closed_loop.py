@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from saytap_eval.experiment.batch import simulate_records
 from saytap_eval.paths import policy_dir
 from saytap_eval.sim.controllers.default import DEFAULT_FILE
 
@@ -23,6 +24,5 @@ def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print, d
     if policy is None and not (policy_dir() / DEFAULT_FILE).exists():
         say("closed loop skipped: no trained controller in policy/")
         return records
-    from saytap_eval.experiment.batch import simulate_records
 
     return simulate_records(records, out, seconds, say=say, dynamics=dynamics, policy=policy)

@@ -23,9 +23,21 @@ from pathlib import Path
 from typing import Any, Callable
 
 from saytap_eval.errors import ToolError, UsageError
+from saytap_eval.experiment.closed_loop import add_closed_loop
 from saytap_eval.harness.providers import FatalProviderError, Provider, get_spec
 from saytap_eval.harness.providers import names as provider_names
+from saytap_eval.harness.recordings import RecordingWriter, find_set
+from saytap_eval.harness.run import default_out, sample_all
+from saytap_eval.language.commands import get_command
+from saytap_eval.language.interfaces import names as interface_names
+from saytap_eval.paths import recordings_dir
+from saytap_eval.report import write_report
+from saytap_eval.report.load import load_run as _load
 from saytap_eval.runs.config import RunConfig
+from saytap_eval.runs.folder import read_config
+from saytap_eval.runs.outputs import baseline_body, compare_baseline, write_outputs
+from saytap_eval.runs.summary import format_table
+from saytap_eval.sim.controllers.policy import MLPPolicy
 
 
 @dataclass(frozen=True)
@@ -76,8 +88,6 @@ def check_config(cfg: RunConfig) -> None:
     Raises:
         UsageError: unknown interface, command or provider; a model name missing; bad counts.
     """
-    from saytap_eval.language.commands import get_command
-    from saytap_eval.language.interfaces import names as interface_names
 
     unknown = [i for i in cfg.interfaces if i not in interface_names()]
     if unknown or not cfg.interfaces:
@@ -151,7 +161,6 @@ def _read_baseline(path: Path) -> dict:
 def _say_start(cfg: RunConfig, opts: Any, say: Callable[..., None]) -> None:
     spec = get_spec(cfg.provider)
     if not spec.live:
-        from saytap_eval.harness.recordings import find_set
 
         try:
             name = find_set(cfg.model_name or None).name
@@ -186,7 +195,6 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
         ToolError: the provider or the closed loop cannot go on; answers received are kept.
         KeyboardInterrupt: finished trials are kept and the run can be resumed.
     """
-    from saytap_eval.harness.run import default_out, sample_all
 
     cfg = config or RunConfig()
     output = output or OutputOptions()
@@ -199,7 +207,6 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
     if cfg.simulate:
         _check_closed_loop()
         if cfg.sim_policy is not None:
-            from saytap_eval.sim.controllers.policy import MLPPolicy
 
             # loaded once, before sampling: missing or unreadable weights stop the run here (exit 2)
             try:
@@ -218,8 +225,6 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
     recorder = None
     try:
         if cfg.record:
-            from saytap_eval.harness.recordings import RecordingWriter
-            from saytap_eval.paths import recordings_dir
 
             desc = provider.describe()
             recorder = RecordingWriter(recordings_dir() / str(desc.get("model", cfg.model)).replace("/", "_"),
@@ -242,13 +247,9 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
 
 def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOptions, baseline: dict | None,
             say: Callable[..., None], controller=None) -> ExperimentResult:
-    from saytap_eval.runs.folder import read_config
-    from saytap_eval.runs.outputs import baseline_body, compare_baseline, write_outputs
-    from saytap_eval.runs.summary import format_table
 
     provenance = read_config(out)
     if cfg.simulate:
-        from saytap_eval.experiment.closed_loop import add_closed_loop
 
         records = add_closed_loop(records, out, cfg.sim_seconds, say=say, dynamics=cfg.sim_dynamics,
                                   policy=controller)
@@ -257,7 +258,6 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
     say(f"results: {out}")
     report = None
     if output.report:
-        from saytap_eval.report import write_report
 
         report = write_report([out], Path(output.report_out) if output.report_out else None)
         say(f"report: {report}")
@@ -292,7 +292,6 @@ def run_answer_formats(config: RunConfig | None = None, *, options: Any = None, 
         UsageError: ``resume`` or a baseline was asked for (resume each run folder on its own, and
             compare each with its own baseline), or the configuration cannot run.
     """
-    from saytap_eval.harness.run import default_out
 
     cfg = config or RunConfig()
     output = output or OutputOptions()
@@ -311,7 +310,6 @@ def run_answer_formats(config: RunConfig | None = None, *, options: Any = None, 
                                 output=replace(output, out=structured_sibling(base), report=False))
     report = None
     if output.report:
-        from saytap_eval.report import write_report
 
         report = write_report([free.out, structured.out], Path(output.report_out) if output.report_out else None)
         (say or (lambda *a: None))(f"report: {report}")
@@ -324,7 +322,6 @@ def load_run(path: str | Path):
     Raises:
         UsageError: ``path`` is not a finished run folder.
     """
-    from saytap_eval.report.load import load_run as _load
 
     try:
         return _load(Path(path))

@@ -19,6 +19,7 @@ import httpx
 
 from saytap_eval.harness.base import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
 from saytap_eval.harness.redact import mask, redact
+from saytap_eval.language.structured import wire_format
 
 RETRYABLE = {408, 409, 425, 429, 500, 502, 503, 504}
 DEFAULT_TIMEOUT_S = 60.0
@@ -130,7 +131,6 @@ class OpenAIProvider(Provider):
         body = dict(self.extra_body)
         body.update(request.canonical(), model=self.model, seed=request.seed, n=1)
         if body.get("response_format") is not None:  # the JSON schema in the form this server takes
-            from saytap_eval.language.structured import wire_format
 
             body["response_format"] = wire_format(dict(body["response_format"]), self.response_format_style)
         start = time.monotonic()

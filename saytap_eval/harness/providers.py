@@ -15,6 +15,9 @@ from typing import Any, Callable
 
 from saytap_eval.errors import UsageError, check_url, number
 from saytap_eval.harness.base import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
+from saytap_eval.harness.local import LocalProvider
+from saytap_eval.harness.openai_provider import OpenAIProvider
+from saytap_eval.harness.recordings import ReplayProvider
 from saytap_eval.registry import Registry
 
 __all__ = ["ChatRequest", "Completion", "FatalProviderError", "Provider", "ProviderError", "ProviderSpec",
@@ -155,20 +158,17 @@ def option_flags() -> dict[str, tuple[str, str, Any]]:
 
 
 def _make_openai(model: str, opts: OpenAIOptions) -> Provider:
-    from saytap_eval.harness.openai_provider import OpenAIProvider
 
     return OpenAIProvider(model, base_url=opts.base_url, api_key_env=openai_key_env(opts.base_url, opts.api_key_env),
                           timeout_s=float(opts.timeout))
 
 
 def _make_local(model: str, opts: LocalOptions) -> Provider:
-    from saytap_eval.harness.local import LocalProvider
 
     return LocalProvider(opts.gguf, log_path=Path(opts.log_path), server=opts.server)
 
 
 def _make_replay(name: str, opts: ReplayOptions) -> Provider:
-    from saytap_eval.harness.recordings import ReplayProvider
 
     return ReplayProvider(name or None)
 

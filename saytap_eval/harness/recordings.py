@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from saytap_eval.harness.base import ChatRequest, Completion, FatalProviderError, Provider
+from saytap_eval.language.prompts import version
 from saytap_eval.paths import recordings_dir, shipped_recordings_dir
 
 MANIFEST_NOTE = "Genuine model outputs captured by saytap-eval run --record. Do not edit by hand."
@@ -204,7 +205,6 @@ class ReplayProvider(Provider):
     def complete(self, request: ChatRequest) -> Completion:
         rec = self._answers.get(request.key())
         if rec is None:
-            from saytap_eval.harness.recordings import replay_miss_message
 
             meta = request.metadata or {}
             old = self._by_trial.get((meta.get("interface"), meta.get("command"), meta.get("trial"),
@@ -228,7 +228,6 @@ REPLAY_FIX = ("If the change is intended: re-record with `saytap-eval run --reco
 
 def replay_miss_message(request: Any, recorded: dict | None, folder: Path) -> str:
     """Why a request has no recorded answer: which trial, and what differs from the recording."""
-    from saytap_eval.language.prompts import version
 
     meta = request.metadata or {}
     which = (f"{meta.get('interface')} command {meta.get('command')} trial {meta.get('trial')}"

@@ -28,9 +28,12 @@ from saytap_eval.harness.providers import ChatRequest, Completion, FatalProvider
 from saytap_eval.harness.recordings import RecordingWriter
 from saytap_eval.harness.redact import mask, redact, secrets_from_env
 from saytap_eval.language.commands import get_command
+from saytap_eval.language.interfaces import get_interface
 from saytap_eval.language.judge import derive_seed, evaluate, judge_version, trial_key
 from saytap_eval.language.prompts import render, version
-from saytap_eval.runs.config import RunConfig
+from saytap_eval.language.structured import response_format
+from saytap_eval.paths import results_dir
+from saytap_eval.runs.config import RunConfig, option_dests
 from saytap_eval.runs.folder import (
     RAW_TEXT_CAP,
     RunFolderError,
@@ -151,8 +154,6 @@ def _request(cfg: RunConfig, job: Job) -> ChatRequest:
 
 
 def _response_format(interface: str) -> dict | None:
-    from saytap_eval.language.interfaces import get_interface
-    from saytap_eval.language.structured import response_format
 
     return response_format(get_interface(interface))
 
@@ -226,7 +227,6 @@ def sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool = Fal
     with RunLock(out):
         done = prepare_out(cfg, out, resume, warn)  # again under the lock: another process may have won
         if not resume:
-            from saytap_eval.runs.config import option_dests
 
             write_config(out, {"identity": run_identity(cfg), "provider": provider.describe(),
                                "provider_options": option_dests(options) if options is not None else {},
@@ -309,7 +309,6 @@ def _recent(out: Path, n: int) -> list[TrialRecord]:
 
 
 def default_out() -> Path:
-    from saytap_eval.paths import results_dir
 
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     return results_dir() / f"run-{stamp}-{int(time.time() * 1000) % 1000:03d}"

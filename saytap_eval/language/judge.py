@@ -11,12 +11,14 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
+from saytap_eval.language import checkers
 from saytap_eval.language.checkers import run_checker
 from saytap_eval.language.checkers.base import NOANSWER, Verdict
 from saytap_eval.language.commands import Command
 from saytap_eval.language.interfaces import get_interface
 from saytap_eval.language.structured import read_answer
 from saytap_eval.language.template import Template, TemplateError
+from saytap_eval.paths import prompts_dir
 
 
 @dataclass(frozen=True)
@@ -83,8 +85,6 @@ def evaluate(interface: str, command: Command, text: str, seed: int = 0) -> Eval
 def judge_sources() -> list[Path]:
     """Every file a verdict depends on: the language core's sources (``checkers/`` included, wherever
     it is installed) and the prompt templates, in a stable order."""
-    from saytap_eval.language import checkers
-    from saytap_eval.paths import prompts_dir
 
     core = Path(__file__).resolve().parent
     roots = [core, Path(checkers.__file__).resolve().parent]

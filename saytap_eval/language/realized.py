@@ -46,6 +46,7 @@ import numpy as np
 
 from saytap_eval.language.checkers import run_checker
 from saytap_eval.language.checkers.base import INCORRECT, Verdict
+from saytap_eval.language.checkers.gaits import GAIT_RULES, gait_reason
 from saytap_eval.language.commands import Command, get_command
 from saytap_eval.language.constants import CONTROL_HZ, SAYTAP_FOOT_ORDER, VELOCITIES
 from saytap_eval.language.template import Template
@@ -189,7 +190,6 @@ def gait_family(t: Template) -> str:
     A gait passes the gait checker's own rules (``checkers/gaits.py``); a pattern that does not is
     named after the gait whose two pairs move together most (``near-trot, pairs in phase 85%``).
     """
-    from saytap_eval.language.checkers.gaits import GAIT_RULES, gait_reason
 
     p = t.pattern
     moving = [f for j, f in enumerate(SAYTAP_FOOT_ORDER) if p[j].min() != p[j].max()]

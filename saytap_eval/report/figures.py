@@ -10,6 +10,7 @@ import numpy as np
 from saytap_eval.language import paper
 from saytap_eval.language.commands import all_commands
 from saytap_eval.language.constants import CONTROL_HZ, SAYTAP_FOOT_ORDER
+from saytap_eval.language.interfaces import names
 from saytap_eval.report.load import RunData
 
 PALETTE = ("#2b6cb0", "#dd6b20", "#38a169", "#805ad5", "#d53f8c", "#319795", "#b7791f", "#4a5568")
@@ -20,7 +21,6 @@ class _RegistryColours(Mapping):
     interface is named here and a plugin gets a colour of its own."""
 
     def __getitem__(self, iface: str) -> str:
-        from saytap_eval.language.interfaces import names
 
         order = names()
         if iface not in order:
@@ -28,12 +28,10 @@ class _RegistryColours(Mapping):
         return PALETTE[order.index(iface) % len(PALETTE)]
 
     def __iter__(self):
-        from saytap_eval.language.interfaces import names
 
         return iter(names())
 
     def __len__(self) -> int:
-        from saytap_eval.language.interfaces import names
 
         return len(names())
 

@@ -12,9 +12,11 @@ from saytap_eval import __version__
 from saytap_eval.language import paper
 from saytap_eval.language.commands import all_commands, get_command
 from saytap_eval.language.judge import trial_key
+from saytap_eval.language.realized import describe_fields
 from saytap_eval.paths import report_template, reports_dir
 from saytap_eval.report import figures
 from saytap_eval.report.load import RunData, load_run
+from saytap_eval.runs.summary import report_tables
 
 SIM_EXAMPLES = (10, 6, 20)  # the prompt's three examples as commands: trot slowly, bound in place, pace backward fast
 _TEMPLATE = report_template()
@@ -37,7 +39,6 @@ def _closed_loop_rows(run: RunData) -> list[dict]:
 
 def _extended_rows(run: RunData) -> list[dict]:
     """Per executed-or-not trial of the extended commands: the paper's observed motion beside what the robot did."""
-    from saytap_eval.language.realized import describe_fields
 
     ran = any(r.get("sim") for r in run.records)
     rows = []
@@ -97,7 +98,6 @@ def write_report(run_dirs: list[Path], out: Path | None = None, prices: dict | N
                          "closed_loop": _closed_loop_rows(run), "provenance": _provenance(run),
                          "extended": _extended_rows(run)})
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
-    from saytap_eval.runs.summary import report_tables  # pass^k, answer forms, tokens, cost, paired test (issue 12)
 
     language = report_tables([(run.label, run.records, run.summary) for run in runs], prices)
     html = env.from_string(_TEMPLATE.read_text()).render(

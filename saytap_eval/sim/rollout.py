@@ -23,6 +23,7 @@ from saytap_eval.sim import dynamics as dyn
 from saytap_eval.sim import metrics as M
 from saytap_eval.sim.config import eval_config
 from saytap_eval.sim.controllers.base import Policy
+from saytap_eval.sim.env import A1Env
 from saytap_eval.sim.obs import PAPER
 
 TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)  # realized/desired contacts leave the simulator here
@@ -83,7 +84,6 @@ def _feet(values) -> dict[str, float | None]:
 
 
 def _make_env(cfg, templates: list[Template], dynamics: dyn.Dynamics):
-    from saytap_eval.sim.env import A1Env
 
     return A1Env(cfg, fixed_templates=templates, dynamics=dynamics)
 

@@ -33,7 +33,7 @@ def test_train_ablation_flags_are_checked_before_any_work(argv, capsys, tmp_path
 
 def test_train_flags_reach_the_environment_config(monkeypatch, tmp_path):
     pytest.importorskip("rsl_rl")
-    import saytap_eval.sim.train.ppo as train_mod
+    import saytap_eval.cli.sim as train_mod  # patched where the command looks it up
     from saytap_eval.cli.main import main
 
     seen = {}

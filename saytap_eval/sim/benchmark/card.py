@@ -22,6 +22,22 @@ from pathlib import Path
 
 import pandas as pd
 
+from saytap_eval.sim.benchmark.goals import all_goals
+from saytap_eval.sim.benchmark.goals import markdown as goals_markdown
+from saytap_eval.sim.benchmark.run import (
+    GOAL_CONTACT,
+    GOAL_VX,
+    _table,
+    _total,
+    benchmark_tables,
+    run_suites,
+    summary_row,
+)
+from saytap_eval.sim.config import MACHINE_FIELDS, PPOConfig, default_config
+from saytap_eval.sim.controllers.policy import MLPPolicy
+from saytap_eval.sim.dynamics import get_preset, preset_names
+from saytap_eval.sim.obs import ObsOptions
+
 SUITE_ORDER = ("paper", "wide")
 
 
@@ -87,7 +103,6 @@ def _changes_section(meta: dict) -> str:
     """What this controller's training changed from the paper's configuration (read from its metadata)."""
     from dataclasses import asdict
 
-    from saytap_eval.sim.config import MACHINE_FIELDS, PPOConfig, default_config
 
     def differ(a, b) -> bool:
         return json.dumps(a, sort_keys=True) != json.dumps(b, sort_keys=True)
@@ -132,7 +147,6 @@ def _ablation_section(folder: Path) -> str:
 
 def _comparison(frames: dict[tuple[str, str], pd.DataFrame], other: Path) -> str:
     """This controller beside another one's ``benchmark_summary.csv`` (the measured effect of the changes)."""
-    from saytap_eval.sim.benchmark.run import summary_row
 
     path = Path(other) / "benchmark_summary.csv"
     if not path.exists():
@@ -152,7 +166,6 @@ def _comparison(frames: dict[tuple[str, str], pd.DataFrame], other: Path) -> str
 
 
 def _overview(frames: dict[tuple[str, str], pd.DataFrame]) -> str:
-    from saytap_eval.sim.benchmark.run import summary_row
 
     rows = [summary_row(df) for df in frames.values() if len(df)]
     lines = ["| suite | dynamics | runs | goals met | agreement | all-feet-down | kappa | stance recall | swing recall | "
@@ -168,7 +181,6 @@ def _overview(frames: dict[tuple[str, str], pd.DataFrame]) -> str:
 
 
 def _by_family(df: pd.DataFrame) -> str:
-    from saytap_eval.sim.benchmark.run import _table, _total
 
     return "\n".join(_table(df, ["family"], ["family"]) + [_total(df, 1)])
 
@@ -188,10 +200,6 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         command: the command line that produced the frames, quoted in the card.
         compare: another controller's folder whose ``benchmark_summary.csv`` is shown beside this one.
     """
-    from saytap_eval.sim.benchmark.goals import all_goals
-    from saytap_eval.sim.benchmark.goals import markdown as goals_markdown
-    from saytap_eval.sim.benchmark.run import GOAL_CONTACT, GOAL_VX, benchmark_tables, summary_row
-    from saytap_eval.sim.obs import ObsOptions
 
     folder = Path(folder)
     if meta is None:
@@ -245,14 +253,12 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
 def _read_meta(folder: Path) -> dict:
     if not (folder / "policy.pt").exists():
         return {}
-    from saytap_eval.sim.controllers.policy import MLPPolicy
 
     return MLPPolicy(folder / "policy.pt").meta
 
 
 def available_presets() -> tuple[list[str], dict[str, str]]:
     """Preset names that can run here, and those that cannot with the reason."""
-    from saytap_eval.sim.dynamics import get_preset, preset_names
 
     run, skipped = [], {}
     for name, p in ((n, get_preset(n)) for n in preset_names()):
@@ -266,8 +272,6 @@ def available_presets() -> tuple[list[str], dict[str, str]]:
 def run_all(folder: Path, seeds: int = 2, seconds: float = 10.0, suites=SUITE_ORDER, presets=None,
             say=lambda msg: print(msg, flush=True)) -> tuple[dict[tuple[str, str], pd.DataFrame], dict[str, str]]:
     """Benchmark the folder's controller on every suite x preset; returns the frames and the skipped presets."""
-    from saytap_eval.sim.benchmark.run import run_suites
-    from saytap_eval.sim.controllers.policy import MLPPolicy
 
     policy = MLPPolicy(Path(folder) / "policy.pt")
     names, skipped = available_presets()
@@ -310,7 +314,6 @@ def main(argv: list[str] | None = None) -> int:
         # a preset the rows lack because it cannot run here is still named as not run
         skipped = {k: v for k, v in available_presets()[1].items() if k not in set(df["dynamics"])}
     else:
-        from saytap_eval.sim.dynamics import preset_names
 
         unknown = [d for d in args.dynamics or [] if d not in preset_names()]
         if unknown:

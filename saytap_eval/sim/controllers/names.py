@@ -16,6 +16,7 @@ from saytap_eval.paths import policy_dir
 from saytap_eval.registry import Registry
 from saytap_eval.sim.controllers.base import Controller
 from saytap_eval.sim.controllers.default import DEFAULT_FILE, default_name
+from saytap_eval.sim.controllers.policy import MLPPolicy
 
 
 @dataclass(frozen=True)
@@ -51,8 +52,6 @@ def _card_line(folder: Path) -> str:
 
 def _learned(path: Path) -> Callable[[], Controller]:
     def load() -> Controller:
-        from saytap_eval.sim.controllers.policy import MLPPolicy
-
         return MLPPolicy(path)
 
     return load

@@ -25,9 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
+from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import MACHINE_FIELDS, PPOConfig, SimConfig, default_config
 from saytap_eval.sim.controllers.policy import HIDDEN
 from saytap_eval.sim.env import A1Env
+from saytap_eval.sim.train.warm_start import load_start
 
 RUNNER_ONLY = ("num_steps_per_env", "bf16")
 PPO_MACHINE_FIELDS = ("bf16",)  # the update's arithmetic, not its settings
@@ -177,7 +179,6 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
         # before any work: resuming under other settings would silently train a different run
         why = config_difference(json.loads((out / "meta.json").read_text()), sim, ppo)
         if why:
-            from saytap_eval.errors import UsageError
 
             raise UsageError(f"cannot resume {out}: {why}; give the options it was trained with "
                              "(its meta.json), or train into another --out")
@@ -199,7 +200,6 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
         if progress.exists():
             progress.unlink()
         if init_from is not None:
-            from saytap_eval.sim.train.warm_start import load_start
 
             infos, src_obs = load_start(runner, Path(init_from), sim.obs)
             start_meta = {"checkpoint": str(init_from), "iterations": int(infos.get("iterations", 0)),
