@@ -3,7 +3,7 @@
 Each variant (``saytap_eval/sim/ablation.py``: ``baseline``, ``look_ahead=8``, ``phase_input``,
 ``foot_clearance=0.5``, or settings joined by ``+``) is trained in ``OUT/<variant>/`` with the same
 seed, the same base configuration and the same start (``--init-from``: a checkpoint.pt, adapted to
-the variant's observation by ``saytap_eval/sim/widen.py``), one after another. Then each is run on
+the variant's observation by ``saytap_eval/sim/train/warm_start.py``), one after another. Then each is run on
 the benchmark suites (``paper`` and ``wide``, nominal dynamics unless ``--dynamics`` names more)
 and gets a controller card (``CARD.md``, compared with the baseline's); the table of goal rates,
 agreement and falls with their ratios to the baseline is printed and written to

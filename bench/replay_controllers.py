@@ -1,4 +1,4 @@
-"""Controllers on the same replayed answers: the README's rule for the default controller (issue 9).
+"""Controllers on the same replayed answers: the rule for the default controller (docs/controllers.md) (issue 9).
 
 Runs the replayed experiment (``saytap-eval run --model replay --interface all --answer-format
 both``) once per controller, each into its own run folder, and prints, per interface and answer
@@ -6,7 +6,7 @@ format, how many checker-accepted templates each controller realizes (the realiz
 the same checker, paper Sec. 4.2) and how many of them fall, with the ratio to the first
 controller; in brackets, the same counted once per distinct template (models repeat themselves).
 The default changes when a controller realizes at least as many and falls less
-(README, Controllers). The suites (``saytap-eval bench-controller``) measure the controller on
+(docs/controllers.md, the default controller). The suites (``saytap-eval bench-controller``) measure the controller on
 generated templates; this measures it on the templates models actually wrote. A second table pairs
 each controller with the first on the distinct templates (realized by both, by one only, McNemar's
 exact p), the comparison that does not count a repeated template five times.

@@ -1,6 +1,6 @@
 """Batched ``simulate`` versus one process per template (prints a ratio; not a timed test).
 
-Writes N templates of the wide suite (``saytap_eval/sim/suites.py``, in the SayTap answer format)
+Writes N templates of the wide suite (``saytap_eval/sim/benchmark/suites.py``, in the SayTap answer format)
 into a temporary folder, then times
 
 1. one process: ``saytap-eval simulate --template DIR --json`` (all N in one batched rollout), and

@@ -8,7 +8,7 @@ name order. An unknown name raises :class:`UnknownName` listing the registered n
 Playground lists its environments).
 
 Groups: ``saytap_eval.interfaces`` (an :class:`~saytap_eval.language.interfaces.Interface`),
-``saytap_eval.checkers`` (a checker function ``(template, **params) -> Verdict``),
+``saytap_eval.checkers`` (a checker function ``(template, **params) -> Verdict``, see ``saytap_eval.language.checkers``),
 ``saytap_eval.providers`` (a :class:`~saytap_eval.harness.providers.ProviderSpec`). A plugin
 package's ``pyproject.toml``::
 

@@ -1,4 +1,4 @@
-"""The run-folder contract (saytap_eval/runfolder.py): typed records, torn lines, broken files, --out safety."""
+"""The run-folder contract (saytap_eval/runs/folder.py): typed records, torn lines, broken files, --out safety."""
 
 import json
 import subprocess

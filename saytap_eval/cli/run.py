@@ -19,7 +19,7 @@ from saytap_eval.harness.recordings import recorded_interfaces, recording_sets
 from saytap_eval.language.commands import select
 from saytap_eval.language.interfaces import names as interface_names
 from saytap_eval.runs.config import RunConfig
-from saytap_eval.sim.dynamics import check_dynamics, dynamics_listing
+from saytap_eval.sim.dynamics import NOMINAL, check_dynamics, dynamics_listing
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
@@ -47,10 +47,11 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--record", action="store_true", help="write received answers to ./results/recordings/<model>/")
     p.add_argument("--no-sim", action="store_true", help="skip closed-loop execution in the simulator")
     p.add_argument("--sim-seconds", type=float, default=10.0)
-    p.add_argument("--dynamics", default="nominal", metavar="NAME",
+    p.add_argument("--dynamics", default=NOMINAL, metavar="NAME",
                    help="closed-loop dynamics preset (default nominal); `list` shows them")
     p.add_argument("--policy", default=None, metavar="POLICY_PT",
-                   help="closed-loop controller weights (default: the shipped policy/policy.pt; e.g. policy/paper/policy.pt)")
+                   help="closed-loop controller weights file (default: the one policy/default.toml names; "
+                   "e.g. policy/paper/policy.pt)")
     p.add_argument("--no-report", action="store_true", help="do not write the HTML report")
     p.add_argument("--baseline", default=None, help="compare with a stored summary; exit 1 if scores fell")
     p.add_argument("--write-baseline", default=None, help="store this run's summary as a baseline")

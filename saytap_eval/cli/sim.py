@@ -44,7 +44,7 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--velocity", type=float, default=None, help="overrides the answer's velocity")
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--policy", default=None, help="controller weights (default: policy/policy.pt)")
+    p.add_argument("--policy", default=None, help="controller weights file (default: the controller policy/default.toml names)")
     add_dynamics_option(p)
     p.add_argument("--json", action="store_true", help="one JSON line per template, naming its file")
     p.add_argument("--plot", default=None, metavar="PNG", help="Figure 6 view (one template only)")
@@ -86,7 +86,7 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("bench-controller", help="contact agreement, kappa, velocity error, drift and falls per gait")
     p.add_argument("--suite", choices=("paper", "wide"), default="paper",
-                   help="paper: the generator's gaits and the prompt's examples; wide: see saytap_eval/sim/suites.py")
+                   help="paper: the generator's gaits and the prompt's examples; wide: see saytap_eval/sim/benchmark/suites.py")
     p.add_argument("--seeds", type=int, default=None, help="initial-state seeds (default: 3 for paper, 1 for wide)")
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--policy", default=None)

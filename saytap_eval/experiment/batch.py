@@ -62,7 +62,7 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
     out_records = [dict(r) for r in records]
     for j, (i, res) in enumerate(zip(todo, results)):
         out_records[i]["sim"] = res.as_dict()
-        # what the robot did, judged by the command's own checker (saytap_eval/realized.py)
+        # what the robot did, judged by the command's own checker (saytap_eval/language/realized.py)
         out_records[i]["sim"].update(realized_fields(records[i]["command"], res.realized, res.vx, templates[j].T,
                                                      res.fell, res.steps))
         vx[j, : res.steps] = res.vx

@@ -32,7 +32,7 @@ class Evaluation:
         reason: the checker's (or parser's) explanation.
         fields: what the parser read (rows, gait, sinusoid parameters).
         answer_format: how the answer was read: ``schema_valid``, ``repaired``, ``free_text`` or
-            ``unreadable`` (saytap_eval/structured.py).
+            ``unreadable`` (saytap_eval/language/structured.py).
     """
 
     parse_status: str

@@ -8,7 +8,7 @@ command's checker (the one that judged the model's template, ``checkers/``) is a
 Rules (pure functions of numpy arrays; nothing here touches the simulator):
 
 - **Settling.** The first second (``SETTLE_S``, 50 control steps) is left out, as for the mean
-  velocity in ``saytap_eval/sim/evaluate.py``: the robot starts from a stand.
+  velocity in ``saytap_eval/sim/rollout.py``: the robot starts from a stand.
 - **Phase alignment.** The closed loop advances the template's phase before it reads the desired
   contact (``A1Env.step``: ``phase += 1``, then ``pattern[:, phase % T]``, from phase 0 at reset), so
   the desired contact at control step k (0-based) is template column ``(k + 1) % T``

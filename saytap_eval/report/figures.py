@@ -53,7 +53,7 @@ def accuracy_figure(runs: list[RunData], path: Path) -> None:
 
     Each interface gets its template bar (solid: did the model write a correct template?) and, when
     the run executed its templates, its realized bar (dotted: did the robot's motion pass the same
-    checker? ``saytap_eval/realized.py``); hatched bars are the paper's template accuracy.
+    checker? ``saytap_eval/language/realized.py``); hatched bars are the paper's template accuracy.
     """
     plt = _plt()
     cmds = all_commands()

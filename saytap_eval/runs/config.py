@@ -24,10 +24,10 @@ class RunConfig:
         record: write received answers to ./results/recordings/<model>/.
         simulate: run accepted templates in the simulator (closed loop).
         sim_seconds: seconds per closed-loop rollout.
-        structured: send each interface's JSON schema as ``response_format`` (saytap_eval/structured.py).
+        structured: send each interface's JSON schema as ``response_format`` (saytap_eval/language/structured.py).
         sim_dynamics: the closed loop's dynamics preset (saytap_eval/sim/dynamics.py).
         sim_policy: the closed loop's controller weights (a policy.pt); None is the shipped default
-            (``policy/policy.pt``), so controllers can be compared on the same answers (issue 9).
+            (the one ``policy/default.toml`` names), so controllers can be compared on the same answers.
     """
 
     interfaces: tuple[str, ...] = ("ours",)

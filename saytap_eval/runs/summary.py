@@ -45,7 +45,7 @@ def scores_frame(records: list[dict]) -> pd.DataFrame:
 SIM_COLUMNS = ["sim_status", "fell", "contact_agreement", "contact_FL", "contact_FR", "contact_RL", "contact_RR",
                "mean_vx", "vx_error"]
 REALIZED_COLUMNS = ["realized_verdict", "realized_reason", "realized_template", "realized_velocity", "realized_mean_vx"]
-SIM_COLUMNS += REALIZED_COLUMNS  # what the robot did, judged by the command's checker (saytap_eval/realized.py)
+SIM_COLUMNS += REALIZED_COLUMNS  # what the robot did, judged by the command's checker (saytap_eval/language/realized.py)
 # chance-corrected contact metrics, falls and drift (saytap_eval/sim/metrics.py; issue 8)
 METRIC_COLUMNS = ["chance_agreement", "contact_kappa", "stance_recall", "swing_recall", "fall_time_s",
                   "heading_drift_deg", "lateral_drift_m", "dynamics"]
@@ -137,7 +137,7 @@ def summarize(df: pd.DataFrame) -> dict:
 def realized_accuracy(df: pd.DataFrame) -> dict:
     """Share of trials whose realized motion passes the command's checker, with the same clustered interval.
 
-    A trial that did not parse (never executed) or fell counts as a failure (saytap_eval/realized.py).
+    A trial that did not parse (never executed) or fell counts as a failure (saytap_eval/language/realized.py).
     """
     acc, lo, hi = clustered_interval(df.assign(correct=df["realized_verdict"] == "correct"))
     return {"realized_accuracy": _num(acc), "realized_ci95": [_num(lo), _num(hi)]}

@@ -1,4 +1,4 @@
-"""Issue 9's goals for a controller, checked on its benchmark rollouts (one row per run, ``bench.py``).
+"""Issue 9's goals for a controller, checked on its benchmark rollouts (one row per run, ``sim/benchmark/run.py``).
 
 Each goal is measured where the card's tables measure it, and says what it found:
 
