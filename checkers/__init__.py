@@ -7,7 +7,8 @@ Other installed packages add checkers through the ``saytap_eval.checkers`` entry
 (saytap_eval/registry.py).
 
 This folder is the package ``saytap_eval.language.checkers`` (pyproject.toml maps it). Rule: it
-imports the language core's constants and template only; submodules import ``base``, never this
+imports the language core's constants and template and the registry only (tests/language checks it,
+as import-linter cannot see this folder); submodules import ``base``, never this
 package.
 """
 

@@ -101,7 +101,12 @@ def judge_version() -> str:
     of two judges. Files are hashed by their name inside their folder, so a checkout and an installed
     wheel give the same id.
     """
+    return sources_digest(judge_sources())
+
+
+def sources_digest(files: list[Path]) -> str:
+    """12 hex digits of the sha256 over ``files`` (each named by its folder and file name, then its bytes)."""
     h = hashlib.sha256()
-    for f in judge_sources():
+    for f in files:
         h.update(f"{f.parent.name}/{f.name}".encode() + b"\0" + f.read_bytes())
     return h.hexdigest()[:12]

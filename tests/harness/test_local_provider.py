@@ -10,7 +10,7 @@ import pytest
 from saytap_eval.harness.local import LocalProvider
 from saytap_eval.harness.providers import ChatRequest, FatalProviderError
 
-FAKE = str(Path(__file__).parent / "fake_llama")
+FAKE = str(Path(__file__).parents[1] / "fake_llama")
 
 
 @pytest.fixture

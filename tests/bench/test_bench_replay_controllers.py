@@ -7,7 +7,7 @@ import pytest
 
 from saytap_eval.runs.folder import TrialRecord, write_trials
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _mod():

@@ -11,8 +11,8 @@ from saytap_eval.cli.run import RERECORD_HINT
 from saytap_eval.harness.recordings import DEFAULT_SET, find_set
 from saytap_eval.runs.outputs import compare_baseline
 
-BASELINE = Path(__file__).parent / "baselines" / "replay_summary.json"
-BASELINE_STRUCTURED = Path(__file__).parent / "baselines" / "replay_summary_structured.json"
+BASELINE = Path(__file__).parents[1] / "baselines" / "replay_summary.json"
+BASELINE_STRUCTURED = Path(__file__).parents[1] / "baselines" / "replay_summary_structured.json"
 
 
 def test_shipped_recordings_cover_the_whole_experiment():

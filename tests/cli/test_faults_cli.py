@@ -16,7 +16,7 @@ from saytap_eval.cli.main import main
 from saytap_eval.runs.folder import RESPONSES, read_config, read_trials
 
 REPLAY = ["run", "--no-sim", "--no-report", "--quiet"]
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def no_traceback(capsys):

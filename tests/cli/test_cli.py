@@ -63,7 +63,7 @@ def test_importing_the_api_loads_neither_mujoco_nor_torch():
 def test_nothing_imports_a_top_level_checkers_package():
     # The wheel ships the checkers as saytap_eval.language.checkers only; `import checkers` works in a checkout
     # by accident (the folder is on sys.path) and would fail once installed.
-    root = Path(__file__).parents[1]
+    root = Path(__file__).parents[2]
     offenders = []
     for path in [*root.glob("saytap_eval/**/*.py"), *root.glob("checkers/*.py"), *root.glob("tests/**/*.py"),
                  *root.glob("bench/*.py")]:

@@ -11,7 +11,7 @@ import pytest
 from saytap_eval.sim.config import RewardScales, default_config, wide_config
 from saytap_eval.sim.train.ablation import Variant, parse_variant, parse_variants, table
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 @pytest.mark.parametrize("argv", [["--look-ahead", "0"], ["--look-ahead", "26"], ["--look-ahead", "2.5"],
