@@ -126,6 +126,10 @@ def _from_identity(identity: dict) -> dict[str, Any]:
         out["dynamics"] = identity["sim_dynamics"]
     if identity.get("sim_policy"):
         out["policy"] = identity["sim_policy"]
+    if identity.get("sim_controller"):
+        out["controller"] = identity["sim_controller"]
+    if "sim_reference" in identity:
+        out["no_reference"] = not identity["sim_reference"]
     return out
 
 

@@ -11,6 +11,7 @@ from dataclasses import fields, replace
 from pathlib import Path
 
 from saytap_eval.cli.options import EXIT_CODES_HELP, check_run_args, resume_args
+from saytap_eval.cli.sim import add_controller_options
 from saytap_eval.errors import EXIT_FAIL, EXIT_OK, UsageError
 from saytap_eval.experiment.runner import OutputOptions, run_answer_formats, run_experiment
 from saytap_eval.harness.providers import get_spec, names
@@ -49,9 +50,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--sim-seconds", type=float, default=10.0)
     p.add_argument("--dynamics", default=NOMINAL, metavar="NAME",
                    help="closed-loop dynamics preset (default nominal); `list` shows them")
-    p.add_argument("--policy", default=None, metavar="POLICY_PT",
-                   help="closed-loop controller weights file (default: the one policy/default.toml names; "
-                   "e.g. policy/paper/policy.pt)")
+    add_controller_options(p)
+    p.add_argument("--no-reference", action="store_true",
+                   help="do not also walk the accepted templates with the reference controller (mpc)")
     p.add_argument("--no-report", action="store_true", help="do not write the HTML report")
     p.add_argument("--baseline", default=None, help="compare with a stored summary; exit 1 if scores fell")
     p.add_argument("--write-baseline", default=None, help="store this run's summary as a baseline")
@@ -136,6 +137,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     cfg = replace(cfg, sim_dynamics=check_dynamics(args.dynamics).name)
     if args.policy is not None:
         cfg = replace(cfg, sim_policy=args.policy)
+    if args.controller is not None:
+        cfg = replace(cfg, sim_controller=args.controller)
+    if args.no_reference:
+        cfg = replace(cfg, sim_reference=False)
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     progress = None if args.quiet else _progress_bar()
     if args.answer_format == "both":

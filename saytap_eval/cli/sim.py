@@ -18,7 +18,8 @@ from saytap_eval.language.template import Template, TemplateError
 from saytap_eval.report.figures import plot
 from saytap_eval.sim.benchmark.run import DEFAULT_SEEDS, benchmark_tables, run_benchmark
 from saytap_eval.sim.config import PPOConfig, RewardScales, default_config
-from saytap_eval.sim.controllers.policy import MLPPolicy
+from saytap_eval.sim.controllers.names import listing as controller_listing
+from saytap_eval.sim.controllers.names import resolve_controller
 from saytap_eval.sim.dynamics import NOMINAL, check_dynamics, dynamics_listing
 from saytap_eval.sim.obs import MAX_LOOK_AHEAD
 from saytap_eval.sim.rollout import simulate
@@ -44,7 +45,7 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--velocity", type=float, default=None, help="overrides the answer's velocity")
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--policy", default=None, help="controller weights file (default: the controller policy/default.toml names)")
+    add_controller_options(p)
     add_dynamics_option(p)
     p.add_argument("--json", action="store_true", help="one JSON line per template, naming its file")
     p.add_argument("--plot", default=None, metavar="PNG", help="Figure 6 view (one template only)")
@@ -89,11 +90,14 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="paper: the generator's gaits and the prompt's examples; wide: see saytap_eval/sim/benchmark/suites.py")
     p.add_argument("--seeds", type=int, default=None, help="initial-state seeds (default: 3 for paper, 1 for wide)")
     p.add_argument("--seconds", type=float, default=10.0)
-    p.add_argument("--policy", default=None)
+    add_controller_options(p)
     add_dynamics_option(p)
     p.add_argument("--out", default=None, help="write the tables as markdown here")
     p.add_argument("--csv", default=None, help="write one row per rollout here")
     p.set_defaults(fn=cmd_bench)
+
+    sub.add_parser("controllers", help="list the controllers by name, one line from each card").set_defaults(
+        fn=cmd_controllers)
 
 
 def read_template(path: Path, velocity: float | None):
@@ -135,12 +139,17 @@ def expand_paths(items: list[str]) -> list[Path]:
     return out
 
 
-def load_policy(path: str | None):
+def add_controller_options(p: argparse.ArgumentParser) -> None:
+    """``--controller NAME`` (a registered controller: ``saytap-eval controllers``) or ``--policy FILE``."""
+    p.add_argument("--controller", default=None, metavar="NAME",
+                   help="controller by name: default, paper, v2, v3, v4, mpc (`saytap-eval controllers` lists them)")
+    p.add_argument("--policy", default=None, metavar="POLICY_PT",
+                   help="learned controller weights file instead of a name (e.g. policy/paper/policy.pt)")
 
-    try:
-        return MLPPolicy(path)
-    except FileNotFoundError as exc:
-        raise UsageError(str(exc)) from None
+
+def cmd_controllers(args: argparse.Namespace) -> int:
+    print(controller_listing())
+    return EXIT_OK
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -161,7 +170,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     else:
         templates = [read_answer(p, args.interface, args.velocity, args.seed) for p in paths]
 
-    policy = load_policy(args.policy)
+    policy = resolve_controller(args.controller, args.policy)
     try:
         results = simulate(templates, policy, seconds=args.seconds, seed=args.seed, dynamics=dynamics)
     except FileNotFoundError as exc:  # the menagerie preset without MENAGERIE_ROOT
@@ -292,7 +301,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     seeds = DEFAULT_SEEDS[args.suite] if args.seeds is None else args.seeds
     number(seeds, "--seeds", 1, 100, integer=True)
     number(args.seconds, "--seconds", 0, MAX_SIM_SECONDS, lo_open=True)  # nan or 1e8: exit 2, not MemoryError
-    policy = load_policy(args.policy)
+    policy = resolve_controller(args.controller, args.policy)
     try:
         df = run_benchmark(policy, suite=args.suite, seeds=seeds, seconds=args.seconds, dynamics=dynamics)
     except FileNotFoundError as exc:

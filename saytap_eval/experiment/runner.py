@@ -37,7 +37,7 @@ from saytap_eval.runs.config import RunConfig
 from saytap_eval.runs.folder import read_config
 from saytap_eval.runs.outputs import baseline_body, compare_baseline, write_outputs
 from saytap_eval.runs.summary import format_table
-from saytap_eval.sim.controllers.policy import MLPPolicy
+from saytap_eval.sim.controllers.names import resolve_controller
 
 
 @dataclass(frozen=True)
@@ -206,14 +206,8 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
     controller = None
     if cfg.simulate:
         _check_closed_loop()
-        if cfg.sim_policy is not None:
-
-            # loaded once, before sampling: missing or unreadable weights stop the run here (exit 2)
-            try:
-                controller = MLPPolicy(cfg.sim_policy)
-            except FileNotFoundError:
-                raise UsageError(f"--policy {cfg.sim_policy}: no such file (a controller's policy.pt, "
-                                 "e.g. policy/paper/policy.pt)") from None
+        # resolved and loaded once, before sampling: a bad name or unreadable weights stop the run here (exit 2)
+        controller = resolve_controller(cfg.sim_controller, cfg.sim_policy)
     baseline = _read_baseline(output.baseline) if output.baseline else None
     out = Path(output.out) if output.out else default_out()
     if provider is None:

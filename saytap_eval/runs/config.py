@@ -28,6 +28,10 @@ class RunConfig:
         sim_dynamics: the closed loop's dynamics preset (saytap_eval/sim/dynamics.py).
         sim_policy: the closed loop's controller weights (a policy.pt); None is the shipped default
             (the one ``policy/default.toml`` names), so controllers can be compared on the same answers.
+        sim_controller: the closed loop's controller by name (``saytap-eval controllers``); None is
+            the default; exclusive with ``sim_policy``.
+        sim_reference: also execute every checker-accepted template with the reference controller
+            (``mpc``), which tells an unwalkable pattern from a learned controller that failed.
     """
 
     interfaces: tuple[str, ...] = ("ours",)
@@ -43,14 +47,17 @@ class RunConfig:
     structured: bool = False
     sim_dynamics: str = "nominal"
     sim_policy: str | None = None
+    sim_controller: str | None = None
+    sim_reference: bool = True
 
     def identity(self) -> dict:
         """The fields that define the experiment; ``--resume`` refuses when any of them changed."""
         d = asdict(self)
         for k in ("concurrency", "record"):
             d.pop(k)
-        if d["sim_policy"] is None:
-            d.pop("sim_policy")  # the default controller: runs from before the option have the same identity
+        for k, default in (("sim_policy", None), ("sim_controller", None), ("sim_reference", True)):
+            if d[k] == default:
+                d.pop(k)  # at its default: runs from before the option have the same identity
         d["interfaces"] = list(d["interfaces"])
         d["commands"] = list(d["commands"])
         return d

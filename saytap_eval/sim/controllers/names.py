@@ -84,4 +84,29 @@ def names() -> list[str]:
     return REGISTRY.names()
 
 
+def resolve_controller(name: str | None = None, path: str | Path | None = None) -> Controller:
+    """The controller to run: by name (``--controller``), from a weights file (``--policy``), or the
+    default. The one place that decides which controller is loaded; errors are exit 2.
+    """
+    if name is not None and path is not None:
+        raise UsageError("give --controller NAME or --policy FILE, not both")
+    if path is not None:
+        from saytap_eval.sim.controllers.policy import MLPPolicy
+
+        try:
+            return MLPPolicy(path)
+        except FileNotFoundError:
+            raise UsageError(f"--policy {path}: no such file (a controller's policy.pt, e.g. policy/paper/policy.pt)") from None
+    spec = get_controller(name or "default")
+    try:
+        return spec.load()
+    except FileNotFoundError as exc:
+        raise UsageError(f"controller {spec.name!r}: {exc}") from None
+
+
+def listing() -> str:
+    """One line per controller (``saytap-eval controllers``)."""
+    return "\n".join(f"{n:<8} {REGISTRY.get(n).summary}" for n in names())
+
+
 _register_learned()
