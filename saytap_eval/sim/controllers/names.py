@@ -40,14 +40,13 @@ REGISTRY: Registry[ControllerSpec] = Registry("controller", builtins=("saytap_ev
 
 
 def _card_line(folder: Path) -> str:
-    """The first line of the card's text after its title (a controller's one-line description)."""
+    """A learned controller's line: its training size from its card, and where the card is."""
     card = folder / "CARD.md"
     if not card.is_file():
-        return ""
-    for line in card.read_text(errors="replace").splitlines()[1:]:
-        if line.strip() and not line.startswith(("#", "|", "!")):
-            return line.strip()[:160]
-    return ""
+        return f"learned (PPO), {folder.name}/policy.pt, no card"
+    trained = next((line[2:].strip() for line in card.read_text(errors="replace").splitlines()
+                    if line.startswith("- iterations:")), "")
+    return f"learned (PPO) {trained}; card policy/{folder.name}/CARD.md"[:200]
 
 
 def _learned(path: Path) -> Callable[[], Controller]:
