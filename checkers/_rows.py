@@ -1,63 +1,52 @@
-"""Row arithmetic the checkers share: phase agreement, stepping, frequency, velocity.
+"""Row arithmetic the checkers share: events in time, togetherness, phase offsets, frequency, velocity.
 
-Templates are cyclic, so "together" means two rows agree at (nearly) every step, and
-"out of phase" means they differ at a clear share of the steps.
+Judge v3 (issue 21) states every timing rule on a foot's **events** and their times, in seconds,
+not in shares of the cycle length T, so the same gait gets the same verdict at every T:
 
-A step phase (a swing or a stance) lasts at least ``MIN_PHASE`` control steps (40 ms at 50 Hz):
-a shorter run of 0s or 1s is a flicker, not a step. Stepping, step counts and touchdowns are
-read from the row with its flickers removed (``debounce``); agreement between rows is read from
-the rows as written.
+- A step phase (a swing or a stance) lasts at least ``MIN_PHASE`` control steps (40 ms at 50 Hz):
+  a shorter run of 0s or 1s is a flicker, not a step. Events are read from the row with its
+  flickers removed (``debounce``): a **touchdown** is a cyclic 0 -> 1 transition, a **lift-off** a
+  1 -> 0 transition. The same minimum applies to every phase a rule counts, a suspension phase
+  (all four feet in the air) included.
+- **Together**: two feet move together when they have the same events and each touchdown and each
+  lift-off of one lies within ``TAU_S`` (40 ms, ``TAU_STEPS`` = 2 control steps;
+  saytap_eval/language/constants.py) of the other's. Two rows that never change are together
+  when they are equal.
+- **Phase offset**: the offset of pair B after pair A is, for each of A's cycles (from one of A's
+  touchdowns to the next), the time from A's touchdown to B's next touchdown as a share of that
+  cycle; the same for lift-offs. A pair's event time is the mean of its two feet's (they are within
+  tau). Two pairs **alternate** in a gait when B has exactly one touchdown and one lift-off in each of
+  A's cycles and every touchdown and lift-off offset lies in the gait's documented range
+  (checkers/gaits.py). Checking lift-offs as well as touchdowns is what rejects one pair's stance
+  nested inside the other's: B lands after A but lifts before A does.
+- **Step frequency**: cycles per second of a foot, ``touchdowns * 50 / T`` Hz.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from saytap_eval.language.constants import SAYTAP_FOOT_ORDER
+from saytap_eval.language.constants import CONTROL_HZ, SAYTAP_FOOT_ORDER, TAU_S, TAU_STEPS
 
-IN_PHASE = 0.9
-"""Two feet move together when their rows agree at >= 90% of the steps (one slip in ~10)."""
-OUT_OF_PHASE = 0.8
-"""Two feet (or pairs) move apart when their rows agree at <= 80% of the steps (differ at >= 20%).
-
-Lower than IN_PHASE on purpose: 80-90% is "nearly together" (a pronk with a one-step slip), which is neither."""
 MIN_PHASE = 2
-"""Shortest swing or stance that counts as a step: 2 control steps = 40 ms at 50 Hz (issue 12).
+"""Shortest swing, stance or suspension that counts as a phase: 2 control steps = 40 ms at 50 Hz (issue 12).
 
 One 20 ms column cannot lift a foot and put it down again on a real robot, and the controller's
 5-step window would see it as noise; counting it let a one-column blip pass as a faster leg."""
 _EPS = 1e-6
 
 
+def ms(steps: float) -> str:
+    """Control steps as milliseconds, for reasons ('40 ms')."""
+    return f"{steps * 1000 / CONTROL_HZ:.0f} ms"
+
+
+TAU_TEXT = f"tau = {TAU_S * 1000:.0f} ms"
+"""How every reason that uses the tolerance names it."""
+
+
 def row(t, foot: str) -> np.ndarray:
     return t.pattern[SAYTAP_FOOT_ORDER.index(foot)]
-
-
-def agreement(a: np.ndarray, b: np.ndarray) -> float:
-    return float((a == b).mean())
-
-
-def diff_steps(a: np.ndarray, b: np.ndarray, limit: int = 6) -> str:
-    """1-based steps where two rows differ, as text ('4, 5, 9 ...')."""
-    idx = (np.flatnonzero(a != b) + 1).tolist()
-    more = " ..." if len(idx) > limit else ""
-    return ", ".join(map(str, idx[:limit])) + more
-
-
-def together(t, f1: str, f2: str, why: str) -> str | None:
-    """None if f1 and f2 move together, else the reason they do not."""
-    a, b = row(t, f1), row(t, f2)
-    if agreement(a, b) >= IN_PHASE:
-        return None
-    return f"{f1} and {f2} differ at steps {diff_steps(a, b)}: {why}"
-
-
-def apart(t, f1: str, f2: str, why: str) -> str | None:
-    """None if f1 and f2 are clearly out of phase, else the reason."""
-    a, b = row(t, f1), row(t, f2)
-    if agreement(a, b) <= OUT_OF_PHASE:
-        return None
-    return f"{f1} and {f2} agree at {agreement(a, b):.0%} of the steps: {why}"
 
 
 def runs(r: np.ndarray) -> list[tuple[int, int, int]]:
@@ -101,48 +90,152 @@ def all_step(t, feet=SAYTAP_FOOT_ORDER) -> str | None:
     return f"{', '.join(still)} never {lift} and {land}: every foot must step in this gait"
 
 
-def liftoffs(r: np.ndarray) -> int:
-    """Steps a foot takes per cycle: cyclic 1 -> 0 transitions of the row with flickers removed."""
-    d = debounce(r)
-    return int(((d == 1) & (np.roll(d, -1) == 0)).sum())
-
-
 def touchdowns(r: np.ndarray) -> list[int]:
     """0-based steps at which the foot lands (cyclic 0 -> 1 transitions), flickers removed."""
     d = debounce(r)
     return np.flatnonzero((d == 1) & (np.roll(d, 1) == 0)).tolist()
 
 
-def same_step_count(t, feet, why: str) -> str | None:
-    """None if every foot in ``feet`` takes the same number of steps per cycle, else the counts."""
-    counts = {f: liftoffs(row(t, f)) for f in feet}
-    if len(set(counts.values())) == 1:
-        return None
-    return f"steps per cycle differ ({', '.join(f'{f} {n}' for f, n in counts.items())}): {why}"
+def liftoff_steps(r: np.ndarray) -> list[int]:
+    """0-based steps at which the foot is first in the air (cyclic 1 -> 0 transitions), flickers removed."""
+    d = debounce(r)
+    return np.flatnonzero((d == 0) & (np.roll(d, 1) == 1)).tolist()
 
 
-def interleaved(t, f1: str, f2: str, why: str) -> str | None:
-    """None if the touchdowns of f1 and f2 alternate around the cycle (f1, f2, f1, f2, ...).
+def liftoffs(r: np.ndarray) -> int:
+    """Steps a foot takes per cycle: its lift-offs, flickers removed."""
+    return len(liftoff_steps(r))
 
-    Two touchdowns at the same step, or two of one foot with none of the other between them,
-    break the alternation.
-    """
-    a, b = touchdowns(row(t, f1)), touchdowns(row(t, f2))
-    both = sorted([(i, f1) for i in a] + [(i, f2) for i in b])
-    same = sorted(set(a) & set(b))
-    if same:
-        return f"{f1} and {f2} land at the same step {same[0] + 1}: {why}"
-    order = [f for _, f in both]
-    if len(a) != len(b) or any(order[k] == order[(k + 1) % len(order)] for k in range(len(order))):
-        seq = ", ".join(f"{f}@{i + 1}" for i, f in both[:8])
-        return f"touchdowns of {f1} and {f2} do not alternate ({seq}): {why}"
+
+def cyc(d: float, T: int) -> float:
+    """A signed cyclic difference folded into [-T/2, T/2)."""
+    return (d + T / 2) % T - T / 2
+
+
+def _gap(a: list[int], b: list[int], T: int) -> tuple[float, int, int] | None:
+    """The largest distance (steps) from an event of one list to the nearest of the other, with the pair;
+    None when both are empty."""
+    worst = None
+    for xs, ys, flip in ((a, b, False), (b, a, True)):
+        for x in xs:
+            y = min(ys, key=lambda y: abs(cyc(y - x, T)))
+            g = abs(cyc(y - x, T))
+            if worst is None or g > worst[0]:
+                worst = (g, y, x) if flip else (g, x, y)
+    return worst
+
+
+def _at(i: int) -> str:
+    return f"step {i + 1}"
+
+
+def together(t, f1: str, f2: str, why: str) -> str | None:
+    """None if f1 and f2 move together (same events, each within tau of the other's), else why not."""
+    a, b = row(t, f1), row(t, f2)
+    T = t.T
+    if not steps(a) and not steps(b):
+        return None if debounce(a)[0] == debounce(b)[0] else f"{f1} and {f2} never change and differ: {why}"
+    for name, ev in (("land", touchdowns), ("lift off", liftoff_steps)):
+        ea, eb = ev(a), ev(b)
+        if len(ea) != len(eb):
+            return (f"{f1} and {f2} do not move together: {f1} {name}s {len(ea)} times per cycle and "
+                    f"{f2} {len(eb)} times: {why}")
+        g, x, y = _gap(ea, eb, T)
+        if g > TAU_STEPS:
+            return (f"{f1} and {f2} do not {name} together: {f1} at {_at(x)}, {f2} at {_at(y)}, "
+                    f"{ms(g)} apart (more than {TAU_TEXT}): {why}")
     return None
+
+
+def pair_events(t, pair: tuple[str, str], kind: str) -> list[float]:
+    """A pair's event times (``touchdown`` or ``liftoff``), each the mean of its two feet's matched events.
+
+    Call only for a pair that moves together (``together`` is None): then its events match one to one.
+    """
+    ev = touchdowns if kind == "touchdown" else liftoff_steps
+    a, b = ev(row(t, pair[0])), ev(row(t, pair[1]))
+    out = []
+    for x in a:
+        y = min(b, key=lambda y: abs(cyc(y - x, t.T)))
+        out.append((x + cyc(y - x, t.T) / 2) % t.T)
+    return sorted(out)
+
+
+def offsets(first: list[float], second: list[float], T: int) -> list[float] | None:
+    """For each cycle of ``first`` (one event to its next), the share of that cycle from the event to the
+    one event of ``second`` inside it; None unless every cycle holds exactly one event of ``second``."""
+    if not first or len(first) != len(second):
+        return None
+    out = []
+    for k, x in enumerate(first):
+        nxt = first[(k + 1) % len(first)]
+        span = (nxt - x) % T or T
+        inside = [(y - x) % T for y in second if 0 < (y - x) % T < span]
+        if len(inside) != 1:
+            return None
+        out.append(inside[0] / span)
+    return out
+
+
+def alternate(t, p1: tuple[str, str], p2: tuple[str, str], lo: float, hi: float, why: str) -> str | None:
+    """None if pair p2's touchdowns and lift-offs follow p1's by an offset in [lo, hi] of each cycle.
+
+    Both pairs must move together already. A pair whose stance lies inside the other pair's stance
+    (landing after it and lifting before it) fails with its own reason.
+    """
+    n1, n2 = "-".join(p1), "-".join(p2)
+    found = {}
+    for kind in ("touchdown", "liftoff"):
+        a, b = pair_events(t, p1, kind), pair_events(t, p2, kind)
+        off = offsets(a, b, t.T)
+        if off is None:
+            return (f"the {n1} and {n2} pairs do not alternate: their {kind}s do not take turns "
+                    f"({len(a)} and {len(b)} per cycle): {why}")
+        found[kind] = off
+    if _nested(t, p1, p2) or _nested(t, p2, p1):
+        inner, outer = (n2, n1) if _nested(t, p1, p2) else (n1, n2)
+        return f"the {inner} pair's stance lies inside the {outer} pair's stance: that is not alternation ({why})"
+    for kind, off in found.items():
+        bad = [o for o in off if not lo - _EPS <= o <= hi + _EPS]
+        if bad:
+            return (f"the {n2} pair's {kind} follows the {n1} pair's by {bad[0]:.0%} of the cycle, "
+                    f"outside {lo:.0%}-{hi:.0%}: {why}")
+    return None
+
+
+def _nested(t, outer: tuple[str, str], inner: tuple[str, str]) -> bool:
+    """Every stance of ``inner`` (its first foot, flickers removed) lies inside a stance of ``outer``."""
+    o, i = debounce(row(t, outer[0])), debounce(row(t, inner[0]))
+    if not (steps(o) and steps(i)):
+        return False
+    return bool(((i == 1) <= (o == 1)).all())
+
+
+def frequency_hz(t, foot: str) -> float:
+    """Step frequency of a foot in Hz: its touchdowns per cycle over the cycle's duration."""
+    return len(touchdowns(row(t, foot))) * CONTROL_HZ / t.T
+
+
+def frequency_in(t, feet, lo: float, hi: float, why: str) -> str | None:
+    """None if every foot of ``feet`` steps at a frequency in [lo, hi] Hz, else the first that does not."""
+    for f in feet:
+        hz = frequency_hz(t, f)
+        if not lo - _EPS <= hz <= hi + _EPS:
+            n = len(touchdowns(row(t, f)))
+            return (f"{f} steps at {hz:.2f} Hz ({n} step{'s' if n != 1 else ''} in {t.T} steps of 20 ms), "
+                    f"outside {lo:g}-{hi:g} Hz: {why}")
+    return None
+
+
+def flight_runs(t, min_len: int = MIN_PHASE) -> list[tuple[int, int]]:
+    """Suspension phases: cyclic runs of all-zero columns of at least ``min_len`` steps, as (start, length)."""
+    flight = (t.pattern.sum(axis=0) == 0).astype(np.uint8)
+    return [(s, n) for v, s, n in runs(flight) if v == 1 and n >= min_len]
 
 
 def suspension_share(t, min_len: int = MIN_PHASE) -> float:
     """Share of the cycle in flight: all-zero columns in cyclic runs of at least ``min_len`` steps."""
-    flight = (t.pattern.sum(axis=0) == 0).astype(np.uint8)
-    return sum(length for value, _, length in runs(flight) if value == 1 and length >= min_len) / t.T
+    return sum(n for _, n in flight_runs(t, min_len)) / t.T
 
 
 def const(t, foot: str, value: int) -> str | None:

@@ -23,6 +23,14 @@ VELOCITIES: tuple[float, ...] = (-1.0, -0.5, 0.0, 0.5, 1.0)
 WINDOW: int = 5
 """L_w, the cyclic sliding window of desired contacts the controller sees (paper Sec. 3)."""
 
+TAU_S: float = 0.04
+"""The judge's timing tolerance (issue 21): two events (touchdowns, lift-offs) "happen together" when
+they lie within TAU_S seconds of each other, i.e. two control steps at 50 Hz. One constant for the
+model's templates and for the realized motion (saytap_eval/language/realized.py); the judge's
+version hashes this file, so changing it changes the judge's identity."""
+TAU_STEPS: int = int(round(TAU_S * CONTROL_HZ))
+"""TAU_S in control steps (2)."""
+
 MAX_T: int = 200
 GAITS: tuple[str, ...] = ("BOUND", "TROT", "PACE", "STAND_STILL", "STAND_3LEGS")
 

@@ -108,3 +108,10 @@ PHASE_ANSWERS = [
     (7, phase(0.0, ["1.9 0 0.5", "2.3 0.5 0.5", "2.3 0.5 0.5", "1.9 0 0.5"]), "noanswer"),  # no common cycle <= 200
     (7, "Output: 0.0\nFL: 2 0\nFR: 2 0.5 0.5\nRL: 2 0.5 0.5\nRR: 2 0 0.5", "noanswer"),
 ]
+
+# --- added for judge v3 (issue 21); the fixtures above are unchanged ---
+# Command 21 with a suspension phase of two steps (40 ms, the shortest phase judge v3 counts) twice per
+# cycle. CORRECT_OURS[21] above has a single 20 ms all-zero column (step 8); judge v3 calls that no
+# suspension phase, as issue 21 asks (see docs/judge-v3-moves.md, "fixtures").
+TROT_SUSPENSION_40MS = ours(0.0, ["1111110000000000", "0000000011111100",
+                                  "0000000011111100", "1111110000000000"])

@@ -37,9 +37,11 @@ def test_gait_checker_rejects_with_a_reason(cid, rows, v, word):
 
 def test_gait_checker_names_the_differing_steps():
     rows = list(TROT)
-    rows[3] = "00011111111111111000000000"  # RR shifted: FL and RR now differ at steps 1-3
+    rows[3] = "00011111111111111000000000"  # RR shifted by 3 steps: lands 60 ms after FL
     verdict = judge(10, rows, 0.5)
-    assert verdict.verdict == "incorrect" and "FL and RR differ at steps 1, 2, 3" in verdict.reason
+    assert verdict.verdict == "incorrect"
+    assert "FL and RR do not land together: FL at step 1, RR at step 4, 60 ms apart (more than tau = 40 ms)" \
+        in verdict.reason
 
 
 def test_gait_checker_tolerates_one_slip():
@@ -64,10 +66,14 @@ def test_stand_still_and_stand_on_two_legs():
     assert not judge(23, [ONE, ZERO, ZERO, ONE], 0.0).correct  # the other diagonal
 
 
-def test_suspension_needs_an_all_zero_column():
-    assert judge(21, ["11111110000000", "00000000111111", "00000000111111", "11111110000000"], 0.0).correct
+def test_suspension_needs_two_all_zero_columns_in_a_row():
+    two = ["1111110000000000", "0000000011111100", "0000000011111100", "1111110000000000"]
+    assert judge(21, two, 0.0).correct
     v = judge(21, TROT, 0.0)
-    assert v.verdict == "incorrect" and "suspension" in v.reason
+    assert v.verdict == "incorrect" and "no suspension phase of at least 40 ms" in v.reason
+    one = ["11111110000000", "00000000111111", "00000000111111", "11111110000000"]  # judge v2 accepted it
+    v = judge(21, one, 0.0)
+    assert v.verdict == "incorrect" and "only at step 8, never 2 steps in a row" in v.reason
 
 
 def test_higher_frequency_leg():
@@ -154,7 +160,7 @@ def test_pairs_must_step_equally_often():
     rows = ["11111111111111111000000000", "00001111111110000111111111",  # recorded ours/11/3: left 1 step, right 2
             "11111111111111111000000000", "00001111111110000111111111"]
     v = judge(11, rows, 0.5)
-    assert v.verdict == "incorrect" and "steps per cycle differ" in v.reason
+    assert v.verdict == "incorrect" and "do not take turns (1 and 2 per cycle)" in v.reason
 
 
 def test_pairs_must_alternate_touchdowns():

@@ -2,7 +2,17 @@
 
 import pytest
 
-from handwritten.answers import CORRECT_OURS, GAIT_ANSWERS, MALFORMED, PHASE_ANSWERS, SINUSOID_ANSWERS, TROT, ours
+from handwritten.answers import (
+    CORRECT_OURS,
+    GAIT_ANSWERS,
+    MALFORMED,
+    PHASE_ANSWERS,
+    SINUSOID_ANSWERS,
+    TROT,
+    TROT_SUSPENSION_40MS,
+    ours,
+)
+from language.overruled import OVERRULED
 from saytap_eval.language import interfaces
 from saytap_eval.language.commands import all_commands, get_command
 from saytap_eval.language.judge import derive_seed, evaluate
@@ -36,10 +46,16 @@ def test_unknown_interface_lists_names():
         interfaces.get_interface("nope")
 
 
-@pytest.mark.parametrize("cmd", all_commands(), ids=lambda c: str(c.id))
+@pytest.mark.parametrize("cmd", [pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=OVERRULED[c.id]))
+                                 if c.id in OVERRULED else c for c in all_commands()], ids=lambda c: str(c.id))
 def test_ours_round_trip_every_command(cmd):
     ev = evaluate("ours", cmd, CORRECT_OURS[cmd.id])
     assert ev.verdict == "correct", ev.reason
+
+
+def test_the_corrected_suspension_answer_is_correct():
+    ev = evaluate("ours", get_command(21), TROT_SUSPENSION_40MS)
+    assert ev.verdict == "correct" and "all feet in the air at steps 7-8, 15-16" in ev.reason
 
 
 @pytest.mark.parametrize("cid,text,expected", GAIT_ANSWERS)

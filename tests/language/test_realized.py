@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from handwritten.answers import CORRECT_OURS, TROT
+from language.overruled import OVERRULED
 from saytap_eval.language.checkers import run_checker
 from saytap_eval.language.commands import all_commands, get_command
 from saytap_eval.language.realized import (
@@ -58,10 +59,11 @@ def test_a_perfectly_realized_template_gets_its_templates_verdict_for_every_comm
     assert verdicts == {"correct", "incorrect"}
 
 
-def test_every_correct_answer_realized_perfectly_is_correct():
-    for cid, t in templates().items():
-        v = judge(get_command(cid), perfect(t))
-        assert v.verdict == "correct", (cid, v.reason)
+@pytest.mark.parametrize("cid", [pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=OVERRULED[c]))
+                                 if c in OVERRULED else c for c in sorted(CORRECT_OURS)])
+def test_every_correct_answer_realized_perfectly_is_correct(cid):
+    v = judge(get_command(cid), perfect(templates()[cid]))
+    assert v.verdict == "correct", (cid, v.reason)
 
 
 def test_a_realized_trot_with_a_foot_that_never_lifts_fails_trot_forward_slowly():
