@@ -2,16 +2,32 @@
 
 Exit status: 0 success (or a correct verdict), 1 an incorrect/unparseable answer or scores below
 the baseline, 2 a usage or input error, 3 the tool itself failed (a provider error, a missing
-recording, a missing optional dependency).
+recording, a missing optional dependency, a full disk), 4 an unexpected error (a bug: one line
+names it and the file its traceback went to), 130 Ctrl-C and 143 SIGTERM.
+
+Text that came from outside (a server, a recording, a file) is made :func:`storable` before it is
+written and :func:`printable` before it is shown, so no file holds invalid UTF-8 and no terminal
+obeys an escape sequence.
 """
 
 from __future__ import annotations
 
+import errno
 import importlib.util
 import math
+import re
+from pathlib import Path
 from typing import Any
 
-EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_TOOL = 0, 1, 2, 3
+EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_TOOL, EXIT_BUG = 0, 1, 2, 3, 4
+EXIT_SIGINT, EXIT_SIGTERM = 130, 143  # 128 + the signal's number, as a shell reports a killed job
+
+# A lone surrogate (U+D800..U+DFFF) is the one thing a Python str can hold that UTF-8 cannot.
+_SURROGATE = re.compile("[\ud800-\udfff]")
+# C0 controls but tab and newline, DEL, and C1 controls (0x9b alone starts a CSI on some terminals)
+_CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+# errors that mean the disk or the permissions stopped the tool, not a bug
+STORAGE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EACCES, errno.EPERM, errno.EROFS, errno.EFBIG})
 
 
 class UsageError(Exception):
@@ -20,6 +36,10 @@ class UsageError(Exception):
 
 class ToolError(Exception):
     """The tool cannot go on (a provider refused, a recording or dependency is missing): exit status 3."""
+
+
+class StorageError(ToolError):
+    """The disk is full or a file cannot be written (exit 3); the message says what is kept."""
 
 
 class MissingExtra(ToolError):
@@ -36,6 +56,33 @@ def require(module: str, extra: str, what: str) -> None:
     """
     if importlib.util.find_spec(module) is None:
         raise MissingExtra(f"{what} needs the optional package {module!r}: pip install 'saytap-eval[{extra}]'")
+
+
+# --- text from outside ----------------------------------------------------------------------------
+
+def storable(text: str) -> str:
+    """``text`` with every lone surrogate replaced by U+FFFD, so it can be written as UTF-8."""
+    return _SURROGATE.sub("\ufffd", text) if isinstance(text, str) else text
+
+
+def printable(text: Any) -> str:
+    """``text`` safe for a terminal: control characters (ESC, BEL, CSI...) shown as ``\\xNN``, not obeyed.
+
+    Newlines and tabs are kept: a message may have a second line.
+    """
+    return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", storable(str(text)))
+
+
+def is_storage_error(exc: BaseException) -> bool:
+    """Whether ``exc`` is a full disk or a permission refusal (one line, exit 3), not a bug."""
+    return isinstance(exc, OSError) and exc.errno in STORAGE_ERRNOS
+
+
+def resume_hint(out: Path | str | None) -> str:
+    """What to do after a run stopped early: the answers are kept and ``--resume`` continues."""
+    if out is None or not (Path(out) / "responses.jsonl").exists():
+        return "no answers were written yet"
+    return f"finished trials are kept in {out}; continue with: saytap-eval run --resume {out}"
 
 
 # --- value checks every part uses (each raises UsageError with one line naming the option) ---

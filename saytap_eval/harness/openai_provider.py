@@ -2,10 +2,14 @@
 
 Retried: 408, 409, 425, 429, 5xx, connection errors and timeouts, with exponential backoff and
 jitter, honouring ``Retry-After``, bounded by ``max_attempts`` and by ``max_total_s`` for the whole
-trial (each attempt's timeout is cut to what is left of it, so a stalled server costs at most
-``max_total_s``). 400/404 (and any other 4xx) fail the trial at once: retrying cannot fix them.
-401/403, quota errors and an invalid URL stop the run. The API key never appears in messages:
-error bodies are redacted before they are kept.
+trial. ``timeout_s`` is a deadline for the whole attempt (connect, headers and body), not for each
+read: every socket operation gets only what is left of it (:class:`AttemptDeadline`), so a server
+that trickles its answer a byte at a time is cut off at the timeout, and an attempt's deadline is
+cut to what is left of the trial's budget. A body is read up to MAX_BODY_BYTES. ``Retry-After: 0``
+still waits ``min_delay_s``: a server that asks for no pause must not get a tight loop.
+400/404 (and any other 4xx) fail the trial at once: retrying cannot fix them. 401/403, quota
+errors and an invalid URL stop the run. The API key never appears in messages: every field of a
+response and every error body goes through :mod:`saytap_eval.harness.redact` before it is kept.
 """
 
 from __future__ import annotations
@@ -18,12 +22,14 @@ from dataclasses import dataclass
 import httpx
 
 from saytap_eval.harness.base import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
-from saytap_eval.harness.redact import mask, redact
+from saytap_eval.harness.redact import redact, sanitize, sanitize_answer
 from saytap_eval.language.structured import wire_format
 
 RETRYABLE = {408, 409, 425, 429, 500, 502, 503, 504}
 DEFAULT_TIMEOUT_S = 60.0
 BODY_SNIPPET = 200
+# An answer of max_tokens 32768 is well under 1 MiB of JSON; a body past this is a broken server.
+MAX_BODY_BYTES = 16 * 1024 * 1024
 
 
 @dataclass(frozen=True)
@@ -34,6 +40,32 @@ class RetryPolicy:
     base_delay_s: float = 1.0
     max_delay_s: float = 30.0
     max_total_s: float = 180.0
+    min_delay_s: float = 0.25  # the least pause between attempts, whatever Retry-After says
+
+
+class AttemptDeadline(dict):
+    """httpx's per-request timeout mapping whose every value is the time left until one deadline.
+
+    httpcore looks the timeout up for each connect, write and read (``timeouts.get("read")``), so
+    answering with what is left makes the whole attempt, not each read, end at the deadline.
+    """
+
+    def __init__(self, deadline: float):
+        super().__init__(connect=None, read=None, write=None, pool=None)
+        self.deadline = deadline
+
+    def left(self) -> float:
+        return max(0.001, self.deadline - time.monotonic())
+
+    def get(self, key, default=None):
+        return self.left()
+
+    def __getitem__(self, key):
+        return self.left()
+
+
+class BodyTooLarge(Exception):
+    """The server's body passed MAX_BODY_BYTES."""
 
 
 def _retry_after(resp: httpx.Response) -> float | None:
@@ -47,7 +79,7 @@ def _retry_after(resp: httpx.Response) -> float | None:
 def _is_quota(resp: httpx.Response) -> bool:
     try:
         err = resp.json().get("error", {})
-    except Exception:
+    except Exception:  # not JSON, not an object, nested too deep: not a quota answer
         return False
     if not isinstance(err, dict):
         return False
@@ -125,7 +157,34 @@ class OpenAIProvider(Provider):
         return f"model {self.model!r} at {self.base_url}"
 
     def _body(self, resp: httpx.Response) -> str:
-        return redact(resp.text[:BODY_SNIPPET * 4], self._secrets)[:BODY_SNIPPET]
+        return sanitize(redact(resp.text[:BODY_SNIPPET * 4], self._secrets), self._secrets)[:BODY_SNIPPET]
+
+    def _attempt(self, body: dict, seconds: float) -> httpx.Response:
+        """One POST read whole (status, headers and at most MAX_BODY_BYTES of body) within ``seconds``.
+
+        Raises:
+            httpx.TimeoutException: the deadline passed, in any phase.
+            BodyTooLarge: the body is larger than MAX_BODY_BYTES.
+        """
+        deadline = AttemptDeadline(time.monotonic() + seconds)
+        request = self._client.build_request("POST", "/chat/completions", json=body,
+                                             extensions={"timeout": deadline})
+        resp = self._client.send(request, stream=True)
+        try:
+            chunks, size = [], 0
+            for chunk in resp.iter_bytes():  # decoded: the cap holds for what a gzip body unpacks to
+                size += len(chunk)
+                if size > MAX_BODY_BYTES:
+                    raise BodyTooLarge()
+                chunks.append(chunk)
+                if time.monotonic() > deadline.deadline:  # a transport that ignores the timeout mapping
+                    raise httpx.ReadTimeout("the attempt's deadline passed", request=request)
+            data = b"".join(chunks)
+        finally:
+            resp.close()
+        # a whole response again, so the callers see an ordinary one (already decoded: no content-encoding)
+        headers = [(k, v) for k, v in resp.headers.multi_items() if k.lower() != "content-encoding"]
+        return httpx.Response(resp.status_code, headers=headers, content=data, request=request)
 
     def complete(self, request: ChatRequest) -> Completion:
         body = dict(self.extra_body)
@@ -140,9 +199,11 @@ class OpenAIProvider(Provider):
             delay: float | None = None
             left = self.retry.max_total_s - (time.monotonic() - start)
             try:
-                resp = self._client.post("/chat/completions", json=body, timeout=max(0.01, min(self.timeout_s, left)))
+                resp = self._attempt(body, max(0.01, min(self.timeout_s, left)))
             except httpx.TimeoutException:
                 problem = "timed out"
+            except BodyTooLarge:
+                raise ProviderError(f"{self._where()} sent a body larger than {MAX_BODY_BYTES} bytes") from None
             except (httpx.UnsupportedProtocol, httpx.InvalidURL) as exc:
                 raise FatalProviderError(f"{self._where()}: the URL cannot be used ({exc})") from None
             except httpx.TransportError as exc:
@@ -165,6 +226,7 @@ class OpenAIProvider(Provider):
             if delay is None:
                 delay = min(self.retry.max_delay_s, self.retry.base_delay_s * 2 ** (attempt - 1))
                 delay *= random.uniform(0.5, 1.0)
+            delay = max(delay, self.retry.min_delay_s)
             if attempt >= self.retry.max_attempts or elapsed + delay >= self.retry.max_total_s:
                 raise ProviderError(f"{self._where()}: {problem} after {attempt} attempts ({elapsed:.0f} s)")
             self._sleep(delay)
@@ -177,14 +239,15 @@ class OpenAIProvider(Provider):
             raw = message.get("content")
             finish = choice.get("finish_reason")
             usage = data.get("usage")
-        except (ValueError, KeyError, IndexError, TypeError, AttributeError):
+        except (ValueError, KeyError, IndexError, TypeError, AttributeError, RecursionError):
             raise ProviderError(f"{self._where()} returned a body that is not a chat completion: "
                                 f"{self._body(resp)[:120]!r}") from None
         text, problem = content_text(raw)
-        return Completion(text=mask(text, self._secrets),
-                          finish_reason=finish if isinstance(finish, str) else None,
-                          usage=usage if isinstance(usage, dict) else {}, latency_s=latency, retries=retries,
-                          model_id=data.get("model") if isinstance(data.get("model"), str) else None,
+        model = data.get("model")
+        return Completion(text=sanitize_answer(text, self._secrets),
+                          finish_reason=sanitize(finish, self._secrets) if isinstance(finish, str) else None,
+                          usage=sanitize(usage, self._secrets) if isinstance(usage, dict) else {}, latency_s=latency,
+                          retries=retries, model_id=sanitize(model, self._secrets) if isinstance(model, str) else None,
                           content_error=problem)
 
     def close(self) -> None:

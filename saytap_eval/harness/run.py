@@ -24,9 +24,10 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from saytap_eval import __version__
+from saytap_eval.errors import StorageError, is_storage_error, printable, resume_hint
 from saytap_eval.harness.providers import ChatRequest, Completion, FatalProviderError, Provider, ProviderError
 from saytap_eval.harness.recordings import RecordingWriter
-from saytap_eval.harness.redact import mask, redact, secrets_from_env
+from saytap_eval.harness.redact import sanitize, sanitize_answer, sanitize_completion, secrets_from_env
 from saytap_eval.language.commands import get_command
 from saytap_eval.language.interfaces import get_interface
 from saytap_eval.language.judge import derive_seed, evaluate, judge_version, trial_key
@@ -127,9 +128,9 @@ def _record(cfg: RunConfig, job: Job, provider: Provider, comp: Completion | Non
                 model=cfg.model, provider=provider.name, temperature=cfg.temperature, seed=job.seed,
                 prompt_version=job.prompt_version, structured=cfg.structured)
     if comp is None:
-        error = cap_reason(redact(error, _secrets(provider)))
+        error = cap_reason(sanitize(str(error), _secrets(provider)))
         return TrialRecord.build(status="error", error=error, reason=error, **base)
-    text = mask(comp.text, _secrets(provider)) if isinstance(comp.text, str) else ""
+    text = sanitize_answer(comp.text, _secrets(provider)) if isinstance(comp.text, str) else ""
     problem = comp.content_error or (None if isinstance(comp.text, str) else
                                      f"the provider returned a {type(comp.text).__name__}, not text")
     try:
@@ -221,9 +222,20 @@ def sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool = Fal
         RunFailed: the first STOP_AFTER_FAILURES trials all failed in the tool.
         KeyboardInterrupt: Ctrl-C; finished trials are kept, the run is resumable.
     """
-    warn = warn or (lambda m: print(f"saytap-eval: warning: {m}", file=sys.stderr, flush=True))
+    warn = warn or (lambda m: print(f"saytap-eval: warning: {printable(m)}", file=sys.stderr, flush=True))
     out = Path(out)
     check_out_folder(out, resume)  # refuse before creating or locking anything
+    try:
+        return _sample_all(cfg, out, provider, resume, recorder, progress, warn, options)
+    except OSError as exc:
+        if not is_storage_error(exc):
+            raise
+        # a full disk or a revoked permission: one line that says what is kept, not a traceback
+        raise StorageError(f"cannot write {exc.filename or out}: {exc.strerror}; {resume_hint(out)}") from None
+
+
+def _sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool, recorder: RecordingWriter | None,
+                progress: Callable[[int, int], None] | None, warn: Callable[[str], None], options: Any) -> list[dict]:
     with RunLock(out):
         done = prepare_out(cfg, out, resume, warn)  # again under the lock: another process may have won
         if not resume:
@@ -272,11 +284,14 @@ def _sample_jobs(cfg: RunConfig, out: Path, provider: Provider, jobs: list[Job],
                         # a bug in a provider: record it against the trial instead of losing the run
                         err = f"internal error in provider {provider.name}: {type(exc).__name__}: {exc}"
                     elif fatal is None:
-                        fatal, deadline = exc, time.monotonic() + DRAIN_S
+                        # the message may quote the server (an error body): cleaned like any field
+                        fatal, deadline = _clean_fatal(exc, _secrets(provider)), time.monotonic() + DRAIN_S
                         stop.set()
                         continue
                     else:
                         continue
+                if comp is not None:  # every field of the answer, whichever provider sent it
+                    comp = sanitize_completion(comp, _secrets(provider))
                 log.write(_record(cfg, job, provider, comp, err))
                 if recorder is not None and comp is not None and not comp.replayed:
                     recorder.write(_request(cfg, job), comp, {"interface": job.interface, "command": job.command,
@@ -302,6 +317,16 @@ def _sample_jobs(cfg: RunConfig, out: Path, provider: Provider, jobs: list[Job],
             raise
     if fatal is not None:
         raise fatal
+
+
+def _clean_fatal(exc: BaseException, secrets: list[str]) -> BaseException:
+    clean = sanitize(str(exc), secrets)
+    if clean == str(exc):
+        return exc
+    try:
+        return type(exc)(clean)
+    except Exception:  # an error class with another signature: the generic one, same exit code
+        return FatalProviderError(clean)
 
 
 def _recent(out: Path, n: int) -> list[TrialRecord]:

@@ -10,7 +10,7 @@ import math
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any, Iterable
 
-from saytap_eval.errors import UsageError
+from saytap_eval.errors import UsageError, storable
 from saytap_eval.language.judge import trial_key
 
 SCHEMA_VERSION = 1
@@ -134,11 +134,18 @@ def jsonable(obj: Any):
 
 
 def clean(obj: Any):
-    """NaN/inf become null so every file stays strict JSON."""
+    """NaN/inf become null and lone surrogates U+FFFD, so every file stays strict JSON in valid UTF-8.
+
+    (A surrogate is valid in a JSON escape but not in UTF-8: written as it is it would crash the
+    writer, and escaped it would come back on every read; the sanitizer replaced it already, this
+    is the last guard for values from elsewhere, such as a hand-edited line read back by --resume.)
+    """
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
+    if isinstance(obj, str):
+        return storable(obj)
     if isinstance(obj, dict):
-        return {k: clean(v) for k, v in obj.items()}
+        return {storable(k) if isinstance(k, str) else k: clean(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [clean(v) for v in obj]
     return obj
@@ -146,7 +153,7 @@ def clean(obj: Any):
 
 def dumps_line(record: TrialRecord) -> str:
     """One responses.jsonl line (with its newline)."""
-    body = json.loads(json.dumps(record.to_dict(), ensure_ascii=False, default=jsonable))
+    body = json.loads(json.dumps(record.to_dict(), default=jsonable))  # ASCII here: a surrogate survives to clean()
     return json.dumps(clean(body), ensure_ascii=False, allow_nan=False) + "\n"
 
 
