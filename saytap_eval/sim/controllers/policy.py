@@ -50,31 +50,50 @@ class PolicyLoadError(UsageError):
     """A ``--policy`` file that is not controller weights (exit 2; the message names the file)."""
 
 
-def load_weights(path: Path) -> dict:
-    """A controller file's content, loaded without running any code.
+# The shipped controllers are under 1 MiB and a training checkpoint about 5 MiB; a file past this
+# is not ours, and torch would read all of it into memory before looking.
+MAX_WEIGHTS_BYTES = 256 * 1024 * 1024
 
-    ``torch.load(weights_only=True)`` unpickles only tensors and plain containers, so a crafted
-    pickle cannot run code; anything else in the file is refused with a PolicyLoadError. The file
-    is ``{"mlp": state_dict, "hidden": [512, 256, 128], "meta": {...plain values...}}``.
+
+def safe_torch_load(path: Path, what: str = "a controller weights file", error: type[Exception] | None = None):
+    """``torch.load(path, weights_only=True)`` of a file at most MAX_WEIGHTS_BYTES: the one load path.
+
+    ``weights_only=True`` unpickles only tensors and plain containers, so a crafted pickle cannot run
+    code; every failure is one ``error`` (default PolicyLoadError, exit 2) naming the file.
     """
-    import pickle
-
     import torch
 
+    error = error or PolicyLoadError
     try:
-        blob = torch.load(path, map_location="cpu", weights_only=True)
-    except pickle.UnpicklingError as exc:
+        size = Path(path).stat().st_size
+    except OSError as exc:
+        raise error(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if size > MAX_WEIGHTS_BYTES:
+        raise error(f"{path}: {size} bytes is larger than {what} can be (at most {MAX_WEIGHTS_BYTES})")
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # a truncated, empty, foreign or crafted file: torch raises many kinds
         # torch's message is a page long; its "WeightsUnpickler error:" line says what was refused
         why = next((ln.split("WeightsUnpickler error:", 1)[1].strip() for ln in str(exc).splitlines()
                     if "WeightsUnpickler error:" in ln), "")
         if "Unsupported global" in why or "Unsupported operand" in why:
-            raise PolicyLoadError(f"{path}: refused: it holds objects other than weights, and loading them could "
-                                  f"run code ({why.split('. ')[0][:160]})") from None
-        raise PolicyLoadError(f"{path}: not a controller weights file (unpickling failed"
-                              f"{': ' + why[:160] if why else ''})") from None
-    except Exception as exc:  # a truncated, empty or foreign file: torch raises many kinds
-        raise PolicyLoadError(f"{path}: not a controller weights file ({type(exc).__name__}: "
-                              f"{str(exc).splitlines()[0][:160] if str(exc) else 'unreadable'})") from None
+            raise error(f"{path}: refused: it holds objects other than weights, and loading them could "
+                        f"run code ({why.split('. ')[0][:160]})") from None
+        if why:
+            raise error(f"{path}: not {what} (unpickling failed: {why[:160]})") from None
+        raise error(f"{path}: not {what} ({type(exc).__name__}: "
+                    f"{str(exc).splitlines()[0][:160] if str(exc) else 'unreadable'})") from None
+
+
+def load_weights(path: Path) -> dict:
+    """A controller file's content, loaded without running any code (:func:`safe_torch_load`).
+
+    Anything but weights is refused with a PolicyLoadError. The file is
+    ``{"mlp": state_dict, "hidden": [512, 256, 128], "meta": {...plain values...}}``.
+    """
+    import torch
+
+    blob = safe_torch_load(path)
     if not isinstance(blob, dict) or not isinstance(blob.get("mlp"), dict) or not all(
             isinstance(v, torch.Tensor) for v in blob["mlp"].values()):
         raise PolicyLoadError(f"{path}: not a controller weights file (expected a dict with an 'mlp' state dict)")

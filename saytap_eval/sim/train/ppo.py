@@ -29,7 +29,7 @@ from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import MACHINE_FIELDS, PPOConfig, SimConfig, default_config
 from saytap_eval.sim.controllers.policy import HIDDEN
 from saytap_eval.sim.env import A1Env
-from saytap_eval.sim.train.warm_start import load_start
+from saytap_eval.sim.train.warm_start import load_checkpoint, load_into, load_start
 
 RUNNER_ONLY = ("num_steps_per_env", "bf16")
 PPO_MACHINE_FIELDS = ("bf16",)  # the update's arithmetic, not its settings
@@ -192,7 +192,7 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
     done_iters, wall_before = 0, 0.0
     start_meta: dict = {}
     if resume and ckpt.exists():
-        infos = runner.load(str(ckpt)) or {}
+        infos = load_into(runner, load_checkpoint(ckpt))  # weights_only: not runner.load, which unpickles
         done_iters, wall_before = int(infos.get("iterations", 0)), float(infos.get("wall_s", 0.0))
         start_meta = infos.get("init_from") or {}
         say(f"resumed from {ckpt} at iteration {done_iters}")

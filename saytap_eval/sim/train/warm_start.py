@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from saytap_eval.errors import UsageError
+from saytap_eval.sim.controllers.policy import safe_torch_load
 from saytap_eval.sim.obs import ObsOptions, column_map
 
 FIRST = "mlp.0.weight"  # the input layer of rsl_rl's MLPModel (actor and critic)
@@ -94,15 +96,41 @@ def adapt_checkpoint(ckpt: dict, dst: ObsOptions) -> tuple[dict, ObsOptions]:
     return out, src
 
 
+class CheckpointError(UsageError):
+    """A ``--init-from`` or resumed ``checkpoint.pt`` that is not an rsl_rl checkpoint (exit 2, file named)."""
+
+
+def load_checkpoint(path: Path) -> dict:
+    """An rsl_rl checkpoint, loaded with ``weights_only=True`` (never ``runner.load``, which unpickles anything).
+
+    rsl_rl 5.x writes only state dicts, the iteration and plain ``infos``, so nothing is lost.
+    """
+    ckpt = safe_torch_load(path, "an rsl_rl training checkpoint", CheckpointError)
+    if not isinstance(ckpt, dict) or not all(isinstance(ckpt.get(k), dict) for k in ("actor_state_dict",
+                                                                                   "critic_state_dict")):
+        raise CheckpointError(f"{path}: not an rsl_rl training checkpoint (no actor and critic state dicts)")
+    if not isinstance(ckpt.get("infos") or {}, dict):
+        raise CheckpointError(f"{path}: its 'infos' is not a table")
+    return ckpt
+
+
+def load_into(runner, ckpt: dict) -> dict:
+    """Load a checkpoint already read by :func:`load_checkpoint` into an ``OnPolicyRunner``, as
+    ``runner.load`` does after its own (unsafe) read; returns its ``infos``."""
+    if runner.alg.load(ckpt, None, True):
+        runner.current_learning_iteration = ckpt["iter"]
+    return ckpt.get("infos") or {}
+
+
 def load_start(runner, path: Path, dst: ObsOptions) -> tuple[dict, ObsOptions]:
     """Load ``path`` into an rsl_rl ``OnPolicyRunner`` as ``runner.load`` does, adapted to ``dst`` first.
 
     Returns the checkpoint's ``infos`` and the observation options it was trained with.
     """
-    import torch
-
-    ckpt = torch.load(path, weights_only=False, map_location="cpu")  # as runner.load: our own training output
-    ckpt, src = adapt_checkpoint(ckpt, dst)
-    if runner.alg.load(ckpt, None, True):
-        runner.current_learning_iteration = ckpt["iter"]
-    return ckpt.get("infos") or {}, src
+    ckpt = load_checkpoint(path)
+    try:
+        ckpt, src = adapt_checkpoint(ckpt, dst)
+    except (KeyError, IndexError, TypeError, AttributeError, ValueError) as exc:
+        raise CheckpointError(f"{path}: not a checkpoint this run can start from ({type(exc).__name__}: "
+                              f"{str(exc)[:160]})") from None
+    return load_into(runner, ckpt), src
