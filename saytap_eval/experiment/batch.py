@@ -17,6 +17,7 @@ from saytap_eval.language.judge import trial_key
 from saytap_eval.language.realized import realized_fields
 from saytap_eval.language.template import Template
 from saytap_eval.runs.folder import write_series
+from saytap_eval.sim import metrics as M
 from saytap_eval.sim.controllers.policy import MLPPolicy
 from saytap_eval.sim.rollout import simulate
 
@@ -62,6 +63,9 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
     out_records = [dict(r) for r in records]
     for j, (i, res) in enumerate(zip(todo, results)):
         out_records[i]["sim"] = res.as_dict()
+        # the stronger chance level beside agreement (issue 21): the best constant contact per foot, whole horizon
+        best = M.best_constant_agreement(M.desired_series(templates[j].pattern, res.horizon_steps or steps)[None])[0]
+        out_records[i]["sim"]["best_constant_agreement"] = round(float(best), 4)
         # what the robot did, judged by the command's own checker (saytap_eval/language/realized.py)
         out_records[i]["sim"].update(realized_fields(records[i]["command"], res.realized, res.vx, templates[j].T,
                                                      res.fell, res.steps))

@@ -20,6 +20,18 @@ Rules (pure functions of numpy arrays; nothing here touches the simulator):
   even number of cycles split half and half) counts as contact (1): a foot that stood at that
   phase in half of its cycles did not reliably lift there, so a foot that never lifts cannot be
   mistaken for a stepping one.
+- **Tolerance (judge v3, issue 21).** The realized template is judged by the same checkers, so by the
+  same event rules with the same tolerance: touchdowns and lift-offs within tau = ``TAU_S`` = 40 ms
+  (saytap_eval/language/constants.py) count as together, phases shorter than 40 ms are flickers.
+  The motion is folded onto T (above) rather than judged from its raw events, for three reasons:
+  the controller is driven by the template's own phase, so every realized cycle has the template's
+  period and folding compares like with like, column for column; the per-column majority over the
+  ~20-40 settled cycles of a 10 s rollout removes single-cycle stumbles, where raw events would need
+  a second, cycle-segmenting implementation of every rule and a rule for cycles that disagree; and a
+  perfectly followed template folds back to itself, so a template and its perfect realization get
+  the same verdict by construction (tested). What v2 lacked was the tolerance: a fold that lands a
+  foot one or two steps late (20-40 ms) now passes as the template does, where v2 failed it on a
+  share of the columns.
 - **Coverage.** Every column needs at least one realized step after the first second, i.e. the
   settled part of the rollout must last at least T steps; a shorter rollout has no realized
   template (reason given).
@@ -45,6 +57,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from saytap_eval.language.checkers import run_checker
+from saytap_eval.language.checkers._rows import together
 from saytap_eval.language.checkers.base import INCORRECT, Verdict
 from saytap_eval.language.checkers.gaits import GAIT_RULES, gait_reason
 from saytap_eval.language.commands import Command, get_command
@@ -187,8 +200,10 @@ def realized_record(command: Command, realized: Realized) -> dict:
 def gait_family(t: Template) -> str:
     """A name for a realized pattern: stand, three-legged stand, trot, pace, bound, pronk, near-gait or irregular.
 
-    A gait passes the gait checker's own rules (``checkers/gaits.py``); a pattern that does not is
-    named after the gait whose two pairs move together most (``near-trot, pairs in phase 85%``).
+    A gait passes the gait checker's own rules (``checkers/gaits.py``); a pronk has all four feet
+    stepping together, within tau (``checkers/_rows.py``; as a name, at any frequency); a pattern
+    that does neither is named after the gait whose two pairs agree at the most columns
+    (``near-trot, pairs in phase 85%``; a description, not a rule).
     """
 
     p = t.pattern
@@ -199,7 +214,7 @@ def gait_family(t: Template) -> str:
     for gait in ("TROT", "PACE", "BOUND"):
         if gait_reason(t, gait) is None:
             return gait.lower()
-    if len(moving) == 4 and (p == p[0]).mean() >= 0.9:
+    if len(moving) == 4 and all(together(t, "FL", f, "") is None for f in SAYTAP_FOOT_ORDER[1:]):
         return "pronk (all feet together)"
     idx = SAYTAP_FOOT_ORDER.index
     paired = {g: min(float((p[idx(a)] == p[idx(b)]).mean()) for a, b in GAIT_RULES[g][:2]) for g in ("TROT", "PACE", "BOUND")}

@@ -38,8 +38,17 @@ def scores_frame(records: list[dict]) -> pd.DataFrame:
                      "kind": get_command(r["command"]).kind, "status": r["status"], "verdict": r.get("verdict"),
                      "correct": r.get("verdict") == "correct", "noanswer": r.get("verdict") == "noanswer",
                      "truncated": r.get("finish_reason") == "length",  # the answer hit max_tokens
-                     **_language_columns(r), **sim_columns(r.get("sim"))})
+                     **_language_columns(r), **sim_columns(r.get("sim")), "template_key": template_key(r)})
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def template_key(r: dict) -> str:
+    """The distinct (command, velocity, template) a trial asked the robot for (issue 21); every
+    answer to a command that gave no template is the same non-answer."""
+    rows = r.get("template")
+    if not rows:
+        return f"{r['command']}|no template"
+    return f"{r['command']}|{r.get('velocity')}|{' '.join(rows)}"
 
 
 SIM_COLUMNS = ["sim_status", "fell", "contact_agreement", "contact_FL", "contact_FR", "contact_RL", "contact_RR",
@@ -47,14 +56,15 @@ SIM_COLUMNS = ["sim_status", "fell", "contact_agreement", "contact_FL", "contact
 REALIZED_COLUMNS = ["realized_verdict", "realized_reason", "realized_template", "realized_velocity", "realized_mean_vx"]
 SIM_COLUMNS += REALIZED_COLUMNS  # what the robot did, judged by the command's checker (saytap_eval/language/realized.py)
 # chance-corrected contact metrics, falls and drift (saytap_eval/sim/metrics.py; issue 8)
-METRIC_COLUMNS = ["chance_agreement", "contact_kappa", "stance_recall", "swing_recall", "fall_time_s",
+METRIC_COLUMNS = ["chance_agreement", "best_constant_agreement", "contact_kappa", "stance_recall", "swing_recall", "fall_time_s",
                   "heading_drift_deg", "lateral_drift_m", "dynamics"]
 SIM_COLUMNS += METRIC_COLUMNS
 # tokens, model, answer form and whether the request carried a JSON schema (issue 12)
 LANGUAGE_COLUMNS = ["model", "input_tokens", "output_tokens", "structured", "answer_format"]
 COLUMNS = ["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer", "truncated"] \
     + LANGUAGE_COLUMNS \
-    + SIM_COLUMNS
+    + SIM_COLUMNS \
+    + ["template_key"]  # the distinct (command, velocity, template) of the trial (issue 21)
 
 
 def sim_columns(sim: dict | None) -> dict:
@@ -70,7 +80,8 @@ def sim_columns(sim: dict | None) -> dict:
 def closed_loop(df: pd.DataFrame) -> dict | None:
     """Closed-loop figures over accepted (correct) trials and over every executed trial.
 
-    Agreement comes with its chance level (an all-feet-down controller on the same templates), Cohen's
+    Agreement comes with its chance levels (an all-feet-down controller on the same templates, and the
+    best constant contact per foot, issue 21), Cohen's
     kappa (mean over trials where it is defined: not on stands) and the stance/swing recalls.
     """
     ran = df[df["sim_status"].notna()]
@@ -85,7 +96,9 @@ def closed_loop(df: pd.DataFrame) -> dict | None:
 
     def stats(d: pd.DataFrame) -> dict:
         return {"executed": int(len(d)), "contact_agreement": mean(d, "contact_agreement"),
-                "chance_agreement": mean(d, "chance_agreement"), "contact_kappa": mean(d, "contact_kappa"),
+                "chance_agreement": mean(d, "chance_agreement"),
+                "best_constant_agreement": mean(d, "best_constant_agreement"),  # issue 21: best constant per foot
+                "contact_kappa": mean(d, "contact_kappa"),
                 "stance_recall": mean(d, "stance_recall"), "swing_recall": mean(d, "swing_recall"),
                 "vx_error": mean(d, "vx_error"), "abs_heading_drift_deg": mean(d, "heading_drift_deg", True),
                 "abs_lateral_drift_m": mean(d, "lateral_drift_m", True),
@@ -125,7 +138,9 @@ def summarize(df: pd.DataFrame) -> dict:
                 entry[kind].update(realized_accuracy(scored[scored["kind"] == kind]))
             for c, g in scored.groupby("command"):
                 sub = closed_loop(g)
-                entry["per_command"][str(int(c))]["realized_accuracy"] = realized_accuracy(g)["realized_accuracy"]
+                real = realized_accuracy(g)
+                entry["per_command"][str(int(c))]["realized_accuracy"] = real["realized_accuracy"]
+                entry["per_command"][str(int(c))]["realized_accuracy_distinct"] = real["realized_accuracy_distinct"]
                 if sub is not None:
                     entry["per_command"][str(int(c))]["closed_loop"] = sub["all"]
         add_language_metrics(entry, scored, d)
@@ -140,7 +155,21 @@ def realized_accuracy(df: pd.DataFrame) -> dict:
     A trial that did not parse (never executed) or fell counts as a failure (saytap_eval/language/realized.py).
     """
     acc, lo, hi = clustered_interval(df.assign(correct=df["realized_verdict"] == "correct"))
-    return {"realized_accuracy": _num(acc), "realized_ci95": [_num(lo), _num(hi)]}
+    return {"realized_accuracy": _num(acc), "realized_ci95": [_num(lo), _num(hi)], **realized_distinct(df)}
+
+
+def realized_distinct(df: pd.DataFrame) -> dict:
+    """Realized accuracy per distinct (command, velocity, template) beside the per-trial figure (issue 21).
+
+    A model often repeats one template in all five trials, and identical templates give identical
+    rollouts, so the per-trial figure counts one rollout five times. Here each distinct template of a
+    command weighs one: its share of trials realized correct (0 or 1 when its rollouts agree), averaged
+    over the distinct templates. ``distinct_templates`` counts them.
+    """
+    if df.empty or "template_key" not in df:
+        return {"realized_accuracy_distinct": None, "distinct_templates": 0}
+    per = (df["realized_verdict"] == "correct").groupby(df["template_key"]).mean()
+    return {"realized_accuracy_distinct": _num(float(per.mean())), "distinct_templates": int(len(per))}
 
 
 def _num(x: float) -> float | None:
@@ -149,13 +178,14 @@ def _num(x: float) -> float | None:
 
 def format_table(summary: dict) -> str:
     """The summary as a plain-text table for the terminal."""
-    lines = [f"{'interface':<10} {'basic acc':>9} {'95% CI':>15} {'realized':>8} {'95% CI':>15} {'noanswer':>8} "
+    lines = [f"{'interface':<10} {'basic acc':>9} {'95% CI':>15} {'realized':>8} {'95% CI':>15} {'distinct':>8} {'noanswer':>8} "
              f"{'extended':>8} {'ext real':>8} {'errors':>6} {'sim contact':>11} {'vx err':>6} {'falls':>7}"]
     for iface, e in summary["interfaces"].items():
         b, x = e["basic"], e["extended"]
         fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
         span = lambda c: "-" if not c or c[0] is None else f"[{c[0]:.3f}, {c[1]:.3f}]"  # noqa: E731
-        ci, real = span(b["ci95"]), f"{fmt(b.get('realized_accuracy')):>8} {span(b.get('realized_ci95')):>15}"
+        ci, real = span(b["ci95"]), (f"{fmt(b.get('realized_accuracy')):>8} {span(b.get('realized_ci95')):>15} "
+                                     f"{fmt(b.get('realized_accuracy_distinct')):>8}")
         lines.append(f"{iface:<10} {fmt(b['accuracy']):>9} {ci:>15} {real} {fmt(b['noanswer_rate']):>8} "
                      f"{fmt(x['accuracy']):>8} {fmt(x.get('realized_accuracy')):>8} {e['errors']:>6}"
                      + _closed_loop_cells(e.get("closed_loop")))

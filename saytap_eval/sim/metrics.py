@@ -9,6 +9,8 @@ behind the good steps before it. Undefined values are NaN (callers turn them int
 The chance level is the agreement of a controller that keeps all four feet on the ground, on the
 same desired pattern: the share of desired-1 cells. A stand scores 1.0 with that controller and a
 trot about 0.57, so agreement alone must always be read against it (or as Cohen's kappa).
+``best_constant_agreement`` is the stronger chance level (issue 21): the best controller that holds
+each foot in one state, the foot's more frequent desired state (a foot mostly in the air is held up).
 """
 
 from __future__ import annotations
@@ -47,6 +49,18 @@ def contact_agreement(desired: np.ndarray, realized: np.ndarray, valid: np.ndarr
 def chance_agreement(desired: np.ndarray) -> np.ndarray:
     """(N,) agreement of an all-feet-down controller on the same pattern (the share of desired 1s)."""
     return np.asarray(desired).astype(bool).mean(axis=(1, 2))
+
+
+def best_constant_agreement(desired: np.ndarray) -> np.ndarray:
+    """(N,) agreement of the best constant-per-foot controller on the same pattern.
+
+    Each foot is held in its more frequent desired state over the horizon, so the foot scores
+    max(share of desired 1s, share of desired 0s); the result is the mean over the feet. It is at
+    least ``chance_agreement`` (all feet held down) and equals it when every foot is down at least
+    half of the time.
+    """
+    ones = np.asarray(desired).astype(bool).mean(axis=2)  # (N, feet)
+    return np.maximum(ones, 1.0 - ones).mean(axis=1)
 
 
 def contact_kappa(desired: np.ndarray, realized: np.ndarray, valid: np.ndarray) -> np.ndarray:

@@ -26,6 +26,16 @@ def test_agreement_and_chance_level_of_all_feet_down():
                                [[1, 1, 1, 0.5]])
 
 
+def test_best_constant_agreement_holds_each_foot_in_its_more_frequent_state():
+    # worked by hand: FL down 3 of 4 -> 0.75; FR down 1 of 4 -> held up, 0.75; RL down 2 of 4 -> 0.5;
+    # RR never down -> held up, 1.0; mean 0.75. All feet down scores (3 + 1 + 2 + 0) / 16 = 0.375.
+    d = batch(["1110", "0001", "1100", "0000"], TROT, ALL_DOWN, ["0000"] * 4)
+    np.testing.assert_allclose(M.best_constant_agreement(d), [0.75, 0.5, 1.0, 1.0])
+    np.testing.assert_allclose(M.chance_agreement(d), [0.375, 0.5, 1.0, 0.0])
+    assert (M.best_constant_agreement(d) >= M.chance_agreement(d)).all()
+    assert M.best_constant_agreement(d).shape == (4,)
+
+
 def test_a_fall_turns_every_later_cell_into_a_mismatch():
     d = batch(TROT)
     valid = M.valid_mask(np.array([1]), 4)  # fell after the first of 4 steps
