@@ -119,11 +119,19 @@ def test_extended_checkers():
     assert not judge(30, TROT, 1.0).correct
 
 
-def test_every_verdict_has_a_reason():
-    for c in all_commands():
-        for rows, v in [(TROT, 0.5), (STAND, 0.0), (BOUND, -1.0)]:
-            verdict = judge(c.id, rows, v)
-            assert verdict.verdict in ("correct", "incorrect") and len(verdict.reason) > 10
+# Worked out by hand for the prompt's three examples against every command: the commands each accepts.
+# The bound backward fast is also a picnic (a bound, any velocity), a back-off (backward, every foot
+# steps) and hot ground (every foot steps, 12 of 26 steps = 46% on the ground, at most 50%).
+ACCEPTS = {("TROT", 0.5): {10}, ("STAND", 0.0): {1}, ("BOUND", -1.0): {18, 26, 27, 28}}
+
+
+def test_every_command_on_the_prompts_examples_gives_the_hand_worked_verdict():
+    rows = {"TROT": TROT, "STAND": STAND, "BOUND": BOUND}
+    for (name, v), accepted in ACCEPTS.items():
+        got = {c.id for c in all_commands() if judge(c.id, rows[name], v).correct}
+        assert got == accepted, (name, v)
+        for c in all_commands():  # no verdict without a reason of its own: the reasons name what they saw
+            assert judge(c.id, rows[name], v).reason.strip()
 
 
 # --- issue 12: suspension share, 40 ms minimum step, equal step counts, alternation ---

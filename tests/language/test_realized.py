@@ -180,8 +180,10 @@ def test_descriptions_name_gait_direction_speed_and_a_still_foot():
     assert describe(realize(follow(limp, 90), np.zeros(90), limp.shape[1], fell=True)).startswith("the robot fell")
 
 
-def _record(cid, trial, verdict, sim):
-    return {"interface": "ours", "command": cid, "trial": trial, "status": "ok", "verdict": verdict, "sim": sim}
+def _record(cid, trial, verdict, sim, rows=TROT, velocity=0.5):
+    """A stored trial; one that was executed carries its template (``rows``, ``velocity``)."""
+    rec = {"interface": "ours", "command": cid, "trial": trial, "status": "ok", "verdict": verdict, "sim": sim}
+    return dict(rec, template=list(rows), velocity=velocity) if sim is not None else rec
 
 
 def _sim(cid, t, contacts, vx, fell=False):
@@ -204,13 +206,19 @@ def test_realized_accuracy_counts_unparsed_and_fallen_trials_as_failures():
                _record(10, 1, "correct", _sim(10, t, stiff, np.full(STEPS, 0.5))),       # FL never lifts
                _record(10, 2, "correct", _sim(10, t, follow(t.pattern, 80), np.full(80, 0.5), fell=True)),
                _record(10, 3, "noanswer", None),                                          # no template, not executed
-               _record(1, 0, "incorrect", _sim(1, t, np.ones((4, STEPS), np.uint8), np.zeros(STEPS)))]  # stood still
+               _record(1, 0, "incorrect", _sim(1, t, np.ones((4, STEPS), np.uint8), np.zeros(STEPS)),
+                       velocity=0.0)]  # stood still
     s = summarize(scores_frame(records))["interfaces"]["ours"]
     assert s["per_command"]["10"]["realized_accuracy"] == 0.25 and s["per_command"]["10"]["accuracy"] == 0.75
     assert s["per_command"]["1"]["realized_accuracy"] == 1.0  # a wrong template the robot still carried out right
     assert s["basic"]["realized_accuracy"] == 0.4 and s["basic"]["accuracy"] == 0.6
-    lo, hi = s["basic"]["realized_ci95"]
-    assert 0.0 <= lo <= 0.4 <= hi <= 1.0
+    # worked by hand: clusters are commands; residuals sum to 0.6 - 3 * 0.4 = -0.6 (command 10) and 0.6 (1),
+    # se = sqrt(2 / 1 * 0.72) / 5 = 0.24, so 0.4 -+ 1.96 * 0.24 = [-0.0704 -> 0, 0.8704]
+    assert s["basic"]["realized_ci95"] == [0.0, pytest.approx(0.8704, abs=1e-4)]
+    # per distinct (command, velocity, template): command 10's three executed trials share one template
+    # (1 of 3 realized), its noanswer is one more unit (0), command 1's template one (1): (1/3 + 0 + 1) / 3
+    assert s["basic"]["distinct_templates"] == 3
+    assert s["basic"]["realized_accuracy_distinct"] == pytest.approx((1 / 3 + 1) / 3, abs=1e-4)
 
 
 def test_no_closed_loop_means_no_realized_accuracy():
