@@ -3,7 +3,7 @@
 The card is never edited by hand. One command regenerates it for a policy folder (``policy.pt``,
 and ``progress.csv`` if the controller was trained here)::
 
-    python -m saytap_eval.sim.benchmark.card policy/ --seeds 2
+    python -m saytap_eval.sim.benchmark.card policy/v4 --seeds 2
 
 It runs the ``paper`` and ``wide`` suites (``suites.py``) on the nominal model and on every other
 dynamics preset (``dynamics.py``; ``menagerie`` only where ``MENAGERIE_ROOT`` is set), then writes
