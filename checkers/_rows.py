@@ -189,6 +189,12 @@ def alternate(t, p1: tuple[str, str], p2: tuple[str, str], lo: float, hi: float,
         a, b = pair_events(t, p1, kind), pair_events(t, p2, kind)
         off = offsets(a, b, t.T)
         if off is None:
+            verb = "land" if kind == "touchdown" else "lift off"
+            near = min(((abs(cyc(y - x, t.T)), x, y) for x in a for y in b), default=None)
+            if len(a) == len(b) and near is not None and near[0] <= TAU_STEPS:
+                g, x, y = near
+                return (f"the {n1} and {n2} pairs {verb} together (steps {x + 1:g} and {y + 1:g}, {ms(g)} apart, "
+                        f"within {TAU_TEXT}), so they do not alternate: {why}")
             return (f"the {n1} and {n2} pairs do not alternate: their {kind}s do not take turns "
                     f"({len(a)} and {len(b)} per cycle): {why}")
         found[kind] = off
