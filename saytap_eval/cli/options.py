@@ -7,14 +7,16 @@ typo costs nothing: no request is sent, no folder is created, no simulation star
 from __future__ import annotations
 
 import argparse
-import json
 import os
+import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
-from saytap_eval.errors import UsageError, check_url, number
-from saytap_eval.harness.providers import MAX_TIMEOUT_S
+from saytap_eval.errors import UsageError, check_url, number, printable
+from saytap_eval.harness.providers import MAX_TIMEOUT_S, NO_KEY, OpenAIOptions
+from saytap_eval.harness.recordings import check_set_name
 from saytap_eval.runs.folder import check_out_folder, read_config
+from saytap_eval.runs.outputs import read_baseline
 
 # Caps: beyond them an option is a typo, not an experiment (a 1e8 s rollout would exhaust memory).
 MAX_SIM_SECONDS = 600.0
@@ -31,20 +33,30 @@ EXIT_CODES_HELP = """exit status:
 
 
 def check_commands_spec(spec: str) -> None:
-    """Reversed ranges (``5-1``) and ids given twice (``1,1``, ``1-3,2``) are refused."""
+    """Ids outside the command set, reversed ranges (``5-1``) and ids given twice (``1,1``, ``1-3,2``)
+    are refused; each range is bounded before a set of its ids is built (``1-100000000`` is a typo)."""
+    from saytap_eval.language.commands import all_commands
+
     s = str(spec).strip().lower()
     if s in ("basic", "extended", "all"):
         return
+    top = max(c.id for c in all_commands())
     seen: set[int] = set()
     for part in s.split(","):
         part = part.strip()
-        try:
-            lo, _, hi = part.partition("-")
-            ids = range(int(lo), int(hi or lo) + 1)
-        except ValueError:
+        lo_s, _, hi_s = part.partition("-")
+        if not (lo_s.strip().isdigit() and (not hi_s or hi_s.strip().isdigit())):
+            if part.startswith("-") or "--" in part:
+                raise UsageError(f"--commands {spec}: {part!r} is not an id or a range (commands are numbered 1 to {top})")
             continue  # commands.select names the malformed part
-        if hi and int(hi) < int(lo):
+        if len(lo_s.strip()) > 6 or len(hi_s.strip()) > 6:
+            raise UsageError(f"--commands {spec}: {part}: commands are numbered 1 to {top}")
+        lo, hi = int(lo_s), int(hi_s or lo_s)
+        if hi_s and hi < lo:
             raise UsageError(f"--commands {spec}: the range {part} goes down; write {hi}-{lo}")
+        if lo < 1 or hi > top:
+            raise UsageError(f"--commands {spec}: {part}: commands are numbered 1 to {top}")
+        ids = range(lo, hi + 1)
         twice = seen.intersection(ids)
         if twice:
             raise UsageError(f"--commands {spec}: command {min(twice)} is given twice")
@@ -56,14 +68,7 @@ def check_baseline_paths(baseline: str | None, write_baseline: str | None) -> No
         p = Path(baseline)
         if not p.is_file():
             raise UsageError(f"--baseline {p}: no such file")
-        try:
-            body = json.loads(p.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError) as exc:
-            raise UsageError(f"--baseline {p}: cannot be read ({exc})") from None
-        except json.JSONDecodeError as exc:
-            raise UsageError(f"--baseline {p}:{exc.lineno}: not valid JSON ({exc.msg})") from None
-        if not isinstance(body, dict) or not isinstance(body.get("interfaces"), dict):
-            raise UsageError(f"--baseline {p}: not a baseline (no 'interfaces' object); write one with --write-baseline")
+        read_baseline(p)  # encoding, JSON, nesting, size and shape, file and line named
     check_output_file(write_baseline, "--write-baseline")
 
 
@@ -99,6 +104,8 @@ def check_run_args(args: argparse.Namespace) -> None:
     if getattr(args, "base_url", None) is not None:
         check_url(args.base_url)
     check_commands_spec(args.commands)
+    if getattr(args, "record", False) and "/" in str(args.model):
+        check_set_name(str(args.model).partition("/")[2].replace("/", "_"))  # the set's folder name, before sampling
     check_baseline_paths(args.baseline, args.write_baseline)
     if args.resume and args.out:
         raise UsageError("give either --out or --resume, not both")
@@ -133,22 +140,51 @@ def _from_identity(identity: dict) -> dict[str, Any]:
     return out
 
 
-def resume_args(args: argparse.Namespace, defaults: dict[str, Any]) -> argparse.Namespace:
+def resume_args(args: argparse.Namespace, defaults: dict[str, Any],
+                say: Callable[[str], None] | None = None) -> argparse.Namespace:
     """``args`` with every option the user left at its default taken from the run being resumed.
 
     An option given on the command line is kept, so a different value is then refused by the
     identity check with a message naming it. ``defaults`` are the parser's defaults.
-    """
 
+    The key variable is the exception: a run folder may come from someone else, and its config.json
+    could name any variable and any ``base_url``. So no key variable is read unless ``--api-key-env``
+    is given again on this command line (not even ``$OPENAI_API_KEY`` for api.openai.com), and
+    ``say`` is told which host the key goes to, or that none is sent.
+    """
+    say = say or (lambda m: print(f"saytap-eval: note: {printable(m)}", file=sys.stderr, flush=True))
     folder = Path(args.resume)
     check_out_folder(folder, resume=True)
     stored = read_config(folder)
     values = _from_identity(stored["identity"])
-    for dest, value in (stored.get("provider_options") or {}).items():
-        if value is not None:
+    options = stored.get("provider_options") or {}
+    if not isinstance(options, dict):
+        raise UsageError(f"{folder / 'config.json'}: 'provider_options' is not a table; not a config.json "
+                         "written by saytap-eval")
+    for dest, value in options.items():
+        if value is not None and dest != "api_key_env":  # the key variable: only from this command line
             values[dest] = str(value)
     new = argparse.Namespace(**vars(args))
     for dest, value in values.items():
         if hasattr(new, dest) and getattr(new, dest) == defaults.get(dest):
             setattr(new, dest, value)
+    if hasattr(new, "api_key_env") and str(new.model).partition("/")[0] == "openai":
+        host = _host(new.base_url or OpenAIOptions.base_url)
+        if new.api_key_env is None:
+            new.api_key_env = NO_KEY
+            named = options.get("api_key_env")
+            say(f"resuming sends no API key to {host}"
+                + (f" (the run was sampled with --api-key-env {named}; give it again to send that key)" if named else
+                   "; give --api-key-env VAR to send the key in $VAR"))
+        elif new.api_key_env != NO_KEY:
+            say(f"resuming sends the key in ${new.api_key_env} to {host}")
     return new
+
+
+def _host(url: str) -> str:
+    import httpx
+
+    try:
+        return httpx.URL(str(url)).host or str(url)
+    except Exception:  # check_run_args names a bad URL next
+        return str(url)

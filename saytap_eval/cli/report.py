@@ -8,7 +8,9 @@ from pathlib import Path
 from saytap_eval.errors import EXIT_OK, UsageError
 from saytap_eval.report import write_report
 from saytap_eval.report.load import load_run
-from saytap_eval.runs.summary import format_paired, load_prices, report_tables
+from saytap_eval.report.page import check_report_out
+from saytap_eval.runs.prices import load_prices
+from saytap_eval.runs.summary import format_paired, report_tables
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
@@ -22,6 +24,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
 
 def cmd_report(args: argparse.Namespace) -> int:
 
+    if args.out:
+        check_report_out(Path(args.out))  # before any run is read: a file or a foreign folder is refused
     for r in args.runs:
         if not (Path(r) / "summary.json").exists():
             raise UsageError(f"{r} is not a finished run folder (no summary.json)")

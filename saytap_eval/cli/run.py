@@ -16,7 +16,7 @@ from saytap_eval.errors import EXIT_FAIL, EXIT_OK, UsageError
 from saytap_eval.experiment.runner import OutputOptions, run_answer_formats, run_experiment
 from saytap_eval.harness.providers import get_spec, names
 from saytap_eval.harness.recordings import REPLAY_FIX as RERECORD_HINT  # re-exported: the regression test names it
-from saytap_eval.harness.recordings import recorded_interfaces, recording_sets
+from saytap_eval.harness.recordings import listing, recorded_interfaces
 from saytap_eval.language.commands import select
 from saytap_eval.language.interfaces import names as interface_names
 from saytap_eval.runs.config import RunConfig
@@ -156,18 +156,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_recordings(args: argparse.Namespace) -> int:
-    import json
-
-
-    for s in recording_sets():
-        try:
-            manifest = json.loads((s.folder / "manifest.json").read_text())
-        except (OSError, ValueError):
-            manifest = {}
-        n = sum(1 for line in (s.folder / "answers.jsonl").open(encoding="utf-8") if line.strip())
-        tag = "shipped, default" if s.default else s.origin
-        print(f"replay/{s.name:<40} {n:>5} answers  {manifest.get('provider', '?')}/{manifest.get('model', '?')}  "
-              f"({tag}: {s.folder})")
+    for line in listing():  # a broken set is listed with its error (file:line), not fatal
+        print(line)
     return EXIT_OK
 
 

@@ -27,14 +27,18 @@ OPENAI_HOST = "api.openai.com"
 DEFAULT_KEY_ENV = "OPENAI_API_KEY"
 MAX_TIMEOUT_S = 600.0
 """s: beyond it ``--timeout`` is a typo, not an experiment."""
+NO_KEY = "-"
+"""``--api-key-env -``: send no key at all (what ``--resume`` uses unless the variable is named again)."""
 
 
 def openai_key_env(base_url: str, api_key_env: str | None) -> str | None:
     """Which environment variable's key goes to ``base_url``.
 
     The named one when ``--api-key-env`` is given; otherwise ``$OPENAI_API_KEY``, but only for
-    OpenAI's own host: a key for OpenAI must not be sent to an arbitrary endpoint.
+    OpenAI's own host: a key for OpenAI must not be sent to an arbitrary endpoint. NO_KEY sends none.
     """
+    if api_key_env == NO_KEY:
+        return None
     if api_key_env:
         return api_key_env
     try:
@@ -73,7 +77,8 @@ class OpenAIOptions:
     # None: $OPENAI_API_KEY, but only for OpenAI's own URL; another endpoint gets a key only when named
     api_key_env: str | None = option(None, "--api-key-env", "environment variable holding the API key; with "
                                      "--base-url a key is sent only when this names it (None: $OPENAI_API_KEY "
-                                     "for api.openai.com)")
+                                     "for api.openai.com; '-': no key; --resume sends one only when this is "
+                                     "given again)")
     timeout: float = option(60.0, "--timeout", "seconds one HTTP request may take; each trial gets at most 180 s")
 
     def check(self) -> None:

@@ -20,9 +20,12 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from saytap_eval.errors import UsageError, printable
 from saytap_eval.harness.base import ChatRequest, Completion, FatalProviderError, Provider
 from saytap_eval.language.prompts import version
 from saytap_eval.paths import recordings_dir, shipped_recordings_dir
+from saytap_eval.runs.jsonio import iter_lines, parse, read_bytes, read_json
+from saytap_eval.runs.records import clean
 
 MANIFEST_NOTE = "Genuine model outputs captured by saytap-eval run --record. Do not edit by hand."
 _BOOKKEEPING = ("created", "note", "additions")
@@ -48,19 +51,41 @@ def _merge_manifest(old: dict, provenance: dict, now: str) -> tuple[dict, int]:
     return dict(old, additions=additions), len(additions)
 
 
+def check_set_name(name: str) -> str:
+    """``name`` if it can be a recording set's folder name: one plain path component.
+
+    The name comes from the model (``--model openai/..``); ``..``, ``.``, a separator or a NUL would
+    put the set outside the recordings folder (or nowhere).
+
+    Raises:
+        UsageError: the name is not a plain folder name (exit 2, before any request).
+    """
+    bad = (not name or name in (".", "..") or any(c in name for c in "/\\\0") or len(name) > 200
+           or name != name.strip() or any(ord(c) < 32 for c in name))
+    if bad:
+        raise UsageError(f"--record: the model name {printable(repr(name))} cannot name a recording folder "
+                         "(no '..', '.', separators or control characters); give another --model")
+    return name
+
+
 class RecordingWriter:
     """Appends answers to a recording set, one flushed line each."""
 
     def __init__(self, folder: Path, provenance: dict):
         self.folder = Path(folder)
+        check_set_name(self.folder.name)
+        if self.folder.resolve() == recordings_dir().resolve():  # a model named '.' collapses onto the root
+            raise UsageError(f"--record: the model name would write into {recordings_dir()} itself, not a set "
+                             "folder inside it; give another --model")
         self.folder.mkdir(parents=True, exist_ok=True)
         manifest = self.folder / "manifest.json"
         now = datetime.now(UTC).isoformat(timespec="seconds")
         meta = dict(provenance, created=now, note=MANIFEST_NOTE)
         self.provenance_index = 0
         if manifest.exists():
-            meta, self.provenance_index = _merge_manifest(json.loads(manifest.read_text()), dict(provenance), now)
-        manifest.write_text(json.dumps(meta, indent=2) + "\n")
+            old = read_json(manifest, "a recording manifest", FatalProviderError)
+            meta, self.provenance_index = _merge_manifest(old, dict(provenance), now)
+        manifest.write_text(json.dumps(clean(meta), indent=2) + "\n", encoding="utf-8")
         self._fh = open(self.folder / "answers.jsonl", "a", encoding="utf-8")
         self._lock = threading.Lock()
 
@@ -73,8 +98,8 @@ class RecordingWriter:
                     max_tokens=request.max_tokens, text=completion.text, finish_reason=completion.finish_reason,
                     usage=completion.usage, model_id=completion.model_id,
                     recorded=datetime.now(UTC).isoformat(timespec="seconds"))
-        with self._lock:
-            self._fh.write(json.dumps(line, ensure_ascii=False) + "\n")
+        with self._lock:  # clean(): valid UTF-8 whatever the provider sent (the sanitizer ran already)
+            self._fh.write(json.dumps(clean(line), ensure_ascii=False) + "\n")
             self._fh.flush()
 
     def close(self) -> None:
@@ -146,25 +171,49 @@ def read_answers(folder: Path) -> list[dict]:
     """The recorded answer lines of the set in ``folder``, parsed once (replay and listing share this).
 
     Raises:
-        FatalProviderError: the file is unreadable or a line is not a recorded answer (file:line named).
+        FatalProviderError: the file is unreadable, too large, not UTF-8, or a line is not a recorded
+            answer (a string ``key`` and a string ``text``); the message names file and line.
     """
     path = Path(folder) / "answers.jsonl"
     recs = []
-    try:
-        with open(path, encoding="utf-8") as fh:
-            for lineno, raw in enumerate(fh, start=1):
-                if raw.strip():
-                    try:
-                        rec = json.loads(raw)
-                    except ValueError:
-                        rec = None
-                    if not isinstance(rec, dict) or "key" not in rec or "text" not in rec:  # what replay needs
-                        raise FatalProviderError(f"{path}:{lineno}: not a recorded answer line; recordings "
-                                                 "are written by run --record only")
-                    recs.append(rec)
-    except OSError as exc:
-        raise FatalProviderError(f"{path}: unreadable recording ({exc.strerror or exc})") from None
+    for lineno, raw in iter_lines(read_bytes(path, "a recording's answers", FatalProviderError), path,
+                                  FatalProviderError):
+        where = f"{path}:{lineno}"
+        try:
+            rec = parse(raw, where, FatalProviderError)
+        except FatalProviderError as exc:
+            why = str(exc).split(": ", 1)[-1]  # the parser's reason, without the file:line it names again
+            raise FatalProviderError(f"{where}: not a recorded answer line ({why}); recordings are written by "
+                                     "run --record only") from None
+        if not isinstance(rec, dict) or "key" not in rec or "text" not in rec:  # what replay needs
+            raise FatalProviderError(f"{where}: not a recorded answer line; recordings "
+                                     "are written by run --record only")
+        if not isinstance(rec["text"], str) or not isinstance(rec["key"], str):
+            found = type(rec["text"] if not isinstance(rec["text"], str) else rec["key"]).__name__
+            raise FatalProviderError(f"{where}: the recorded text and key must be strings, found {found} "
+                                     "(recordings are written by run --record only)")
+        recs.append(rec)
     return recs
+
+
+def read_manifest(folder: Path) -> dict:
+    """A set's ``manifest.json`` (a JSON object), or FatalProviderError naming the file and line."""
+    return read_json(Path(folder) / "manifest.json", "a recording manifest", FatalProviderError)
+
+
+def listing() -> list[str]:
+    """One line per recording set for ``saytap-eval recordings``; a broken set is listed with why, not fatal."""
+    lines = []
+    for s in recording_sets():
+        tag = "shipped, default" if s.default else s.origin
+        try:
+            n = len(read_answers(s.folder))
+            manifest = read_manifest(s.folder)
+            what = f"{n:>5} answers  {manifest.get('provider', '?')}/{manifest.get('model', '?')}"
+        except FatalProviderError as exc:
+            what = f"unreadable: {exc}"
+        lines.append(printable(f"replay/{s.name:<40} {what}  ({tag}: {s.folder})"))
+    return lines
 
 
 def recorded_interfaces(name: str | None = None) -> dict[bool, set[str]] | None:
@@ -176,7 +225,8 @@ def recorded_interfaces(name: str | None = None) -> dict[bool, set[str]] | None:
         return None
     out: dict[bool, set[str]] = {False: set(), True: set()}
     for r in recs:
-        out[bool(r.get("structured", False))].add(r.get("interface"))
+        if isinstance(r.get("interface"), str):  # a foreign line's list or object is no interface
+            out[r.get("structured", False) is True].add(r["interface"])
     return out
 
 
@@ -187,11 +237,8 @@ class ReplayProvider(Provider):
 
     def __init__(self, name: str | None = None, folder: Path | None = None):
         self.folder = Path(folder) if folder is not None else find_set(name).folder
-        try:
-            self.manifest = json.loads((self.folder / "manifest.json").read_text())
-        except (OSError, ValueError) as exc:
-            raise FatalProviderError(f"{self.folder / 'manifest.json'}: unreadable recording manifest ({exc})") from None
-        self.model = self.manifest.get("model", self.folder.name)
+        self.manifest = read_manifest(self.folder)
+        self.model = str(self.manifest.get("model", self.folder.name))
         self._answers: dict[str, dict] = {}
         self._by_trial: dict[tuple, dict] = {}  # (interface, command, trial, structured) -> record, to explain a miss
         for rec in read_answers(self.folder):

@@ -3,12 +3,14 @@ external scripts, fonts or styles."""
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
 import jinja2
 
 from saytap_eval import __version__
+from saytap_eval.errors import UsageError
 from saytap_eval.language import paper
 from saytap_eval.language.commands import all_commands, get_command
 from saytap_eval.language.judge import trial_key
@@ -75,14 +77,55 @@ def _sim_views(run: RunData, out: Path, tag: str) -> list[dict]:
     return views
 
 
+MARKER = ".saytap-eval-report"  # written into every report folder: the folder may be written again
+_SIGNATURE = "<title>saytap-eval report</title>"  # a report folder from before the marker existed
+
+
+def is_report_folder(out: Path) -> bool:
+    """Whether ``out`` holds a report this tool wrote (its marker, or an index.html of ours)."""
+    if (out / MARKER).is_file():
+        return True
+    try:
+        with open(out / "index.html", encoding="utf-8", errors="replace") as fh:
+            return _SIGNATURE in fh.read(4096)
+    except OSError:
+        return False
+
+
+def check_report_out(out: Path) -> None:
+    """Refuse, before anything is read or written, a report folder that must not be written.
+
+    Like ``run --out``: a file, a dangling symlink and a folder that holds other things are refused
+    (its ``index.html`` would be overwritten); an empty or missing folder, or a report folder this
+    tool wrote, is written (again).
+
+    Raises:
+        UsageError: the folder is refused; the message says why and what it holds.
+    """
+    out = Path(out)
+    if out.is_symlink() and not out.exists():
+        raise UsageError(f"report --out {out}: a dangling symlink (to {os.readlink(out)}); give another folder")
+    if not out.exists():
+        return
+    if not out.is_dir():
+        raise UsageError(f"report --out {out}: is a file, not a folder")
+    entries = sorted(p.name for p in out.iterdir())
+    if entries and not is_report_folder(out):
+        raise UsageError(f"report --out {out}: the folder is not empty and is not a saytap-eval report "
+                         f"(holds {', '.join(entries[:3])}{', ...' if len(entries) > 3 else ''}); "
+                         "refusing to overwrite its files")
+
+
 def write_report(run_dirs: list[Path], out: Path | None = None, prices: dict | None = None) -> Path:
     """Write ``index.html`` and its PNGs for one or more run folders; returns the page's path.
 
     ``prices`` (``harness.summary.load_prices``) adds the cost of each run; two runs get a paired comparison.
     """
-    runs = [load_run(Path(p)) for p in run_dirs]
     out = Path(out) if out else reports_dir() / _slug("+".join(Path(p).name for p in run_dirs))
+    check_report_out(out)
+    runs = [load_run(Path(p)) for p in run_dirs]
     out.mkdir(parents=True, exist_ok=True)
+    (out / MARKER).write_text(f"written by saytap-eval {__version__}; report may write this folder again\n")
     figures.accuracy_figure(runs, out / "accuracy.png")
     sections = []
     for k, run in enumerate(runs):

@@ -17,6 +17,7 @@ import os
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
+from saytap_eval.runs.jsonio import iter_lines, parse, read_bytes, read_json
 from saytap_eval.runs.records import (
     RAW_TEXT_CAP,
     REASON_CAP,
@@ -71,19 +72,16 @@ def read_trials(folder: Path, repair: bool = False, warn: Callable[[str], None] 
     path = Path(folder) / RESPONSES
     if not path.exists():
         return []
-    data = path.read_bytes()
+    data = read_bytes(path, "a run's trial records", RunFolderError)
     complete_end = data.rfind(b"\n") + 1
     body, tail = data[:complete_end], data[complete_end:]
     out = []
-    for lineno, raw in enumerate(body.decode("utf-8", errors="replace").split("\n")[:-1], start=1):
-        if not raw.strip():
-            continue
+    for lineno, raw in iter_lines(body, path, RunFolderError):
         where = f"{path}:{lineno}"
         try:
-            obj = json.loads(raw)
-        except json.JSONDecodeError as exc:
-            raise RunFolderError(f"{where}: not a JSON line ({exc.msg} at column {exc.colno}); "
-                                 "fix or delete that line, then resume") from None
+            obj = parse(raw, where, RunFolderError, kind="a JSON line")
+        except RunFolderError as exc:
+            raise RunFolderError(f"{exc}; fix or delete that line, then resume") from None
         out.append(TrialRecord.from_dict(obj, where))
     if tail.strip():
         lineno = body.count(b"\n") + 1
@@ -119,19 +117,7 @@ def write_trials(folder: Path, records: Iterable[TrialRecord | dict]) -> None:
 
 
 def _read_json_object(path: Path, what: str) -> dict:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise RunFolderError(f"{path} not found: {what}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RunFolderError(f"{path}: cannot be read ({exc})") from None
-    try:
-        obj = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise RunFolderError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg} at column {exc.colno})") from None
-    if not isinstance(obj, dict):
-        raise RunFolderError(f"{path}:1: expected a JSON object, found {type(obj).__name__}")
-    return obj
+    return read_json(path, what, RunFolderError)
 
 
 def write_config(folder: Path, meta: dict) -> None:
@@ -145,7 +131,7 @@ def read_config(folder: Path) -> dict:
     cfg = _read_json_object(path, "not a run folder of saytap-eval")
     if not isinstance(cfg.get("identity"), dict):
         raise RunFolderError(f"{path}:1: no 'identity' object: not a config.json written by saytap-eval")
-    if cfg.get("schema_version", 0) > SCHEMA_VERSION:
+    if not isinstance(cfg.get("schema_version", 0), int) or cfg.get("schema_version", 0) > SCHEMA_VERSION:
         raise RunFolderError(f"{path}: schema_version {cfg['schema_version']} is newer than this toolkit's")
     return cfg
 
@@ -215,6 +201,8 @@ def check_out_folder(path: Path, resume: bool) -> None:
         if not os.access(path, os.W_OK | os.X_OK):
             raise RunFolderError(f"--resume {path}: the folder is not writable")
         return
+    if path.is_symlink() and not path.exists():
+        raise RunFolderError(f"--out {path}: a dangling symlink (to {os.readlink(path)}); remove it or give another --out")
     if path.exists():
         if not path.is_dir():
             raise RunFolderError(f"--out {path}: is a file, not a folder")

@@ -5,8 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from saytap_eval.errors import UsageError
 from saytap_eval.language.interfaces import names as interface_names
 from saytap_eval.runs.folder import write_summary, write_tables, write_trials
+from saytap_eval.runs.jsonio import read_json
 from saytap_eval.runs.summary import per_command, scores_frame, summarize
 
 TOLERANCE = 1e-9
@@ -22,6 +24,37 @@ def write_outputs(out: Path, records: list[dict], provenance: dict) -> dict:
         write_trials(out, records)  # the closed-loop results, nested in each trial record
     write_summary(out, summary)
     return summary
+
+
+def _number(v) -> bool:
+    return v is None or (isinstance(v, (int, float)) and not isinstance(v, bool))
+
+
+def baseline_problem(body) -> str | None:
+    """What makes ``body`` not a baseline (the shape :func:`compare_baseline` reads), or None."""
+    if not isinstance(body, dict) or not isinstance(body.get("interfaces"), dict):
+        return "no 'interfaces' object"
+    for iface, b in body["interfaces"].items():
+        if not isinstance(b, dict):
+            return f"interface {iface!r} is not an object"
+        for kind in ("basic", "extended"):
+            part = b.get(kind)
+            if not isinstance(part, dict) or not all(_number(part.get(f)) for f in ("accuracy", "noanswer_rate")):
+                return f"interface {iface!r}: '{kind}' needs numbers 'accuracy' and 'noanswer_rate'"
+        pc = b.get("per_command")
+        if not isinstance(pc, dict) or not all(isinstance(c, dict) and isinstance(c.get("accuracy"), (int, float))
+                                               and not isinstance(c.get("accuracy"), bool) for c in pc.values()):
+            return f"interface {iface!r}: 'per_command' needs an object with a number 'accuracy' per command"
+    return None
+
+
+def read_baseline(path: Path, flag: str = "--baseline") -> dict:
+    """A baseline file, checked whole (encoding, JSON, nesting, size and shape): UsageError naming it."""
+    body = read_json(Path(path), "a baseline (write one with --write-baseline)", UsageError)
+    problem = baseline_problem(body)
+    if problem:
+        raise UsageError(f"{flag} {path}: not a baseline ({problem}); write one with --write-baseline")
+    return body
 
 
 def compare_baseline(summary: dict, baseline: dict) -> tuple[list[str], list[str]]:

@@ -119,9 +119,30 @@ class TrialRecord:
         if not isinstance(data["interface"], str) or not all(
                 isinstance(data[k], int) and not isinstance(data[k], bool) for k in ("command", "trial")):
             raise RunFolderError(f"{where}: interface must be a string and command/trial integers")
+        for k, v in data.items():
+            kinds = _FIELD_TYPES.get(k)
+            if kinds is not None and not (isinstance(v, kinds) and not (isinstance(v, bool) and bool not in kinds)):
+                raise RunFolderError(f"{where}: field {k!r} is a {type(v).__name__}, not "
+                                     f"{' or '.join(sorted({_TYPE_NAMES[t] for t in kinds}))}")
+        if data["status"] not in ("ok", "error"):
+            raise RunFolderError(f"{where}: status {data['status']!r} is neither 'ok' nor 'error'")
         kept = {k: v for k, v in data.items() if k != "id"}
         kept["schema_version"] = SCHEMA_VERSION
         return cls.build(**kept)
+
+
+_STR, _NUM, _INT = (str, type(None)), (int, float, type(None)), (int, type(None))
+# what each field may hold when read back: a hand-edited or foreign line with another type is refused
+# here, with its line, instead of crashing the summary or the report later
+_FIELD_TYPES: dict[str, tuple[type, ...]] = {
+    "status": (str,), "model": _STR, "provider": _STR, "prompt_version": _STR, "request_key": _STR, "error": _STR,
+    "raw_text": _STR, "finish_reason": _STR, "model_id": _STR, "parse_status": _STR, "verdict": _STR, "reason": _STR,
+    "temperature": _NUM, "velocity": _NUM, "latency_s": _NUM, "seed": _INT, "retries": _INT,
+    "raw_truncated": (bool,), "replayed": (bool, type(None)), "usage": (dict,), "parsed": (dict,), "extra": (dict,),
+    "template": (list, type(None)), "sim": (dict, type(None)), "controller": (dict, type(None)),
+}
+_TYPE_NAMES = {str: "a string", int: "a number", float: "a number", bool: "true/false", dict: "an object",
+               list: "an array", type(None): "null"}
 
 
 def jsonable(obj: Any):

@@ -12,6 +12,7 @@ import math
 import pandas as pd
 
 from saytap_eval.language.commands import get_command
+from saytap_eval.runs.prices import load_prices  # noqa: F401  (its home until issue 23; tests import it here)
 
 Z95 = 1.959964
 
@@ -252,43 +253,6 @@ def add_language_metrics(entry: dict, scored: pd.DataFrame, d: pd.DataFrame) -> 
     structured = scored["structured"].astype(bool)
     entry["noanswer_rate_structured"] = _num(float(scored[structured]["noanswer"].mean())) if structured.any() else None
     entry["noanswer_rate_free"] = _num(float(scored[~structured]["noanswer"].mean())) if (~structured).any() else None
-
-
-def load_prices(path) -> dict[str, dict[str, float]]:
-    """A price table: model -> {"input": USD per million input tokens, "output": per million output}.
-
-    TOML (``[gpt-4o]`` tables with ``input = 2.5`` and ``output = 10.0``) or JSON of the same shape,
-    optionally under a top-level ``models`` key. Raises ValueError with a readable message.
-    """
-    import json
-    import tomllib
-    from pathlib import Path
-
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ValueError(f"price file {p}: {exc.strerror or exc}") from None
-    try:
-        data = json.loads(text) if p.suffix.lower() == ".json" else tomllib.loads(text)
-    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise ValueError(f"price file {p} is not valid {'JSON' if p.suffix.lower() == '.json' else 'TOML'}: {exc}") from None
-    data = data.get("models", data) if isinstance(data, dict) else data
-    if not isinstance(data, dict):
-        raise ValueError(f"price file {p}: expected a table of models")
-    out = {}
-    for model, row in data.items():
-        try:
-            prices = {k: float(row[k]) for k in ("input", "output")}
-        except (TypeError, KeyError, ValueError):
-            hint = ' (in TOML, quote a model name with dots: ["gpt-4.1"])' if isinstance(row, dict) and row and \
-                all(isinstance(v, dict) for v in row.values()) else ""
-            raise ValueError(f"price file {p}: model {model!r} needs numbers 'input' and 'output' "
-                             f"(USD per million tokens){hint}") from None
-        if min(prices.values()) < 0:
-            raise ValueError(f"price file {p}: model {model!r} has a negative price")
-        out[str(model)] = prices
-    return out
 
 
 def costs(df: pd.DataFrame, prices: dict[str, dict[str, float]]) -> dict:
