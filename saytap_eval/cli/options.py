@@ -28,8 +28,11 @@ EXIT_CODES_HELP = """exit status:
   0    done (for check: the answer is correct)
   1    scores fell below --baseline (for check: the answer is not correct)
   2    bad input: an option, a file or a run folder that cannot be used
-  3    the tool failed: a provider refused, every trial failed, a recording is missing
-  130  interrupted (Ctrl-C); finished trials are kept, continue with --resume DIR"""
+  3    the tool failed: a provider refused, every trial failed, a recording is missing,
+       the disk is full or a write was refused
+  4    an unexpected error (a bug): one line names it and where its traceback was written
+  130  interrupted (Ctrl-C); finished trials are kept, continue with --resume DIR
+  143  terminated (SIGTERM); as 130"""
 
 
 def check_commands_spec(spec: str) -> None:

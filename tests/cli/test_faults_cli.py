@@ -407,7 +407,7 @@ def _user_set(tmp_path, name, answers: bytes, manifest: bytes = b'{"model": "m"}
 @pytest.mark.parametrize("answers,manifest", [
     (b'{"key": "k", "text": "\xff\xfe bad utf-8"}\n', b'{"model": "m"}'),
     (b'{"key": "k", "text": "ok"}\n', b'[1, 2]'),
-    (b'{"key": "k", "text": "ok"}\n', b'{"model": "\x1b[2Jm"}'),
+    (b'{"key": "k", "text": "ok"}\n', b'{"model": "\\u001b[2Jm"}'),
     (b"[" * 100000 + b"\n", b"{" * 5 + b'"a": ' * 0 + b"{}"),
 ])
 def test_recordings_lists_every_set_even_a_broken_one(tmp_path, capsys, monkeypatch, answers, manifest):
