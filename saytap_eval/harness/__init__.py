@@ -2,7 +2,8 @@
 
 ``providers`` (the provider boundary, its options and the registry of providers by name),
 ``openai_provider``, ``local`` (a llama.cpp server for a GGUF file), ``recordings`` (replay and
-record answer sets), ``redact`` (keys out of everything stored), ``run`` (the sampling loop:
+record answer sets), ``redact`` (the one sanitizer for text from
+outside: keys masked in every field, only storable characters kept), ``run`` (the sampling loop:
 requests, retries, resume, the trial log).
 
 Rule: imports ``saytap_eval.runs``, ``saytap_eval.language``, ``saytap_eval.registry``,
