@@ -24,6 +24,7 @@ from typing import Any, Callable
 
 from saytap_eval.errors import ToolError, UsageError
 from saytap_eval.experiment.closed_loop import add_closed_loop
+from saytap_eval.experiment.feasibility import add_reference
 from saytap_eval.harness.providers import FatalProviderError, Provider, get_spec
 from saytap_eval.harness.providers import names as provider_names
 from saytap_eval.harness.recordings import RecordingWriter, find_set
@@ -34,10 +35,11 @@ from saytap_eval.paths import recordings_dir
 from saytap_eval.report import write_report
 from saytap_eval.report.load import load_run as _load
 from saytap_eval.runs.config import RunConfig
+from saytap_eval.runs.feasibility import format_reference
 from saytap_eval.runs.folder import read_config
 from saytap_eval.runs.outputs import baseline_body, compare_baseline, write_outputs
 from saytap_eval.runs.summary import format_table
-from saytap_eval.sim.controllers.names import resolve_controller
+from saytap_eval.sim.controllers.names import REFERENCE, resolve_controller
 
 
 @dataclass(frozen=True)
@@ -140,6 +142,17 @@ def make_provider(cfg: RunConfig, options: Any = None) -> Provider:
     return get_spec(cfg.provider).make(cfg.model_name, opts)
 
 
+def _reference(cfg: RunConfig):
+    """The reference controller (``mpc``) when the run walks accepted templates with it too: not when
+    asked not to, and not when it already is the run's controller."""
+    if not cfg.sim_reference or cfg.sim_controller == REFERENCE:
+        return None
+    if importlib.util.find_spec("proxsuite") is None:
+        raise ToolError("the reference controller needs proxsuite (a dependency of saytap-eval: pip install "
+                        "proxsuite); or run without it (--no-reference)")
+    return resolve_controller(REFERENCE)
+
+
 def _check_closed_loop() -> None:
     # mujoco and torch are default dependencies; a --no-deps install may still lack them, and
     # finding that out after minutes of sampling would lose the user's time.
@@ -203,11 +216,12 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
     opts = provider_options(cfg, options) if provider is None else options
     if output.resume and output.out is None:
         raise UsageError("resume needs the run folder to continue")
-    controller = None
+    controller = reference = None
     if cfg.simulate:
         _check_closed_loop()
         # resolved and loaded once, before sampling: a bad name or unreadable weights stop the run here (exit 2)
         controller = resolve_controller(cfg.sim_controller, cfg.sim_policy)
+        reference = _reference(cfg)
     baseline = _read_baseline(output.baseline) if output.baseline else None
     out = Path(output.out) if output.out else default_out()
     if provider is None:
@@ -236,19 +250,23 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
             recorder.close()
         if owned:
             provider.close()
-    return _finish(cfg, out, records, output, baseline, say, controller)
+    return _finish(cfg, out, records, output, baseline, say, controller, reference)
 
 
 def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOptions, baseline: dict | None,
-            say: Callable[..., None], controller=None) -> ExperimentResult:
+            say: Callable[..., None], controller=None, reference=None) -> ExperimentResult:
 
     provenance = read_config(out)
     if cfg.simulate:
 
         records = add_closed_loop(records, out, cfg.sim_seconds, say=say, dynamics=cfg.sim_dynamics,
                                   policy=controller)
+        if reference is not None:
+            records = add_reference(records, cfg.sim_seconds, reference, dynamics=cfg.sim_dynamics, say=say)
     summary = write_outputs(out, records, provenance)
     say(format_table(summary))
+    if any(e.get("reference") for e in summary.get("interfaces", {}).values()):
+        say(format_reference(summary))
     say(f"results: {out}")
     report = None
     if output.report:

@@ -12,6 +12,7 @@ import math
 import pandas as pd
 
 from saytap_eval.language.commands import get_command
+from saytap_eval.runs.feasibility import reference_summary
 from saytap_eval.runs.prices import load_prices  # noqa: F401  (its home until issue 23; tests import it here)
 
 Z95 = 1.959964
@@ -39,7 +40,9 @@ def scores_frame(records: list[dict]) -> pd.DataFrame:
                      "kind": get_command(r["command"]).kind, "status": r["status"], "verdict": r.get("verdict"),
                      "correct": r.get("verdict") == "correct", "noanswer": r.get("verdict") == "noanswer",
                      "truncated": r.get("finish_reason") == "length",  # the answer hit max_tokens
-                     **_language_columns(r), **sim_columns(r.get("sim")), "template_key": template_key(r)})
+                     **_language_columns(r), **sim_columns(r.get("sim")), "template_key": template_key(r),
+                     "reference_verdict": (r.get("reference") or {}).get("realized_verdict"),
+                     "feasibility": r.get("feasibility")})
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
@@ -65,7 +68,8 @@ LANGUAGE_COLUMNS = ["model", "input_tokens", "output_tokens", "structured", "ans
 COLUMNS = ["interface", "command", "trial", "kind", "status", "verdict", "correct", "noanswer", "truncated"] \
     + LANGUAGE_COLUMNS \
     + SIM_COLUMNS \
-    + ["template_key"]  # the distinct (command, velocity, template) of the trial (issue 21)
+    + ["template_key"] \
+    + ["reference_verdict", "feasibility"]  # the reference controller's walk of an accepted template (issue 19)
 
 
 def sim_columns(sim: dict | None) -> dict:
@@ -144,6 +148,9 @@ def summarize(df: pd.DataFrame) -> dict:
                 entry["per_command"][str(int(c))]["realized_accuracy_distinct"] = real["realized_accuracy_distinct"]
                 if sub is not None:
                     entry["per_command"][str(int(c))]["closed_loop"] = sub["all"]
+        ref = reference_summary(scored, clustered_interval)
+        if ref is not None:
+            entry["reference"] = ref
         add_language_metrics(entry, scored, d)
         out["interfaces"][iface] = entry
     out["tokens"] = _tokens(df)

@@ -22,7 +22,7 @@ from saytap_eval.language.template import Template
 from saytap_eval.sim import dynamics as dyn
 from saytap_eval.sim import metrics as M
 from saytap_eval.sim.config import eval_config
-from saytap_eval.sim.controllers.base import Policy
+from saytap_eval.sim.controllers.base import Controller, Policy, ReferenceController
 from saytap_eval.sim.env import A1Env
 from saytap_eval.sim.obs import PAPER
 
@@ -113,15 +113,18 @@ def policy_eval_config(policy: Policy, num_envs: int, seed: int = 0):
     return replace(eval_config(num_envs=num_envs, seed=seed), **getattr(policy, "obs", PAPER).as_dict())
 
 
-def rollout(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0, dynamics=None,
+def rollout(templates: list[Template], policy: Controller, seconds: float = 10.0, seed: int = 0, dynamics=None,
             progress=None) -> dict:
     """Run the batch and return the raw (N, ...) arrays: desired/realized (SayTap order), vx, pos, yaw, steps, status.
 
     Poses are read from ``env.state`` at the start of each step (FULLPHYSICS layout: time, qpos, qvel, ...;
     qpos[0:3] position, qpos[3:7] quaternion w, x, y, z), so a robot's last pose is never the pose the
     environment resets a fallen robot to. ``progress(done_steps, horizon)`` is called once a second of
-    simulated time, for a progress bar.
+    simulated time, for a progress bar. A :class:`ReferenceController` steps the physics itself and
+    returns the same arrays for the same templates, seed and dynamics.
     """
+    if isinstance(policy, ReferenceController):
+        return policy.rollout(list(templates), seconds, seed, dyn.resolve(dynamics), progress)
     with _one_torch_thread():
         return _rollout(templates, policy, seconds, seed, dynamics, progress)
 
@@ -196,13 +199,13 @@ def measure(raw: dict, templates: list[Template], dynamics_name: str = dyn.NOMIN
     return out
 
 
-def simulate(templates: list[Template], policy: Policy, seconds: float = 10.0, seed: int = 0,
+def simulate(templates: list[Template], policy: Controller, seconds: float = 10.0, seed: int = 0,
              dynamics=None, progress=None) -> list[SimResult]:
     """Roll out every template at once (one robot each) for ``seconds``; never raises on a bad template.
 
     Args:
         templates: the templates, one robot each, all in one batch.
-        policy: the controller.
+        policy: the controller (a learned ``Policy`` or a ``ReferenceController``).
         seconds: the horizon; contact metrics cover all of it.
         seed: initial-state noise (and the push schedule of the ``push`` preset).
         dynamics: a preset name or ``dynamics.Dynamics`` (None: the nominal model).

@@ -1,4 +1,4 @@
-"""Controllers by name: the learned ones shipped in ``policy/`` and the reference controllers.
+"""Controllers by name: the learned ones shipped in ``policy/`` and the reference controller ``mpc``.
 
 ``default`` is the controller ``policy/default.toml`` names; every folder of ``policy/`` holding a
 ``policy.pt`` is a learned controller under the folder's name (``paper``, ``v2``, ``v3``, ``v4``).
@@ -71,6 +71,23 @@ def _register_learned() -> None:
         REGISTRY.register("default", ControllerSpec("default", _learned(weights), f"= {target}", weights))
 
 
+def _mpc() -> Controller:
+    from saytap_eval.sim.controllers.mpc import MPCReference
+
+    return MPCReference()
+
+
+REFERENCE = "mpc"
+"""The reference controller's name: the closed loop's upper bound and feasibility oracle."""
+
+
+def _register_reference() -> None:
+    card = policy_dir() / REFERENCE / "CARD.md"
+    summary = "reference: convex MPC over the template's schedule (true base state; proxsuite)"
+    REGISTRY.register(REFERENCE, ControllerSpec(REFERENCE, _mpc, summary + (f"; card policy/{REFERENCE}/CARD.md"
+                                                                           if card.is_file() else "")))
+
+
 def get_controller(name: str) -> ControllerSpec:
     """The controller registered as ``name``; an unknown name lists the registered ones (exit 2)."""
     try:
@@ -109,3 +126,4 @@ def listing() -> str:
 
 
 _register_learned()
+_register_reference()

@@ -1,0 +1,65 @@
+"""``MPCParams``: every tunable of the controller, with the reason each rule exists."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from saytap_eval.sim.a1 import SUBSTEPS
+from saytap_eval.sim.controllers.mpc import srb, swing
+
+
+@dataclass
+class MPCParams:
+    """Controller parameters (see srb.SRBParams and swing.SwingParams for the parts).
+
+    Attributes:
+        com_height: com height reference (m); the trunk is about 2 cm above the com.
+        max_lead: the xy position reference stays within this distance of the com (m).
+        ramp_s: the commanded velocity ramps up over this time (s).
+        support_shift: share of the cycle-mean support centroid the com reference is moved to.
+        mpc_every: physics steps between MPC solves (4 = once per control step).
+        narrow: footholds move this share of the way from the nominal stance toward the body
+            centre, per leg, by the mean centroid of the legs it shares stance with (a pace's
+            lateral pair or a bound's front pair then stands nearer the com line; a trot's
+            diagonal pair, centred already, is unchanged).
+        narrow_long, narrow_ramp: ``narrow`` grows linearly to ``narrow_long`` as the cycle's
+            duration goes from narrow_ramp[0] to narrow_ramp[1] s: a long single-pair stance lets
+            the com fall away from the pair's line for longer, so the feet must stand nearer to it.
+        startup_s: a leg up the whole cycle stays down this long at the start while the com moves
+            over the other three feet (lifting it at once leaves the com on the support polygon's
+            edge, from where no admissible force moves it inward); costs about 20 cells of 2000.
+        flight_raise: templates with flight phases stand up to this much taller (the apex of the
+            ballistic flight above the stance height, capped), so the landing dip stays above
+            the fall height.
+        catch_offset, catch_steps: when the first liftoff leaves feet whose nominal stance is
+            further than catch_offset (m) from the com (a bound's front pair: 0.18 m), the lifting
+            legs land after at most catch_steps steps and stay down until their scheduled touchdown
+            (a few early-contact cells in the first phase instead of a fall). Templates with
+            flight phases use catch_steps_flight instead (measured: with 3, every duty-0.4 bound
+            of T 20-30 fell; with 6, slippery paces fell at the first lateral stance).
+        model_mass: the SRB mass is the model's total (the payload preset included; inertia scaled
+            alike) instead of ``srb.mass``: the oracle reads it, as it reads the friction.
+        passive_comp: add -qfrc_passive (the model's joint damping, e.g. the damped preset) to
+            every leg's torque, so that swing tracking and stance forces are what was planned.
+        friction_margin: the pyramid's mu is this share of the model's foot-floor friction when
+            ``srb.mu`` is None (the oracle reads the friction: 0.6 nominal, 0.3 slippery).
+    """
+
+    srb: srb.SRBParams = field(default_factory=srb.SRBParams)
+    swing: swing.SwingParams = field(default_factory=swing.SwingParams)
+    com_height: float = 0.28
+    max_lead: float = 0.1
+    ramp_s: float = 0.5
+    support_shift: float = 1.0
+    mpc_every: int = SUBSTEPS
+    narrow: float = 0.5
+    narrow_long: float = 0.85
+    narrow_ramp: tuple = (0.3, 0.5)
+    startup_s: float = 0.4
+    flight_raise: float = 0.03
+    catch_offset: float = 0.1
+    model_mass: bool = True
+    passive_comp: bool = True
+    catch_steps: int = 3
+    catch_steps_flight: int = 6
+    friction_margin: float = 0.75

@@ -1,0 +1,123 @@
+"""Roll templates out under ``MPCController`` and return ``saytap_eval.sim.rollout.rollout``'s raw dict.
+
+Same conventions as the policy rollout: desired/realized in SayTap order, uint8 (N, 4, H); realized
+is the foot touch sensor > the environment's contact_threshold at the end of each control step
+(the sensor of the last physics step, as ``mujoco.rollout`` records it); vx the base-frame forward
+velocity after the step; pose (position, yaw) read at the START of each step; fell = trunk below
+min_height or an unstable state (non-finite, |qvel| > 1e3); a fallen robot is not stepped again.
+Initial states, models (dynamics presets applied) and push schedules come from ``A1Env`` built
+with ``eval_config`` for the same templates and seed, so they are exactly the policy's; robots
+are stepped in lock-step so that ``Pushes.kicks`` sees the same per-robot timers as in the env.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from saytap_eval.language.constants import CONTROL_HZ, MENAGERIE_TO_SAYTAP
+from saytap_eval.sim import dynamics as dyn
+from saytap_eval.sim import metrics as M
+
+TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)
+
+
+def _quat_rotate_inv(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    w, xyz = q[0], q[1:]
+    t = 2.0 * np.cross(xyz, v)
+    return v - w * t + np.cross(xyz, t)
+
+
+def _run(templates, seconds: float, seed: int, dynamics, params, timing: dict | None = None) -> dict:
+    import mujoco
+
+    from saytap_eval.sim.config import eval_config
+    from saytap_eval.sim.controllers.mpc.controller import MPCController
+    from saytap_eval.sim.env import A1Env
+
+    preset = dyn.resolve(dynamics)
+    n, H = len(templates), int(round(seconds * CONTROL_HZ))
+    cfg = eval_config(num_envs=n, seed=seed)
+    env = A1Env(cfg, fixed_templates=list(templates), dynamics=preset)
+    datas, ctrls = [], []
+    for i, t in enumerate(templates):
+        m = env.models[i]
+        d = mujoco.MjData(m)
+        mujoco.mj_setState(m, d, env.state[i], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        c = MPCController(m, t, params)
+        c.reset(d)
+        datas.append(d)
+        ctrls.append(c)
+    alive = np.ones(n, dtype=bool)
+    status = np.array(["ok"] * n, dtype=object)
+    vx = np.full((n, H), np.nan)
+    pos = np.full((n, H, 3), np.nan)
+    yaw = np.full((n, H), np.nan)
+    desired = (np.stack([M.desired_series(t.pattern, H) for t in templates]).astype(np.uint8) if n
+               else np.zeros((0, 4, H), np.uint8))
+    realized = np.zeros((n, 4, H), dtype=np.uint8)
+    steps = np.zeros(n, dtype=int)
+    pushed = np.array([env._pushed[env.model_idx[i]] for i in range(n)], dtype=bool) if n else np.zeros(0, bool)
+    for k in range(H):
+        kicks = env.pushes.kicks(pushed) if env.pushes is not None else None
+        for i in np.flatnonzero(alive):
+            d, c = datas[i], ctrls[i]
+            pos[i, k] = d.qpos[0:3]
+            yaw[i, k] = M.yaw_from_quat(d.qpos[3:7])
+            if kicks is not None:
+                d.qvel[0:2] += kicks[i]
+            c.step(d, k)
+            foot = d.sensordata[0:4] > cfg.contact_threshold
+            vx[i, k] = _quat_rotate_inv(d.qpos[3:7], d.qvel[0:3])[0]
+            realized[i, :, k] = foot[TO_SAYTAP]
+            steps[i] = k + 1
+            unstable = not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()) or bool((np.abs(d.qvel) > 1e3).any())
+            if unstable or d.qpos[2] < cfg.min_height:
+                status[i] = "unstable" if unstable else "fell"
+                alive[i] = False
+        if not alive.any():
+            break
+    if timing is not None:
+        for c in ctrls:
+            for key, val in c.timing.items():
+                timing[key] = timing.get(key, 0.0) + val
+    return {"desired": desired, "realized": realized, "vx": vx, "pos": pos, "yaw": yaw, "steps": steps,
+            "status": status, "horizon": H}
+
+
+def _worker(args):
+    return _run(*args)
+
+
+def _merge(parts: list[dict]) -> dict:
+    out = {k: np.concatenate([p[k] for p in parts]) for k in ("desired", "realized", "vx", "pos", "yaw", "steps", "status")}
+    out["horizon"] = parts[0]["horizon"]
+    return out
+
+
+def rollout(templates, seconds: float = 10.0, seed: int = 0, dynamics=None, params=None, processes: int = 1,
+            timing: dict | None = None) -> dict:
+    """Run every template (one robot each) under the MPC; the raw dict of ``sim.rollout.rollout``.
+
+    Args:
+        templates: list of ``Template``.
+        seconds: horizon (s).
+        seed: initial-state noise and push schedules (per template, as in ``A1Env``).
+        dynamics: a preset name or ``Dynamics`` (None or "nominal": the nominal model).
+        params: ``MPCParams`` (None: defaults).
+        processes: worker processes (templates are split in contiguous chunks; results do not
+            depend on the split, since every template's noise is seeded on its own).
+        timing: if a dict is given (processes == 1), accumulated seconds of QP build/solve/leg control.
+
+    Returns:
+        {"desired", "realized", "vx", "pos", "yaw", "steps", "status", "horizon"}.
+    """
+    templates = list(templates)
+    if processes <= 1 or len(templates) < 2:
+        return _run(templates, seconds, seed, dynamics, params, timing)
+    import multiprocessing as mp
+
+    chunks = [c.tolist() for c in np.array_split(np.arange(len(templates)), processes) if len(c)]
+    jobs = [([templates[i] for i in c], seconds, seed, dynamics, params) for c in chunks]
+    with mp.get_context("fork").Pool(len(jobs)) as pool:
+        parts = pool.map(_worker, jobs)
+    return _merge(parts)

@@ -1,0 +1,106 @@
+"""The convex-MPC reference controller (issue 19): the QP on hand-made states, the rollout's format,
+and closed-loop behaviour on a trot and three-legged stands; same seed, same rollout."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("proxsuite")
+
+from saytap_eval.language.template import Template  # noqa: E402
+from saytap_eval.sim import rollout as sim_rollout  # noqa: E402
+from saytap_eval.sim.controllers.mpc import MPCReference, srb  # noqa: E402
+from saytap_eval.sim.controllers.mpc.qp import QPSolver  # noqa: E402
+from saytap_eval.sim.controllers.mpc.rollout import rollout  # noqa: E402
+from saytap_eval.sim.patterns import build  # noqa: E402
+
+
+def simulate(templates, seconds, seed=0, dynamics=None):
+    """The closed loop's own entry point with the reference controller (one process: tests stay small)."""
+    return sim_rollout.simulate(templates, MPCReference(processes=1), seconds=seconds, seed=seed, dynamics=dynamics)
+
+ARMS = np.array([[0.18, -0.13, -0.28], [0.18, 0.13, -0.28], [-0.18, -0.13, -0.28], [-0.18, 0.13, -0.28]])
+
+
+def _solve(contacts, x0=None, mu=0.6):
+    p = srb.SRBParams(mu=mu)
+    N = len(contacts)
+    if x0 is None:
+        x0 = np.zeros(13)
+        x0[5], x0[12] = 0.28, -srb.GRAVITY
+        x0[9] = 0.3  # moving, and rolled a little: the QP must push sideways and forward
+        x0[0] = 0.05
+    ref = np.tile(x0, (N, 1))
+    ref[:, 0], ref[:, 9] = 0.0, 0.5
+    arms = np.tile(ARMS, (N, 1, 1))
+    qp = srb.build_qp(x0, ref, np.eye(3), arms, contacts, p)
+    x = QPSolver().solve(qp["H"], qp["g"], qp["C"], qp["l"], qp["u"], qp["lb"], qp["ub"])
+    return p, qp, x
+
+
+def test_qp_respects_pyramid_bounds_and_swing_legs():
+    trot = np.array([[1, 0, 0, 1]] * 6 + [[0, 1, 1, 0]] * 6, dtype=bool)  # Menagerie FR, FL, RR, RL
+    p, qp, x = _solve(trot)
+    assert len(x) == 3 * trot.sum()  # swing legs have no variables at all
+    assert all(trot[j, i] for j, i in qp["index"])
+    f = x.reshape(-1, 3)
+    tol = 1e-3
+    assert (np.abs(f[:, 0]) + np.abs(f[:, 1]) <= p.mu * f[:, 2] + tol).all()
+    assert (f[:, 2] >= p.f_min - tol).all() and (f[:, 2] <= p.f_max + tol).all()
+    for j in range(len(trot)):
+        fj = srb.forces_by_leg(x, qp["index"], j)
+        assert np.allclose(fj[~trot[j]], 0.0)
+    # stance legs carry about the weight
+    total = srb.forces_by_leg(x, qp["index"], 0)[:, 2].sum()
+    assert 0.7 * p.mass * srb.GRAVITY < total < 1.6 * p.mass * srb.GRAVITY
+
+
+def test_rollout_format_matches_policy_rollout():
+    t = build("TROT", 26, 0.5, 0.5)
+    raw = rollout([t], seconds=0.4, seed=0)
+    assert set(raw) == {"desired", "realized", "vx", "pos", "yaw", "steps", "status", "horizon"}
+    assert raw["desired"].dtype == np.uint8 and raw["desired"].shape == (1, 4, 20)
+    assert raw["realized"].dtype == np.uint8 and raw["realized"].shape == (1, 4, 20)
+    assert raw["pos"].shape == (1, 20, 3) and raw["horizon"] == 20
+    # the first pose is A1Env's initial state for this template and seed
+    from saytap_eval.sim.config import eval_config
+    from saytap_eval.sim.env import A1Env
+
+    env = A1Env(eval_config(1, 0), fixed_templates=[t])
+    assert np.allclose(raw["pos"][0, 0], env.state[0, 1:4])
+
+
+def test_trot_tracks_contacts_and_velocity():
+    t = build("TROT", 26, 0.5, 0.5)  # diagonal pairs FL+RR / FR+RL
+    r = simulate([t], seconds=5.0, seed=0)[0]
+    assert not r.fell
+    assert r.contact_agreement >= 0.9
+    assert abs(r.mean_vx - 0.5) <= 0.1  # measure() leaves the first second out
+
+
+@pytest.mark.parametrize("foot", [0, 3])
+def test_three_legged_stand_holds(foot):
+    t = build("STAND_3LEGS", 26, 1.0, foot=foot)
+    r = simulate([t], seconds=4.0, seed=0)[0]
+    assert not r.fell
+    assert r.contact_agreement >= 0.9
+
+
+def test_same_seed_same_rollout():
+    ts = [build("PACE", 14, 0.5, 0.5), Template.from_rows(["1" * 10] * 4, 0.0)]
+    a = rollout(ts, seconds=1.0, seed=3, dynamics="push")
+    b = rollout(ts, seconds=1.0, seed=3, dynamics="push")
+    for k in ("desired", "realized", "steps"):
+        assert np.array_equal(a[k], b[k])
+    for k in ("vx", "pos", "yaw"):
+        assert np.array_equal(a[k], b[k], equal_nan=True)
+    # batch-independent: the second template alone gives the same rollout
+    c = rollout(ts[1:], seconds=1.0, seed=3, dynamics="push")
+    assert np.array_equal(a["realized"][1:], c["realized"])
+
+
+def test_mpc_is_a_controller_by_name():
+    from saytap_eval.sim.controllers.names import REFERENCE, get_controller, names
+
+    assert REFERENCE == "mpc" and "mpc" in names()
+    assert isinstance(get_controller("mpc").load(), MPCReference)
