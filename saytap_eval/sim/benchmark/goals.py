@@ -1,4 +1,5 @@
-"""Issue 9's goals for a controller, checked on its benchmark rollouts (one row per run, ``sim/benchmark/run.py``).
+"""A controller's goals (issue 9's for the learned ones, issue 19's for the reference), checked on its
+benchmark rollouts (one row per run, ``sim/benchmark/run.py``).
 
 Each goal is measured where the card's tables measure it, and says what it found:
 
@@ -26,6 +27,40 @@ STRAIGHT_GAITS = ("TROT", "PACE", "BOUND", "PRONK", "WALK", "EXAMPLE")
 
 
 @dataclass(frozen=True)
+class GoalSet:
+    """The thresholds an issue set for a controller (shares of runs, falls, per-run kappa).
+
+    Attributes:
+        name: whose goals (shown in the card's heading).
+        wide_share: share of wide-suite runs (nominal) that must meet the per-run goals.
+        family_min: the lowest share any wide-suite family may have.
+        preset_share: share of wide-suite runs under each preset that must meet the goals.
+        preset_falls: the largest share of falls under each preset.
+        run_kappa: an extra per-run goal, kappa >= this (None: not a per-run goal; undefined kappa,
+            on a constant pattern, passes).
+    """
+
+    name: str
+    wide_share: float = 0.8
+    family_min: float = 0.6
+    preset_share: float = 0.7
+    preset_falls: float = 0.02
+    run_kappa: float | None = None
+
+    def met(self, df: pd.DataFrame) -> pd.Series:
+        """Per run: the benchmark's per-run goals, and kappa when this set asks for it."""
+        ok = df["goals_met"].astype(bool)
+        if self.run_kappa is not None:
+            kappa = df["contact_kappa"].astype(float)
+            ok = ok & (kappa.isna() | kappa.ge(self.run_kappa))
+        return ok
+
+
+ISSUE9 = GoalSet("issue 9 (learned controllers)")
+ISSUE19 = GoalSet("issue 19 (reference controller)", wide_share=0.85, preset_share=0.75, run_kappa=0.8)
+
+
+@dataclass(frozen=True)
 class Goal:
     """One goal: where, what, the measured value in words, and whether it is met."""
 
@@ -37,6 +72,8 @@ class Goal:
 
 def _worst(by: pd.Series, low: bool) -> tuple[str, float]:
     by = by.dropna()
+    if by.empty:  # nothing measured (rollouts shorter than the settling second): the goal is not met
+        return "nothing measured", float("nan")
     name = by.idxmin() if low else by.idxmax()
     return str(name), float(by[name])
 
@@ -55,39 +92,41 @@ def paper_goals(df: pd.DataFrame) -> list[Goal]:
             Goal(where, "no falls", f"{falls} of {len(df)} runs", falls == 0)]
 
 
-def wide_goals(df: pd.DataFrame) -> list[Goal]:
+def wide_goals(df: pd.DataFrame, gs: GoalSet = ISSUE9) -> list[Goal]:
     """The wide suite's goals (nominal dynamics)."""
     where = "wide suite"
-    share = float(df["goals_met"].mean())
-    fam_f, fam = _worst(df.groupby("family", sort=False)["goals_met"].mean(), low=True)
+    met = gs.met(df)
+    share = float(met.mean())
+    fam_f, fam = _worst(met.groupby(df["family"], sort=False).mean(), low=True)
     straight = df[df["family"].isin(STRAIGHT_GAITS)]
     drift_f, drift = _worst(straight.groupby("family", sort=False)["heading_drift_deg"].apply(
         lambda s: s.abs().mean()), low=False)
-    return [Goal(where, ">= 80% of runs meet the goals", f"{share:.0%}", share >= 0.8),
-            Goal(where, "no family below 60%", f"lowest {fam:.0%} ({fam_f})", fam >= 0.6),
+    kappa = f" and kappa >= {gs.run_kappa:g}" if gs.run_kappa is not None else ""
+    return [Goal(where, f">= {gs.wide_share:.0%} of runs meet the goals{kappa}", f"{share:.0%}", share >= gs.wide_share),
+            Goal(where, f"no family below {gs.family_min:.0%}", f"lowest {fam:.0%} ({fam_f})", fam >= gs.family_min),
             Goal(where, "straight gaits: mean abs heading drift <= 10 deg", f"highest {drift:.1f} deg ({drift_f})",
                  drift <= 10.0)]
 
 
-def preset_goals(df: pd.DataFrame, preset: str) -> list[Goal]:
+def preset_goals(df: pd.DataFrame, preset: str, gs: GoalSet = ISSUE9) -> list[Goal]:
     """A dynamics preset's goals on the wide suite."""
     where = f"wide suite, `{preset}`"
-    share, falls = float(df["goals_met"].mean()), float(df["fell"].astype(bool).mean())
-    return [Goal(where, ">= 70% of runs meet the goals", f"{share:.0%}", share >= 0.7),
-            Goal(where, "falls <= 2%", f"{falls:.1%} ({int(df['fell'].astype(bool).sum())} of {len(df)})",
-                 falls <= 0.02)]
+    share, falls = float(gs.met(df).mean()), float(df["fell"].astype(bool).mean())
+    return [Goal(where, f">= {gs.preset_share:.0%} of runs meet the goals", f"{share:.0%}", share >= gs.preset_share),
+            Goal(where, f"falls <= {gs.preset_falls:.0%}", f"{falls:.1%} ({int(df['fell'].astype(bool).sum())} of "
+                 f"{len(df)})", falls <= gs.preset_falls)]
 
 
-def all_goals(frames: dict[tuple[str, str], pd.DataFrame]) -> list[Goal]:
-    """Every goal the given benchmark frames (keyed by suite and dynamics) can measure."""
+def all_goals(frames: dict[tuple[str, str], pd.DataFrame], gs: GoalSet = ISSUE9) -> list[Goal]:
+    """Every goal of ``gs`` the given benchmark frames (keyed by suite and dynamics) can measure."""
     out: list[Goal] = []
     if len(frames.get(("paper", "nominal"), ())):
         out += paper_goals(frames[("paper", "nominal")])
     if len(frames.get(("wide", "nominal"), ())):
-        out += wide_goals(frames[("wide", "nominal")])
+        out += wide_goals(frames[("wide", "nominal")], gs)
     for (suite, dyn), df in frames.items():
         if suite == "wide" and len(df):
-            out += preset_goals(df, dyn)
+            out += preset_goals(df, dyn, gs)
     return out
 
 

@@ -28,6 +28,15 @@ def _quat_rotate_inv(q: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def _run(templates, seconds: float, seed: int, dynamics, params, timing: dict | None = None) -> dict:
+    from threadpoolctl import threadpool_limits
+
+    # The QP's matrices are small (about 73 x 73): a multi-threaded BLAS only fights for the cores
+    # (measured: 21 ms vs 4.1 ms per control step on the 2-core machine).
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _run_one_thread(templates, seconds, seed, dynamics, params, timing)
+
+
+def _run_one_thread(templates, seconds: float, seed: int, dynamics, params, timing: dict | None = None) -> dict:
     import mujoco
 
     from saytap_eval.sim.config import eval_config
