@@ -54,7 +54,6 @@ MAX_ANSWER_FILE = 16 * 1024 * 1024  # bytes: far past any answer; a bigger file 
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-
     try:
         command = get_command(args.command)
     except KeyError as exc:
@@ -89,7 +88,6 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_prompt(args: argparse.Namespace) -> int:
-
     try:
         command = get_command(args.command)
     except KeyError as exc:
@@ -99,7 +97,6 @@ def _cmd_prompt(args: argparse.Namespace) -> int:
 
 
 def _cmd_commands(args: argparse.Namespace) -> int:
-
     for c in all_commands():
         params = ", ".join(f"{k}={v}" for k, v in c.params.items())
         print(f"{c.id:>3}  {c.kind:<8}  {c.text:<72}  {c.checker}({params})")
@@ -107,7 +104,6 @@ def _cmd_commands(args: argparse.Namespace) -> int:
 
 
 def _cmd_interfaces(args: argparse.Namespace) -> int:
-
     for n in INTERFACES.names():
         iface = INTERFACES.get(n)
         src = INTERFACES.origin(n)
@@ -120,7 +116,6 @@ def _cmd_interfaces(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-
     # plain text for the terminal: the docstring's reST markup would show as ``...``
     p = argparse.ArgumentParser(prog="saytap-eval", description="Evaluate language-to-gait interfaces the way "
                                 "SayTap does.", epilog=EXIT_CODES_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -184,7 +179,6 @@ def _error(msg: str, fresh_line: bool = False) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-
     try:
         parser = build_parser()
     except PluginError as exc:  # a broken installed plugin: name it, no traceback

@@ -23,7 +23,6 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-
     if args.out:
         check_report_out(Path(args.out))  # before any run is read: a file or a foreign folder is refused
     for r in args.runs:

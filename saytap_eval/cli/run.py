@@ -24,7 +24,6 @@ from saytap_eval.sim.dynamics import NOMINAL, check_dynamics, dynamics_listing
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
-
     p = sub.add_parser("run", help="run the experiment (replays the shipped recordings when no --model is given)",
                        epilog=EXIT_CODES_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--interface", default="ours", help="ours, gait, sinusoid, a comma list, or all")
@@ -126,7 +125,6 @@ def _recorded(interfaces: list[str], set_name: str | None, formats: tuple[bool, 
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-
     if args.resume:  # the run's own options, unless given again (then they must match)
         args = resume_args(args, args.run_defaults)
     check_run_args(args)  # every number and path, before any request or simulation
@@ -144,7 +142,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     progress = None if args.quiet else _progress_bar()
     if args.answer_format == "both":
-
         run_answer_formats(cfg, options=options, output=output, say=say, progress=progress)
         return EXIT_OK
     result = run_experiment(cfg, options=options, output=output, say=say, progress=progress)

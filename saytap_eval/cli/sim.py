@@ -34,7 +34,6 @@ def add_dynamics_option(p: argparse.ArgumentParser) -> None:
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
-
     p = sub.add_parser("simulate", help="run answers or templates closed-loop with the shipped controller")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--response-file", nargs="+", metavar="PATH",
@@ -101,7 +100,6 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
 
 
 def read_template(path: Path, velocity: float | None):
-
     text = path.read_text(errors="replace")
     parsed = parse(text)
     try:
@@ -114,7 +112,6 @@ def read_template(path: Path, velocity: float | None):
 
 
 def read_answer(path: Path, interface: str, velocity: float | None, seed: int):
-
     # the command only matters to the checker's verdict, not to reading the template
     ev = evaluate(interface, get_command(1), path.read_text(errors="replace"), seed=seed)
     if ev.template is None:
@@ -292,7 +289,6 @@ def ablation_options(args: argparse.Namespace) -> dict:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-
     if args.dynamics == "list":
         print(dynamics_listing())
         return EXIT_OK

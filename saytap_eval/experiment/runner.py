@@ -174,7 +174,6 @@ def _read_baseline(path: Path) -> dict:
 def _say_start(cfg: RunConfig, opts: Any, say: Callable[..., None]) -> None:
     spec = get_spec(cfg.provider)
     if not spec.live:
-
         try:
             name = find_set(cfg.model_name or None).name
         except FatalProviderError:
@@ -233,7 +232,6 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
     recorder = None
     try:
         if cfg.record:
-
             desc = provider.describe()
             recorder = RecordingWriter(recordings_dir() / str(desc.get("model", cfg.model)).replace("/", "_"),
                                        dict(desc, temperature=cfg.temperature, max_tokens=cfg.max_tokens,
@@ -258,7 +256,6 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
 
     provenance = read_config(out)
     if cfg.simulate:
-
         records = add_closed_loop(records, out, cfg.sim_seconds, say=say, dynamics=cfg.sim_dynamics,
                                   policy=controller)
         if reference is not None:
@@ -270,7 +267,6 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
     say(f"results: {out}")
     report = None
     if output.report:
-
         report = write_report([out], Path(output.report_out) if output.report_out else None)
         say(f"report: {report}")
     if output.write_baseline:
@@ -322,7 +318,6 @@ def run_answer_formats(config: RunConfig | None = None, *, options: Any = None, 
                                 output=replace(output, out=structured_sibling(base), report=False))
     report = None
     if output.report:
-
         report = write_report([free.out, structured.out], Path(output.report_out) if output.report_out else None)
         (say or (lambda *a: None))(f"report: {report}")
     return replace(free, report=report), replace(structured, report=report)

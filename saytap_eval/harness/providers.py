@@ -163,18 +163,15 @@ def option_flags() -> dict[str, tuple[str, str, Any]]:
 
 
 def _make_openai(model: str, opts: OpenAIOptions) -> Provider:
-
     return OpenAIProvider(model, base_url=opts.base_url, api_key_env=openai_key_env(opts.base_url, opts.api_key_env),
                           timeout_s=float(opts.timeout))
 
 
 def _make_local(model: str, opts: LocalOptions) -> Provider:
-
     return LocalProvider(opts.gguf, log_path=Path(opts.log_path), server=opts.server)
 
 
 def _make_replay(name: str, opts: ReplayOptions) -> Provider:
-
     return ReplayProvider(name or None)
 
 

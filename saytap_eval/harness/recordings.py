@@ -252,7 +252,6 @@ class ReplayProvider(Provider):
     def complete(self, request: ChatRequest) -> Completion:
         rec = self._answers.get(request.key())
         if rec is None:
-
             meta = request.metadata or {}
             old = self._by_trial.get((meta.get("interface"), meta.get("command"), meta.get("trial"),
                                       request.response_format is not None))

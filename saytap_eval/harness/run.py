@@ -155,7 +155,6 @@ def _request(cfg: RunConfig, job: Job) -> ChatRequest:
 
 
 def _response_format(interface: str) -> dict | None:
-
     return response_format(get_interface(interface))
 
 
@@ -239,7 +238,6 @@ def _sample_all(cfg: RunConfig, out: Path, provider: Provider, resume: bool, rec
     with RunLock(out):
         done = prepare_out(cfg, out, resume, warn)  # again under the lock: another process may have won
         if not resume:
-
             write_config(out, {"identity": run_identity(cfg), "provider": provider.describe(),
                                "provider_options": option_dests(options) if options is not None else {},
                                "toolkit_version": __version__, "python": platform.python_version(),
@@ -334,7 +332,6 @@ def _recent(out: Path, n: int) -> list[TrialRecord]:
 
 
 def default_out() -> Path:
-
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     return results_dir() / f"run-{stamp}-{int(time.time() * 1000) % 1000:03d}"
 

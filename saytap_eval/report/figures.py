@@ -21,18 +21,15 @@ class _RegistryColours(Mapping):
     interface is named here and a plugin gets a colour of its own."""
 
     def __getitem__(self, iface: str) -> str:
-
         order = names()
         if iface not in order:
             raise KeyError(iface)
         return PALETTE[order.index(iface) % len(PALETTE)]
 
     def __iter__(self):
-
         return iter(names())
 
     def __len__(self) -> int:
-
         return len(names())
 
 

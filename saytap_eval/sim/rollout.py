@@ -84,7 +84,6 @@ def _feet(values) -> dict[str, float | None]:
 
 
 def _make_env(cfg, templates: list[Template], dynamics: dyn.Dynamics):
-
     return A1Env(cfg, fixed_templates=templates, dynamics=dynamics)
 
 

@@ -166,7 +166,6 @@ def _comparison(frames: dict[tuple[str, str], pd.DataFrame], other: Path) -> str
 
 
 def _overview(frames: dict[tuple[str, str], pd.DataFrame]) -> str:
-
     rows = [summary_row(df) for df in frames.values() if len(df)]
     lines = ["| suite | dynamics | runs | goals met | agreement | all-feet-down | kappa | stance recall | swing recall | "
              "mean vx error (m/s) | mean abs heading drift (deg) | mean abs sideways drift (m) | falls |",
@@ -181,7 +180,6 @@ def _overview(frames: dict[tuple[str, str], pd.DataFrame]) -> str:
 
 
 def _by_family(df: pd.DataFrame) -> str:
-
     return "\n".join(_table(df, ["family"], ["family"]) + [_total(df, 1)])
 
 
@@ -339,7 +337,6 @@ def main(argv: list[str] | None = None) -> int:
         # a preset the rows lack because it cannot run here is still named as not run
         skipped = {k: v for k, v in available_presets()[1].items() if k not in set(df["dynamics"])}
     else:
-
         unknown = [d for d in args.dynamics or [] if d not in preset_names()]
         if unknown:
             ap.error(f"unknown dynamics preset {', '.join(unknown)}; choose from {', '.join(preset_names())}")

@@ -179,7 +179,6 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
         # before any work: resuming under other settings would silently train a different run
         why = config_difference(json.loads((out / "meta.json").read_text()), sim, ppo)
         if why:
-
             raise UsageError(f"cannot resume {out}: {why}; give the options it was trained with "
                              "(its meta.json), or train into another --out")
     out.mkdir(parents=True, exist_ok=True)
@@ -200,7 +199,6 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
         if progress.exists():
             progress.unlink()
         if init_from is not None:
-
             infos, src_obs = load_start(runner, Path(init_from), sim.obs)
             start_meta = {"checkpoint": str(init_from), "iterations": int(infos.get("iterations", 0)),
                           "env_steps": int(infos.get("iterations", 0)) * 24 * int(infos.get("num_envs", num_envs))}
