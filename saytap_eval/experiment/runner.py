@@ -37,7 +37,7 @@ from saytap_eval.report.load import load_run as _load
 from saytap_eval.runs.config import RunConfig
 from saytap_eval.runs.feasibility import format_reference
 from saytap_eval.runs.folder import read_config
-from saytap_eval.runs.outputs import baseline_body, compare_baseline, write_outputs
+from saytap_eval.runs.outputs import baseline_body, compare_baseline, read_baseline, write_outputs
 from saytap_eval.runs.summary import format_table
 from saytap_eval.sim.controllers.names import REFERENCE, resolve_controller
 
@@ -162,15 +162,6 @@ def _check_closed_loop() -> None:
                         f"pip install torch==2.13.0 mujoco); or run without the simulation (--no-sim)")
 
 
-def _read_baseline(path: Path) -> dict:
-    try:
-        return json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise UsageError(f"baseline file not found: {path}") from None
-    except json.JSONDecodeError as exc:
-        raise UsageError(f"baseline {path} is not JSON: {exc}") from None
-
-
 def _say_start(cfg: RunConfig, opts: Any, say: Callable[..., None]) -> None:
     spec = get_spec(cfg.provider)
     if not spec.live:
@@ -221,7 +212,7 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
         # resolved and loaded once, before sampling: a bad name or unreadable weights stop the run here (exit 2)
         controller = resolve_controller(cfg.sim_controller, cfg.sim_policy)
         reference = _reference(cfg)
-    baseline = _read_baseline(output.baseline) if output.baseline else None
+    baseline = read_baseline(output.baseline) if output.baseline else None
     out = Path(output.out) if output.out else default_out()
     if provider is None:
         _say_start(cfg, opts, say)

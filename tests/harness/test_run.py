@@ -42,8 +42,10 @@ def test_responses_file_holds_every_field(tmp_path):
     ours = summary["interfaces"]["ours"]
     assert ours["basic"]["trials"] == 20 and ours["extended"]["trials"] == 5
     assert ours["basic"]["noanswer_rate"] > 0  # the fake answers junk to some seeds
+    basic = df[(df["interface"] == "ours") & (df["kind"] == "basic") & (df["status"] == "ok")]
+    assert ours["basic"]["accuracy"] == round(float(basic["correct"].mean()), 4)  # the trials' own share, not a copy
     lo, hi = ours["basic"]["ci95"]
-    assert lo <= ours["basic"]["accuracy"] <= hi
+    assert 0 < ours["basic"]["accuracy"] < 1 and lo < ours["basic"]["accuracy"] < hi  # a mixed result has a real interval
 
 
 def test_kill_and_resume_gives_the_uninterrupted_result(tmp_path):

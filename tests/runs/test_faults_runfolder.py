@@ -183,9 +183,10 @@ def test_out_refuses_a_foreign_folder_and_touches_nothing(tmp_path, capsys):
 
 def test_empty_folder_and_a_folder_holding_only_a_lock_are_accepted(tmp_path):
     (tmp_path / "e").mkdir()
-    check_out_folder(tmp_path / "e", resume=False)
+    assert check_out_folder(tmp_path / "e", resume=False) is None  # raises RunFolderError when refused
     (tmp_path / "e" / ".lock").write_text("123")
-    check_out_folder(tmp_path / "e", resume=False)
+    assert check_out_folder(tmp_path / "e", resume=False) is None
+    assert sorted(p.name for p in (tmp_path / "e").iterdir()) == [".lock"]  # the check writes nothing
 
 
 def test_a_second_process_cannot_write_a_locked_run(tmp_path):
