@@ -10,7 +10,7 @@ from saytap_eval.sim.controllers.default import DEFAULT_FILE
 
 
 def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print, dynamics: str = "nominal",
-                    policy=None) -> list[dict]:
+                    policy=None, seed: int = 0) -> list[dict]:
     """Add simulation results to each valid trial (needs the shipped policy and mujoco).
 
     Args:
@@ -20,9 +20,10 @@ def add_closed_loop(records: list[dict], out: Path, seconds: float, say=print, d
         say: progress messages.
         dynamics: a dynamics preset name (``saytap-eval simulate --dynamics list``).
         policy: the controller (a loaded ``Policy``, e.g. from ``run --policy``); None is the shipped default.
+        seed: the initial-state seed (``RunConfig.sim_seed``).
     """
     if policy is None and not (policy_dir() / DEFAULT_FILE).exists():
         say("closed loop skipped: no trained controller in policy/")
         return records
 
-    return simulate_records(records, out, seconds, say=say, dynamics=dynamics, policy=policy)
+    return simulate_records(records, out, seconds, say=say, dynamics=dynamics, policy=policy, seed=seed)

@@ -248,9 +248,10 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
     provenance = read_config(out)
     if cfg.simulate:
         records = add_closed_loop(records, out, cfg.sim_seconds, say=say, dynamics=cfg.sim_dynamics,
-                                  policy=controller)
+                                  policy=controller, seed=cfg.sim_seed)
         if reference is not None:
-            records = add_reference(records, cfg.sim_seconds, reference, dynamics=cfg.sim_dynamics, say=say)
+            records = add_reference(records, cfg.sim_seconds, reference, dynamics=cfg.sim_dynamics,
+                                    seed=cfg.sim_seed, say=say)
     summary = write_outputs(out, records, provenance)
     say(format_table(summary))
     if any(e.get("reference") for e in summary.get("interfaces", {}).values()):

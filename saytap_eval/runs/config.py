@@ -32,6 +32,8 @@ class RunConfig:
             the default; exclusive with ``sim_policy``.
         sim_reference: also execute every checker-accepted template with the reference controller
             (``mpc``), which tells an unwalkable pattern from a learned controller that failed.
+        sim_seed: the closed loop's initial-state seed (the learned controller's and the reference's
+            rollouts alike); a sweep's ``seeds`` axis sets it.
     """
 
     interfaces: tuple[str, ...] = ("ours",)
@@ -49,13 +51,15 @@ class RunConfig:
     sim_policy: str | None = None
     sim_controller: str | None = None
     sim_reference: bool = True
+    sim_seed: int = 0
 
     def identity(self) -> dict:
         """The fields that define the experiment; ``--resume`` refuses when any of them changed."""
         d = asdict(self)
         for k in ("concurrency", "record"):
             d.pop(k)
-        for k, default in (("sim_policy", None), ("sim_controller", None), ("sim_reference", True)):
+        for k, default in (("sim_policy", None), ("sim_controller", None), ("sim_reference", True),
+                           ("sim_seed", 0)):
             if d[k] == default:
                 d.pop(k)  # at its default: runs from before the option have the same identity
         d["interfaces"] = list(d["interfaces"])
