@@ -99,8 +99,25 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
         fn=cmd_controllers)
 
 
+MAX_INPUT_BYTES = 1 << 20
+"""A template or an answer is a few hundred bytes; a larger file is not one (and is not read whole)."""
+
+
+def read_text(path: Path) -> str:
+    """A template or answer file as text: exit 2 naming the file when it is too large or not UTF-8."""
+    try:
+        size = path.stat().st_size
+        if size > MAX_INPUT_BYTES:
+            raise UsageError(f"{path}: {size} bytes, over the {MAX_INPUT_BYTES} of a template or an answer")
+        return path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise UsageError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+
+
 def read_template(path: Path, velocity: float | None):
-    text = path.read_text(errors="replace")
+    text = read_text(path)
     parsed = parse(text)
     try:
         if parsed.ok:
@@ -113,7 +130,7 @@ def read_template(path: Path, velocity: float | None):
 
 def read_answer(path: Path, interface: str, velocity: float | None, seed: int):
     # the command only matters to the checker's verdict, not to reading the template
-    ev = evaluate(interface, get_command(1), path.read_text(errors="replace"), seed=seed)
+    ev = evaluate(interface, get_command(1), read_text(path), seed=seed)
     if ev.template is None:
         raise UsageError(f"{path}: the answer could not be read ({ev.reason})")
     return ev.template if velocity is None else Template(ev.template.pattern, velocity)

@@ -161,3 +161,12 @@ def test_bench_and_train_numbers_are_checked_before_any_work(argv, capsys, tmp_p
     err = capsys.readouterr().err
     assert argv[1] in err and "Traceback" not in err
     assert not (tmp_path / "t").exists()
+
+
+@pytest.mark.parametrize("content,needle", [(b"\xff\xfe1111", "not UTF-8"), (b"1" * (2 << 20), "bytes, over")])
+def test_simulate_refuses_unreadable_input_files_in_one_line(tmp_path, capsys, content, needle):
+    bad = tmp_path / "t.txt"
+    bad.write_bytes(content)
+    assert main(["simulate", "--template", str(bad), "--seconds", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and str(bad) in err and "Traceback" not in err
