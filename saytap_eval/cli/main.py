@@ -25,6 +25,7 @@ from saytap_eval import __version__
 from saytap_eval.cli import report as report_cli
 from saytap_eval.cli import run as harness_cli
 from saytap_eval.cli import sim as sim_cli
+from saytap_eval.cli import sweep as sweep_cli
 from saytap_eval.cli.options import EXIT_CODES_HELP
 from saytap_eval.errors import (
     EXIT_BUG,
@@ -140,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     # The heavier sub-commands register their own options; their modules import nothing back from here.
 
-    for mod in (harness_cli, sim_cli, report_cli):
+    for mod in (harness_cli, sim_cli, report_cli, sweep_cli):
         mod.add_subcommand(sub)
     return p
 
