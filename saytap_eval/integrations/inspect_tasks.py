@@ -46,6 +46,7 @@ from saytap_eval.language.prompts import render
 from saytap_eval.language.structured import response_format
 
 TASK_VERSION = 1
+PACKAGE = "saytap_eval"
 _SIM_LOCK = threading.Lock()  # one rollout at a time: MuJoCo and torch threads are the machine's
 _CONTROLLERS: dict[str | None, Any] = {}
 
@@ -171,6 +172,22 @@ def saytap_task(interface: str, commands: str = "basic", closed_loop: bool = Fal
                                      "structured": _bool(structured)}})
 
 
+def _registry_name(interface: str) -> str:
+    """The name to give ``task()`` so inspect registers ``saytap_eval/<interface>``.
+
+    inspect prefixes the package it detects for a task's module; it does not detect one when the
+    import resolves to a source checkout whose ``*.egg-info`` shadows the editable install (``python
+    -m pytest`` from the repository root), and then the task would be plain ``<interface>``.
+    """
+    try:
+        from inspect_ai._util.package import get_installed_package_name
+
+        detected = get_installed_package_name(_registry_name)
+    except Exception:  # an inspect without this helper: it prefixes as documented
+        detected = PACKAGE
+    return interface if detected == PACKAGE else f"{PACKAGE}/{interface}"
+
+
 def _register(interface: str):
     def factory(commands: str = "basic", closed_loop: bool = False, structured: bool = False,
                 sim_seconds: float = 10.0, dynamics: str = "nominal", controller: str | None = None) -> Task:
@@ -178,7 +195,7 @@ def _register(interface: str):
 
     factory.__name__ = factory.__qualname__ = interface
     factory.__doc__ = f"SayTap, interface {interface!r}: {get_interface(interface).title}"
-    return task(name=interface)(factory)
+    return task(name=_registry_name(interface))(factory)
 
 
 TASKS = {name: _register(name) for name in interface_names()}
