@@ -164,7 +164,7 @@ def saytap_task(interface: str, commands: str = "basic", closed_loop: bool = Fal
         if rf is None:
             raise ValueError(f"interface {interface!r} has no JSON schema: structured=true sends none")
         js = rf["json_schema"]
-        config = GenerateConfig(response_format=ResponseSchema(name=js["name"], strict=js.get("strict"),
+        config = GenerateConfig(response_schema=ResponseSchema(name=js["name"], strict=js.get("strict"),
                                                                json_schema=JSONSchema.model_validate(js["schema"])))
     return Task(dataset=MemoryDataset(samples, name=f"saytap-{commands}"), solver=generate(), scorer=scorers,
                 config=config, version=TASK_VERSION, name=interface,

@@ -64,6 +64,9 @@ def test_one_task_per_interface_registered_through_the_entry_point():
     from saytap_eval.language.prompts import render
 
     assert task.dataset[0].input == render("gait", "Stand still")
+    assert task.config.response_schema is None
+    schema = saytap_task("ours", commands="basic", structured=True).config.response_schema
+    assert schema.name == "saytap_ours" and {"velocity", "FL", "RR"} <= set(schema.json_schema.properties)
 
 
 def test_the_default_mock_answer_is_a_noanswer_and_its_log_imports(tmp_path, _offline_tokens):
