@@ -25,7 +25,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    "into the same folder skips finished cells and resumes half-finished ones")
     p.add_argument("--executor", choices=EXECUTORS, default="local",
                    help="local: one process per cell (default); ray: one Ray task per cell (the ray extra)")
-    p.add_argument("--jobs", type=int, default=1, help="cells at once (local), or the CPUs of a local Ray")
+    p.add_argument("--jobs", type=int, default=None,
+                   help="cells at once (local; default 1), or the CPUs of a local Ray (default all)")
     p.add_argument("--ray-address", default=None, metavar="ADDR",
                    help="a Ray cluster to join (ray://host:10001 or auto); default a local Ray")
     p.add_argument("--retries", type=int, default=0, help="times a lost cell (its worker died) is started again "
@@ -50,7 +51,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    number(args.jobs, "--jobs", 1, MAX_JOBS, integer=True)
+    if args.jobs is not None:
+        number(args.jobs, "--jobs", 1, MAX_JOBS, integer=True)
     number(args.retries, "--retries", 0, 100, integer=True)
     if args.ray_address and args.executor != "ray":
         raise UsageError("--ray-address needs --executor ray")
@@ -62,7 +64,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         for cell, state in plan(grid, out.absolute()):
             print(f"{state:<8} {cell.name}  ->  {cell_dir(out, cell.name)}")
         return EXIT_OK
-    result = run_sweep(grid, out, executor=args.executor, jobs=args.jobs, ray_address=args.ray_address,
+    jobs = args.jobs if args.jobs is not None else (None if args.executor == "ray" else 1)
+    result = run_sweep(grid, out, executor=args.executor, jobs=jobs, ray_address=args.ray_address,
                        retries=args.retries, say=say)
     if result.failed:
         names = ", ".join(r["name"] for r in result.failed[:5]) + (" ..." if len(result.failed) > 5 else "")

@@ -93,9 +93,12 @@ def plan(grid: Grid, out: Path) -> list[tuple[Cell, str]]:
     return states
 
 
-def run_sweep(grid: Grid, out: str | Path, executor: str = "local", jobs: int = 1, ray_address: str | None = None,
+def run_sweep(grid: Grid, out: str | Path, executor: str = "local", jobs: int | None = 1, ray_address: str | None = None,
               retries: int = 0, say: Callable[[str], None] | None = None) -> SweepResult:
     """Run the grid's unfinished cells and write the sweep's CSV and report.
+
+    ``jobs``: cells at once with the local executor; the CPUs of a local Ray this call starts
+    (None: all of them); ignored when Ray is already initialized or ``ray_address`` is given.
 
     Raises:
         UsageError: a bad executor or folder, or cells whose folders hold something else.
@@ -104,8 +107,10 @@ def run_sweep(grid: Grid, out: str | Path, executor: str = "local", jobs: int = 
     say = say or (lambda *a: None)
     if executor not in EXECUTORS:
         raise UsageError(f"--executor {executor!r}: use {' or '.join(EXECUTORS)}")
-    if jobs < 1:
+    if jobs is not None and jobs < 1:
         raise UsageError("--jobs must be at least 1")
+    if executor == "local" and jobs is None:
+        jobs = 1
     if executor == "ray":
         check_ray()
     elif ray_address:
