@@ -24,12 +24,18 @@ def chromium() -> str | None:
     return shutil.which("chromium") or shutil.which("chromium-browser")
 
 
-def inspect_page(url: str, screenshot: Path, timeout_s: float = 60.0) -> dict:
-    """Load ``url``; return {'errors': [...], 'images': [[src, complete, naturalWidth], ...], 'scripts': n, 'text': str}."""
+def inspect_page(url: str, screenshot: Path, timeout_s: float = 60.0, script: str | None = None,
+                 window: str = "1400,1000") -> dict:
+    """Load ``url``; return {'errors': [...], 'images': [[src, complete, naturalWidth], ...], 'scripts': n, 'text': str}.
+
+    ``script``: a JavaScript expression evaluated after the load (a promise is awaited); its JSON-ready
+    value is returned as ``info['script']``, and the screenshot is taken after it.
+    """
     from websockets.sync.client import connect
 
     profile = tempfile.mkdtemp(prefix="chromium-profile-")
-    proc = subprocess.Popen([chromium(), *FLAGS, f"--user-data-dir={profile}", "--window-size=1400,1000", "about:blank"],
+    proc = subprocess.Popen([chromium(), *FLAGS, f"--user-data-dir={profile}", f"--window-size={window}",
+                             "--autoplay-policy=no-user-gesture-required", "about:blank"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         port_file = Path(profile) / "DevToolsActivePort"
@@ -65,6 +71,9 @@ def inspect_page(url: str, screenshot: Path, timeout_s: float = 60.0) -> dict:
             js = ("JSON.stringify({images: Array.from(document.images).map(i => [i.getAttribute('src'), i.complete, "
                   "i.naturalWidth]), scripts: document.scripts.length, text: document.body.innerText})")
             info = json.loads(call("Runtime.evaluate", expression=js, returnByValue=True)["result"]["value"])
+            if script is not None:
+                res = call("Runtime.evaluate", expression=script, returnByValue=True, awaitPromise=True)
+                info["script"] = res.get("result", {}).get("value", res.get("exceptionDetails"))
             shot = call("Page.captureScreenshot", format="png")
             screenshot.write_bytes(base64.b64decode(shot["data"]))
         info["errors"] = errors

@@ -53,6 +53,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-reference", action="store_true",
                    help="do not also walk the accepted templates with the reference controller (mpc)")
     p.add_argument("--no-report", action="store_true", help="do not write the HTML report")
+    p.add_argument("--no-clips", action="store_true",
+                   help="do not render the closed loop's clips for the report (about a minute on two cores)")
     p.add_argument("--baseline", default=None, help="compare with a stored summary; exit 1 if scores fell")
     p.add_argument("--write-baseline", default=None, help="store this run's summary as a baseline")
     p.add_argument("--quiet", action="store_true")
@@ -99,7 +101,7 @@ def config_from_args(args: argparse.Namespace):
     if args.resume and args.out:
         raise UsageError("give either --out or --resume, not both")
     output = OutputOptions(out=Path(args.resume or args.out) if (args.resume or args.out) else None,
-                           resume=bool(args.resume), report=not args.no_report,
+                           resume=bool(args.resume), report=not args.no_report, clips=not args.no_clips,
                            baseline=Path(args.baseline) if args.baseline else None,
                            write_baseline=Path(args.write_baseline) if args.write_baseline else None)
     return cfg, spec.options(**given), output

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from saytap_eval.cli.options import MAX_SIM_SECONDS, PLOT_SUFFIXES, check_output_file
+from saytap_eval.sim.render.video import SUFFIXES as VIDEO_SUFFIXES
 from saytap_eval.errors import EXIT_FAIL, EXIT_OK, UsageError, number, require
 from saytap_eval.language.commands import get_command
 from saytap_eval.language.constants import WINDOW
@@ -48,6 +49,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     add_dynamics_option(p)
     p.add_argument("--json", action="store_true", help="one JSON line per template, naming its file")
     p.add_argument("--plot", default=None, metavar="PNG", help="Figure 6 view (one template only)")
+    p.add_argument("--video", default=None, metavar="FILE",
+                   help="render the rollout (one template only): .mp4, .webp or .gif; needs an OpenGL backend "
+                        "(MUJOCO_GL: egl, then osmesa)")
     p.set_defaults(fn=cmd_simulate)
 
     p = sub.add_parser("train", help="train the contact-pattern controller with PPO")
@@ -179,6 +183,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     paths = expand_paths(args.template or args.response_file)
     if args.plot and len(paths) > 1:
         raise UsageError("--plot draws one template; give a single file")
+    check_output_file(args.video, "--video", VIDEO_SUFFIXES)
+    if args.video and len(paths) > 1:
+        raise UsageError("--video renders one template; give a single file")
     if args.template:
         templates = [read_template(p, args.velocity) for p in paths]
     else:
@@ -196,6 +203,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             plot(results[0], args.plot, title=f"template T={t.T}, command {t.velocity:g} m/s")
         except Exception as exc:  # the result is worth printing even when the figure cannot be drawn
             plot_error = f"{type(exc).__name__}: {str(exc).splitlines()[0][:200] if str(exc) else ''}"
+    video_error = None
+    if args.video:
+        video_error = _video(args, templates[0], policy, results[0], dynamics)
     for path, t, res in zip(paths, templates, results):
         if args.json:
             print(json.dumps(dict(file=str(path), **res.as_dict(), template=t.rows(), velocity=t.velocity)))
@@ -207,7 +217,26 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(f"saytap-eval: warning: the plot {args.plot} could not be written ({plot_error})", file=sys.stderr)
     elif args.plot and not args.json:
         print(f"plot       {args.plot}")
+    if video_error:
+        print(f"saytap-eval: warning: the video {args.video} could not be written ({video_error})", file=sys.stderr)
+    elif args.video and not args.json:
+        print(f"video      {args.video}")
     return EXIT_OK if all(r.status == "ok" for r in results) else EXIT_FAIL
+
+
+def _video(args: argparse.Namespace, template, policy, result, dynamics) -> str | None:
+    """Render ``--video``; None when written, else one line saying why not (the numbers still print)."""
+    import numpy as np
+
+    from saytap_eval.sim.render.clips import render_rollout
+
+    try:
+        out = render_rollout(template, policy, Path(args.video), args.seconds, seed=args.seed, dynamics=dynamics)
+    except (RuntimeError, TypeError, OSError) as exc:
+        return str(exc).splitlines()[0][:300] if str(exc) else type(exc).__name__
+    if out["steps"] != result.steps or not np.array_equal(out["realized"], result.realized):
+        return "the re-simulated rollout differs from the measured one; the video was written but is not exact"
+    return None
 
 
 def _f(v, fmt: str = ".3f") -> str:

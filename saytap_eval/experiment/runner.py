@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from saytap_eval.errors import ToolError, UsageError
+from saytap_eval.experiment.clips import add_clips
 from saytap_eval.experiment.closed_loop import add_closed_loop
 from saytap_eval.experiment.feasibility import add_reference
 from saytap_eval.harness.providers import FatalProviderError, Provider, get_spec
@@ -53,6 +54,7 @@ class OutputOptions:
         report_out: the report's folder instead of the default.
         baseline: a stored summary to compare with; ``ExperimentResult.fell`` lists what fell below it.
         write_baseline: store this run's summary here as a baseline.
+        clips: render clips of the closed loop into the run folder for the report (``experiment.clips``).
     """
 
     out: Path | None = None
@@ -61,6 +63,7 @@ class OutputOptions:
     report_out: Path | None = None
     baseline: Path | None = None
     write_baseline: Path | None = None
+    clips: bool = True
 
 
 @dataclass(frozen=True)
@@ -252,6 +255,8 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
         if reference is not None:
             records = add_reference(records, cfg.sim_seconds, reference, dynamics=cfg.sim_dynamics,
                                     seed=cfg.sim_seed, say=say)
+        if output.clips:  # after the physics, before the report: re-simulates only the chosen trials
+            add_clips(records, out, cfg.sim_seconds, controller, dynamics=cfg.sim_dynamics, seed=cfg.sim_seed, say=say)
     summary = write_outputs(out, records, provenance)
     say(format_table(summary))
     if any(e.get("reference") for e in summary.get("interfaces", {}).values()):

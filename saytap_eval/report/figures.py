@@ -172,3 +172,32 @@ def plot(result, path: Path, title: str = "") -> None:
     title = title or (f"contact agreement {result.contact_agreement:.2f} (all feet down: {result.chance_agreement:.2f}), "
                       f"status {result.status}")
     sim_view((result.vx, result.desired, result.realized), result.command_vx, path, title)
+
+
+CELL_W, CELL_H, GAP_H = 3, 9, 6  # the clip raster's pixels per control step, per foot row, between the two blocks
+STANCE_RGB, SWING_RGB, DIFFER_RGB, GAP_RGB = (30, 30, 30), (255, 255, 255), (221, 107, 32), (200, 200, 200)
+
+
+def clip_raster(desired, realized, first: int, end: int, path: Path) -> tuple[int, int]:
+    """The desired (top 4 rows) and realized (bottom 4 rows) contacts of steps [first, end) as a bare PNG.
+
+    One column of ``CELL_W`` pixels per control step and nothing else (no axes), so a point at
+    fraction f of the image's width is fraction f of the clip: the page's cursor relies on it.
+    Black: foot on the ground; orange: realized differs from desired. Returns (width, height).
+    """
+    from PIL import Image
+
+    d = np.asarray(desired)[:, first:end].astype(bool)
+    r = np.asarray(realized)[:, first:end].astype(bool)
+    n = d.shape[1]
+    img = np.empty((8 * CELL_H + GAP_H, n * CELL_W, 3), dtype=np.uint8)
+    img[:] = GAP_RGB
+    for row in range(4):
+        top = np.where(d[row][:, None], STANCE_RGB, SWING_RGB)
+        bot = np.where(r[row][:, None], STANCE_RGB, SWING_RGB)
+        bot = np.where((r[row] != d[row])[:, None], DIFFER_RGB, bot)
+        y0, y1 = row * CELL_H, 4 * CELL_H + GAP_H + row * CELL_H
+        img[y0 + 1:y0 + CELL_H, :] = np.repeat(top, CELL_W, axis=0)[None].astype(np.uint8)
+        img[y1 + 1:y1 + CELL_H, :] = np.repeat(bot, CELL_W, axis=0)[None].astype(np.uint8)
+    Image.fromarray(img).save(path, optimize=True)
+    return img.shape[1], img.shape[0]

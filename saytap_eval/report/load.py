@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from saytap_eval.runs.folder import latest, read_series, read_summary, read_trials
+from saytap_eval.runs.folder import latest, read_clips, read_series, read_summary, read_trials
 from saytap_eval.runs.summary import sim_columns
 
 
@@ -16,6 +16,7 @@ class RunData:
     summary: dict
     config: dict
     series: dict = field(default_factory=dict)
+    clips: dict = field(default_factory=dict)  # clips/clips.json of the run (issue 24), {} when none
 
     @property
     def label(self) -> str:
@@ -35,4 +36,4 @@ def load_run(path: Path) -> RunData:
     for r in records:  # the closed-loop result is nested in each record; the report reads it flat
         if r.get("sim"):
             r.setdefault("sim_row", dict(sim_columns(r["sim"]), sim_status=r["sim"].get("status")))
-    return RunData(path, records, summary, summary.get("provenance", {}), series)
+    return RunData(path, records, summary, summary.get("provenance", {}), series, read_clips(path))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 from pathlib import Path
 
 import jinja2
@@ -13,6 +14,7 @@ from saytap_eval import __version__
 from saytap_eval.errors import UsageError
 from saytap_eval.language import paper
 from saytap_eval.language.commands import all_commands, get_command
+from saytap_eval.language.constants import CONTROL_HZ
 from saytap_eval.language.judge import trial_key
 from saytap_eval.language.realized import describe_fields
 from saytap_eval.paths import report_template, reports_dir
@@ -77,6 +79,99 @@ def _sim_views(run: RunData, out: Path, tag: str) -> list[dict]:
     return views
 
 
+def _clips(run: RunData, out: Path, tag: str) -> dict:
+    """The run's clips beside the desired and realized contacts of the same seconds, and their verdicts.
+
+    Each clip and its poster are copied next to the page (the run folder's files, found through
+    ``runs.folder.read_clips``); the raster is drawn from ``sim_series.npz`` over the clip's steps.
+    """
+    index = run.clips
+    if not index:
+        return {"note": None, "shown": []}
+    by_key = {trial_key(r["interface"], r["command"], r["trial"]): r for r in run.records}
+    items = []
+    for c in index.get("clips", []):
+        r, series = by_key.get(c.get("key")), run.series.get(c.get("key"))
+        if r is None or series is None:
+            continue
+        video = f"clip_{tag}_{c['file']}"
+        shutil.copyfile(c["path"], out / video)
+        poster = None
+        if c.get("poster") and (c["path"].parent / c["poster"]).is_file():
+            poster = f"clip_{tag}_{c['poster']}"
+            shutil.copyfile(c["path"].parent / c["poster"], out / poster)
+        raster = f"clipraster_{tag}_{Path(c['file']).stem}.png"
+        first, end = int(c["first_step"]), int(c["end_step"])
+        width, height = figures.clip_raster(series[1], series[2], first, end, out / raster)
+        sim, ref = r.get("sim") or {}, r.get("reference") or {}
+        items.append({
+            "video": video, "poster": poster, "raster": raster, "raster_width": width, "raster_height": height,
+            "interface": r["interface"], "command": r["command"], "text": get_command(r["command"]).text,
+            "trial": r["trial"], "template": r.get("template") or [], "velocity": r.get("velocity"),
+            "t0": first / CONTROL_HZ, "t1": end / CONTROL_HZ, "fell": bool(c.get("fell")),
+            "fall_time_s": sim.get("fall_time_s"), "verdict": r.get("verdict"), "reason": r.get("reason") or "",
+            "realized_verdict": sim.get("realized_verdict") or "-", "realized_reason": sim.get("realized_reason") or "",
+            "reference_verdict": ref.get("realized_verdict"), "reference_reason": ref.get("realized_reason") or "",
+            "feasibility": r.get("feasibility"), "contacts_match": c.get("contacts_match", True),
+            "agreement": sim.get("contact_agreement")})
+    note = index.get("note") if index.get("status") != "ok" else None
+    return {"note": note, "shown": items, "backend": index.get("backend"), "status": index.get("status")}
+
+
+def controller_name(ctrl: dict | None) -> str:
+    """A controller as a reader knows it: its folder's name under policy/ (``v4``), else its kind."""
+    if not ctrl:
+        return "not executed"
+    path = ctrl.get("path")
+    if path:
+        return Path(str(path)).parent.name or str(ctrl.get("policy"))
+    return str(ctrl.get("policy") or "?")
+
+
+def _controller_row(ctrl: dict | None) -> str:
+    if not ctrl:
+        return "not executed"
+    parts = [controller_name(ctrl)]
+    if ctrl.get("path"):
+        p = Path(str(ctrl["path"]))
+        parts.append(f"({ctrl.get('policy')}, {p.parent.name}/{p.name}")
+        details = []
+        if ctrl.get("iterations"):
+            details.append(f"{ctrl['iterations']} PPO iterations")
+        if ctrl.get("env_steps"):
+            details.append(f"{ctrl['env_steps'] / 1e6:.1f} M environment steps")
+        parts[-1] += (", " + ", ".join(details) if details else "") + ")"
+    return " ".join(parts)
+
+
+def _glance(run: RunData) -> list[dict]:
+    """The run's answer in one row per interface: accuracies with intervals, falls and the controller."""
+    ctrl = next((r.get("controller") for r in run.records if r.get("controller")), None)
+    rows = []
+    for iface, e in run.summary["interfaces"].items():
+        b, cl = e.get("basic", {}), (e.get("closed_loop") or {}).get("all") or {}
+        acl = (e.get("closed_loop") or {}).get("accepted") or {}
+        ref = e.get("reference") or {}
+        rows.append({"interface": iface, "accuracy": b.get("accuracy"), "ci": b.get("ci95") or [None, None],
+                     "realized": b.get("realized_accuracy"), "realized_ci": b.get("realized_ci95") or [None, None],
+                     "executed": cl.get("executed"), "falls": cl.get("falls"), "accepted_executed": acl.get("executed"),
+                     "accepted_falls": acl.get("falls"), "feasible": ref.get("feasible_share"),
+                     "controller": controller_name(ctrl), "paper": paper.OVERALL.get(iface)})
+    return rows
+
+
+def _rows(prefix: str, value, out: list) -> None:
+    """Nested dicts and lists as (dotted key, value) rows."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _rows(f"{prefix}.{k}" if prefix else str(k), v, out)
+    elif isinstance(value, list) and any(isinstance(v, (dict, list)) for v in value):
+        for k, v in enumerate(value):
+            _rows(f"{prefix}[{k}]", v, out)
+    else:
+        out.append((prefix, ", ".join(map(str, value)) if isinstance(value, list) else value))
+
+
 MARKER = ".saytap-eval-report"  # written into every report folder: the folder may be written again
 _SIGNATURE = "<title>saytap-eval report</title>"  # a report folder from before the marker existed
 
@@ -139,7 +234,7 @@ def write_report(run_dirs: list[Path], out: Path | None = None, prices: dict | N
         wrong = [r for r in run.records if r.get("verdict") in ("incorrect", "noanswer") or r.get("status") == "error"]
         sections.append({"run": run, "rasters": rasters, "wrong": wrong, "sim_views": _sim_views(run, out, tag),
                          "closed_loop": _closed_loop_rows(run), "provenance": _provenance(run),
-                         "extended": _extended_rows(run)})
+                         "extended": _extended_rows(run), "glance": _glance(run), "clips": _clips(run, out, tag)})
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
 
     language = report_tables([(run.label, run.records, run.summary) for run in runs], prices)
@@ -151,16 +246,24 @@ def write_report(run_dirs: list[Path], out: Path | None = None, prices: dict | N
     return page
 
 
-def _provenance(run: RunData) -> dict:
+def _provenance(run: RunData) -> list[tuple[str, object]]:
+    """The run's provenance as readable (name, value) rows; nested records (``recorded_with``) one row a field."""
     cfg = run.config
     ident = cfg.get("identity", {})
     prov = cfg.get("provider", {})
     versions = sorted({r.get("prompt_version") for r in run.records if r.get("prompt_version")})
     ctrl = next((r.get("controller") for r in run.records if r.get("controller")), None)
-    return {"model": prov.get("model") or ident.get("model"), "provider": prov.get("provider"),
-            "sampling": "replayed from recordings" if prov.get("provider") == "replay" else "sampled live",
-            "recorded_with": prov.get("recorded_with") or {k: v for k, v in prov.items() if k != "provider"},
-            "date": cfg.get("started"), "temperature": ident.get("temperature"), "trials": ident.get("trials"),
-            "max_tokens": ident.get("max_tokens"), "prompt_versions": ", ".join(versions),
-            "toolkit_version": cfg.get("toolkit_version"), "controller": ctrl or "not executed",
-            "run_folder": str(run.path)}
+    ref = next((r["reference"].get("controller") for r in run.records if r.get("reference")), None)
+    rows: list[tuple[str, object]] = [
+        ("model", prov.get("model") or ident.get("model")), ("provider", prov.get("provider")),
+        ("sampling", "replayed from recordings" if prov.get("provider") == "replay" else "sampled live"),
+        ("date", cfg.get("started")), ("temperature", ident.get("temperature")), ("trials", ident.get("trials")),
+        ("max_tokens", ident.get("max_tokens")), ("prompt_versions", ", ".join(versions)),
+        ("judge_version", ident.get("judge_version")), ("toolkit_version", cfg.get("toolkit_version")),
+        ("controller", _controller_row(ctrl)), ("reference controller", ref or "not run"),
+        ("closed loop", f"{ident.get('sim_seconds')} s per template, dynamics {ident.get('sim_dynamics', 'nominal')}, "
+                        f"seed {ident.get('sim_seed', 0)}" if ident.get("simulate") else "not run"),
+        ("run_folder", Path(str(run.path)).name)]
+    recorded = prov.get("recorded_with") or {k: v for k, v in prov.items() if k != "provider"}
+    _rows("recorded_with", recorded, rows)
+    return rows

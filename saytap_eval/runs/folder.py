@@ -41,6 +41,8 @@ SCORES = "scores.csv"
 PER_COMMAND = "per_command.csv"
 SERIES = "sim_series.npz"
 LOCK = ".lock"
+CLIPS = "clips"  # rendered clips of the closed loop (issue 24): clips/<name>.mp4 and clips/clips.json
+CLIPS_INDEX = "clips.json"
 class TrialLog:
     """Appends TrialRecords to ``responses.jsonl``, each line written whole and flushed at once."""
 
@@ -176,6 +178,43 @@ def read_series(folder: Path) -> dict[str, tuple]:
         raise RunFolderError(f"{path}: not a readable closed-loop series file ({type(exc).__name__}: {exc})") from None
 
 
+def _clip_name(name: str) -> str:
+    if not name or "/" in name or "\\" in name or name.startswith(".") or not name.isascii():
+        raise RunFolderError(f"{name!r}: not a clip file name")
+    return name
+
+
+def clip_path(folder: Path, name: str) -> Path:
+    """Where the clip ``name`` is written (``clips/<name>``; the folder is made)."""
+    d = Path(folder) / CLIPS
+    d.mkdir(exist_ok=True)
+    return d / _clip_name(name)
+
+
+def write_clips_index(folder: Path, index: dict) -> None:
+    """``clips/clips.json``: how the clips were made (status, GL backend, note) and one entry per clip."""
+    d = Path(folder) / CLIPS
+    d.mkdir(exist_ok=True)
+    _atomic_write(d / CLIPS_INDEX, json.dumps(clean(index), indent=2, default=jsonable) + "\n")
+
+
+def read_clips(folder: Path) -> dict:
+    """The clips index with each entry's ``file`` checked to be a clip of this folder (``path`` added);
+    ``{}`` when the run has no clips. Entries whose file is missing are dropped."""
+    path = Path(folder) / CLIPS / CLIPS_INDEX
+    if not path.exists():
+        return {}
+    index = _read_json_object(path, "not a clips index of saytap-eval")
+    clips = []
+    for entry in index.get("clips") or []:
+        if not isinstance(entry, dict) or not isinstance(entry.get("file"), str):
+            raise RunFolderError(f"{path}: a clip entry without its file name")
+        f = Path(folder) / CLIPS / _clip_name(entry["file"])
+        if f.is_file():
+            clips.append(dict(entry, path=f))
+    return dict(index, clips=clips)
+
+
 def is_run_folder(folder: Path) -> bool:
     """Whether ``folder`` holds a run of this tool (its config.json has the identity)."""
     try:
@@ -273,5 +312,6 @@ class RunLock:
 __all__ = ["SCHEMA_VERSION", "TrialRecord", "TrialLog", "RunFolderError", "RunLock", "read_trials",
            "latest", "write_trials", "write_config", "read_config", "write_summary", "read_summary",
            "is_run_folder", "check_out_folder", "cap_text", "cap_reason", "RAW_TEXT_CAP", "REASON_CAP", "dumps_line",
-           "write_tables", "write_series", "read_series", "RESPONSES", "CONFIG", "SUMMARY", "SCORES", "PER_COMMAND",
+           "write_tables", "write_series", "read_series", "clip_path", "write_clips_index", "read_clips", "CLIPS",
+           "CLIPS_INDEX", "RESPONSES", "CONFIG", "SUMMARY", "SCORES", "PER_COMMAND",
            "SERIES"]
