@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 from saytap_eval.cli.options import MAX_SIM_SECONDS, PLOT_SUFFIXES, check_output_file
-from saytap_eval.sim.render.video import SUFFIXES as VIDEO_SUFFIXES
 from saytap_eval.errors import EXIT_FAIL, EXIT_OK, UsageError, number, require
 from saytap_eval.language.commands import get_command
 from saytap_eval.language.constants import WINDOW
@@ -23,6 +22,7 @@ from saytap_eval.sim.controllers.names import listing as controller_listing
 from saytap_eval.sim.controllers.names import resolve_controller
 from saytap_eval.sim.dynamics import NOMINAL, check_dynamics, dynamics_listing
 from saytap_eval.sim.obs import MAX_LOOK_AHEAD
+from saytap_eval.sim.render.video import SUFFIXES as VIDEO_SUFFIXES
 from saytap_eval.sim.rollout import simulate
 from saytap_eval.sim.train.ablation import PARSERS
 from saytap_eval.sim.train.ppo import train

@@ -44,7 +44,7 @@ def probe(backend: str, timeout_s: float = 60.0) -> str | None:
     return lines[-1][:300] if lines else f"exit {proc.returncode}"
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def choose_backend() -> tuple[str | None, str]:
     """(backend, note): the backend to render with, or None and one line saying why none works."""
     forced = os.environ.get("MUJOCO_GL", "").strip().lower()
