@@ -4,7 +4,7 @@ Per interface and command, the first accepted template (checker-correct, execute
 number) is re-simulated with the run's controller, seed and dynamics (``sim.render.replay``,
 keeping every pose), its contacts checked against the ones the closed loop stored, and a window of
 it drawn into ``clips/`` of the run folder (``sim.render.clips``: seconds 1-5, or the seconds
-ending at a fall) by two worker processes. ``clips/clips.json`` says how it went; where no GL
+ending at a fall and 0.6 s past it) by two worker processes. ``clips/clips.json`` says how it went; where no GL
 backend works it says so in one line and nothing else of the run changes. Rendering never fails a
 run: any error becomes that line.
 """
@@ -27,6 +27,7 @@ from saytap_eval.sim.render.gl import choose_backend
 from saytap_eval.sim.render.replay import replay
 
 PROCESSES = 2
+AFTER_FALL_S = 0.6  # a clip of a fall goes on this long past it (drawn, not measured: sim.render.replay)
 MAX_CLIPS = 60  # per run: 30 commands x 2 interfaces; the main job (one interface) makes at most 30
 
 
@@ -87,7 +88,8 @@ def _make(records: list[dict], out: Path, seconds: float, controller, dynamics: 
     windows = [clip_window(int(r["sim"]["steps"]), bool(r["sim"].get("fell"))) for r in picks]
     templates = [Template.from_rows(r["template"], r["velocity"]) for r in picks]
     t0 = time.perf_counter()
-    replays = replay(templates, controller, seconds, seed=seed, dynamics=dynamics, max_steps=[e for _, e in windows])
+    replays = replay(templates, controller, seconds, seed=seed, dynamics=dynamics, max_steps=[e for _, e in windows],
+                     tail_s=AFTER_FALL_S)
     replay_s = time.perf_counter() - t0
     series = read_series(out)
     jobs, entries = [], []
@@ -99,11 +101,15 @@ def _make(records: list[dict], out: Path, seconds: float, controller, dynamics: 
                  and bool(np.array_equal(np.asarray(stored[2])[:, :m], rp.realized[:, :m])))
         name = _name(r)
         poster = name.rsplit(".", 1)[0] + ".png"
-        jobs.append(ClipJob(rp.qpos, rp.realized, first, min(end, rp.steps), clip_path(out, name), FPS,
+        qpos, contacts, tail = rp.qpos, rp.realized, 0
+        if rp.after_fall is not None and rp.steps == end:  # the clip goes on past the fall to show it
+            tail = len(rp.after_fall)
+            qpos, contacts = np.concatenate([qpos, rp.after_fall]), np.concatenate([contacts, rp.after_fall_contacts], 1)
+        jobs.append(ClipJob(qpos, contacts, first, min(end, rp.steps) + tail, clip_path(out, name), FPS,
                             clip_path(out, poster)))
         entries.append({"key": key, "interface": r["interface"], "command": r["command"], "trial": r["trial"],
                         "file": name, "poster": poster, "first_step": first, "end_step": min(end, rp.steps), "fps": FPS,
-                        "fell": bool(r["sim"].get("fell")), "contacts_match": match})
+                        "fell": bool(r["sim"].get("fell")), "after_fall_steps": tail, "contacts_match": match})
     t1 = time.perf_counter()
     results = render_jobs(jobs, backend, processes)
     render_s = time.perf_counter() - t1

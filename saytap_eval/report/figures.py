@@ -178,12 +178,13 @@ CELL_W, CELL_H, GAP_H = 3, 9, 6  # the clip raster's pixels per control step, pe
 STANCE_RGB, SWING_RGB, DIFFER_RGB, GAP_RGB = (30, 30, 30), (255, 255, 255), (221, 107, 32), (200, 200, 200)
 
 
-def clip_raster(desired, realized, first: int, end: int, path: Path) -> tuple[int, int]:
+def clip_raster(desired, realized, first: int, end: int, path: Path, tail: int = 0) -> tuple[int, int]:
     """The desired (top 4 rows) and realized (bottom 4 rows) contacts of steps [first, end) as a bare PNG.
 
     One column of ``CELL_W`` pixels per control step and nothing else (no axes), so a point at
     fraction f of the image's width is fraction f of the clip: the page's cursor relies on it.
-    Black: foot on the ground; orange: realized differs from desired. Returns (width, height).
+    Black: foot on the ground; orange: realized differs from desired; ``tail`` gray columns after
+    the last step (a clip that goes on past a fall, unmeasured). Returns (width, height).
     """
     from PIL import Image
 
@@ -199,5 +200,7 @@ def clip_raster(desired, realized, first: int, end: int, path: Path) -> tuple[in
         y0, y1 = row * CELL_H, 4 * CELL_H + GAP_H + row * CELL_H
         img[y0 + 1:y0 + CELL_H, :] = np.repeat(top, CELL_W, axis=0)[None].astype(np.uint8)
         img[y1 + 1:y1 + CELL_H, :] = np.repeat(bot, CELL_W, axis=0)[None].astype(np.uint8)
+    if tail:
+        img = np.concatenate([img, np.full((img.shape[0], tail * CELL_W, 3), GAP_RGB, dtype=np.uint8)], axis=1)
     Image.fromarray(img).save(path, optimize=True)
     return img.shape[1], img.shape[0]

@@ -102,13 +102,14 @@ def _clips(run: RunData, out: Path, tag: str) -> dict:
             shutil.copyfile(c["path"].parent / c["poster"], out / poster)
         raster = f"clipraster_{tag}_{Path(c['file']).stem}.png"
         first, end = int(c["first_step"]), int(c["end_step"])
-        width, height = figures.clip_raster(series[1], series[2], first, end, out / raster)
+        tail = int(c.get("after_fall_steps") or 0)
+        width, height = figures.clip_raster(series[1], series[2], first, end, out / raster, tail)
         sim, ref = r.get("sim") or {}, r.get("reference") or {}
         items.append({
             "video": video, "poster": poster, "raster": raster, "raster_width": width, "raster_height": height,
             "interface": r["interface"], "command": r["command"], "text": get_command(r["command"]).text,
             "trial": r["trial"], "template": r.get("template") or [], "velocity": r.get("velocity"),
-            "t0": first / CONTROL_HZ, "t1": end / CONTROL_HZ, "fell": bool(c.get("fell")),
+            "t0": first / CONTROL_HZ, "t1": end / CONTROL_HZ, "fell": bool(c.get("fell")), "tail_s": tail / CONTROL_HZ,
             "fall_time_s": sim.get("fall_time_s"), "verdict": r.get("verdict"), "reason": r.get("reason") or "",
             "realized_verdict": sim.get("realized_verdict") or "-", "realized_reason": sim.get("realized_reason") or "",
             "reference_verdict": ref.get("realized_verdict"), "reference_reason": ref.get("realized_reason") or "",

@@ -121,3 +121,26 @@ def test_simulate_video_writes_a_deterministic_mp4(tmp_path, capsys):
     assert "video " in capsys.readouterr().out
     assert sizes[0] == sizes[1] and len(sizes[0]) > 5000  # same seed, same file
     assert main(["simulate", "--template", str(tpl), "--video", str(tmp_path / "x.avi")]) == 2
+
+
+def test_a_fall_is_replayed_to_the_fall_and_drawn_past_it():
+    from saytap_eval.sim.controllers.base import Policy
+    from saytap_eval.sim.render.replay import replay
+    from saytap_eval.sim.rollout import simulate
+
+    class Collapse(Policy):
+        """HAND-WRITTEN: targets far past the joint ranges fold the legs; any robot falls."""
+
+        name = "collapse"
+
+        def act(self, obs):
+            return np.tile(np.array([0.0, 6.0, 6.0] * 4, dtype=np.float32), (len(obs), 1))
+
+    t = Template.from_rows(["1111", "1111", "1111", "1111"], 0.0)
+    measured = simulate([t], Collapse(), seconds=3.0)[0]
+    assert measured.fell, "the hand-written controller must make the robot fall"
+    r = replay([t], Collapse(), seconds=3.0, tail_s=0.6)[0]
+    assert r.steps == measured.steps and r.status == "fell" and np.array_equal(r.realized, measured.realized)
+    assert clip_window(r.steps, True)[1] == r.steps  # the clip ends at the fall ...
+    assert r.after_fall.shape == (30, 19) and r.after_fall_contacts.shape == (4, 30)  # ... and goes on 0.6 s
+    assert np.isfinite(r.after_fall).all() and r.after_fall[:, 2].min() < 0.25  # the trunk is down
