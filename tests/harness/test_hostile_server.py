@@ -47,7 +47,9 @@ def every_file_is_utf8_without(tmp_path, secret):
 @pytest.mark.parametrize("trickle_headers", [False, True])
 def test_a_trickling_server_is_cut_off_at_the_timeout(trickle_headers):
     body = chat_bytes(CORRECT_OURS[1])
-    with TrickleServer(body, gap_s=0.02, chunk=1, trickle_headers=trickle_headers) as server:  # ~ 8 s in all
+    # ~ 20 s in all, byte by byte: an attempt cut off at its 0.5 s deadline ends far earlier, even on a
+    # loaded CI machine (a bound near the deadline itself failed there at 1.53 s)
+    with TrickleServer(body, gap_s=0.05, chunk=1, trickle_headers=trickle_headers) as server:
         p = OpenAIProvider("fake", base_url=server.url, timeout_s=0.5,
                            retry=RetryPolicy(max_attempts=1, max_total_s=30))
         t0 = time.monotonic()
@@ -55,7 +57,7 @@ def test_a_trickling_server_is_cut_off_at_the_timeout(trickle_headers):
             p.complete(REQ)
         took = time.monotonic() - t0
         p.close()
-    assert took < 1.5, f"one attempt took {took:.1f} s past a 0.5 s timeout"
+    assert took < 5.0, f"one attempt took {took:.1f} s past a 0.5 s timeout (the whole body takes ~20 s)"
 
 
 def test_a_fast_body_within_the_timeout_is_read_whole():
