@@ -1,9 +1,11 @@
 """The README's main results table, printed from run folders (numbers come from a command, never by hand).
 
-    saytap-eval run --interface all --answer-format both --out results/readme
-    python bench/readme_table.py results/readme results/readme-structured
+    saytap-eval run --interface ours --no-clips --out results/readme-ours            # with the reference
+    saytap-eval run --interface all --answer-format both --no-reference --no-clips --out results/readme
+    python bench/readme_table.py results/readme-ours results/readme results/readme-structured
 
-Each folder is read through ``saytap_eval.runs.folder``; a structured run's rows are labelled so.
+Each folder is read through ``saytap_eval.runs.folder``; a structured run's rows are labelled so; an
+(interface, format) row already printed from an earlier folder is not printed again.
 Columns: template accuracy on the 25 basic commands (95% interval clustered by command) beside the
 paper's GPT-4 figure; realized accuracy with the default controller and with the reference
 controller ``mpc`` (a rejected answer fails for both); the share of accepted trials the reference
@@ -34,11 +36,15 @@ HEADER = ("| interface | template accuracy | paper (GPT-4) | realized: default |
           "(chance: all down, best constant) | kappa | mean vx error | falls (accepted) |")
 
 
-def rows(folder: Path) -> list[str]:
+def rows(folder: Path, seen: set | None = None) -> list[str]:
     summary = read_summary(folder)
     structured = bool(read_config(folder).get("identity", {}).get("structured"))
     out = []
+    seen = set() if seen is None else seen
     for name, e in summary["interfaces"].items():
+        if (name, structured) in seen:
+            continue
+        seen.add((name, structured))
         b, x = e["basic"], e["extended"]
         cl = e.get("closed_loop") or {}
         allc, acc = cl.get("all", {}), cl.get("accepted", {})
@@ -60,8 +66,9 @@ def rows(folder: Path) -> list[str]:
 def main(folders: list[str]) -> None:
     print(HEADER)
     print("|" + "---|" * HEADER.count(" | ") + "---|")
+    seen: set = set()
     for f in folders:
-        for line in rows(Path(f)):
+        for line in rows(Path(f), seen):
             print(line)
 
 
