@@ -104,3 +104,40 @@ def test_mpc_is_a_controller_by_name():
 
     assert REFERENCE == "mpc" and "mpc" in names()
     assert isinstance(get_controller("mpc").load(), MPCReference)
+
+
+@pytest.mark.skipif(not __import__("shutil").which("pgrep") or not __import__("os").path.isdir("/proc"),
+                    reason="needs pgrep and /proc")
+def test_sigterm_ends_the_worker_processes_too(tmp_path):
+    """A terminated run leaves no MPC worker behind (they once inherited the CLI's raising handler)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    for i in range(4):
+        (tmp_path / f"t{i}.txt").write_text("\n".join(["1" * 13 + "0" * 13, "0" * 13 + "1" * 13,
+                                                       "0" * 13 + "1" * 13, "1" * 13 + "0" * 13]))
+    p = subprocess.Popen([sys.executable, "-m", "saytap_eval", "simulate", "--template", str(tmp_path),
+                          "--controller", "mpc", "--seconds", "60"], start_new_session=True,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline, kids = time.monotonic() + 60, []
+    while time.monotonic() < deadline and len(kids) < 2:
+        time.sleep(0.5)
+        kids = subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True, text=True).stdout.split()
+    assert len(kids) >= 2, "the workers never started"
+    os.killpg(p.pid, signal.SIGTERM)
+    _, err = p.communicate(timeout=30)
+    assert p.returncode == 143 and "Traceback" not in err
+
+    def alive(pid):
+        try:
+            return open(f"/proc/{pid}/stat").read().split()[2] != "Z"
+        except FileNotFoundError:
+            return False
+
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(alive(k) for k in kids):
+        time.sleep(0.2)
+    assert not any(alive(k) for k in kids)

@@ -127,6 +127,15 @@ def rollout(templates, seconds: float = 10.0, seed: int = 0, dynamics=None, para
 
     chunks = [c.tolist() for c in np.array_split(np.arange(len(templates)), processes) if len(c)]
     jobs = [([templates[i] for i in c], seconds, seed, dynamics, params) for c in chunks]
-    with mp.get_context("fork").Pool(len(jobs)) as pool:
-        parts = pool.map(_worker, jobs)
+    with mp.get_context("fork").Pool(len(jobs), initializer=_worker_signals) as pool:
+        parts = pool.map(_worker, jobs)  # an interrupt in the parent leaves the block: terminate() ends the workers
     return _merge(parts)
+
+
+def _worker_signals() -> None:
+    """A worker ends on SIGTERM and leaves Ctrl-C to the parent: the parent's handlers (which raise to
+    keep finished trials) would make a pool worker raise inside its task, and the pool start another."""
+    import signal
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
