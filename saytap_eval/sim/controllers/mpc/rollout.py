@@ -17,14 +17,9 @@ import numpy as np
 from saytap_eval.language.constants import CONTROL_HZ, MENAGERIE_TO_SAYTAP
 from saytap_eval.sim import dynamics as dyn
 from saytap_eval.sim import metrics as M
+from saytap_eval.sim.env import quat_rotate_inv
 
 TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)
-
-
-def _quat_rotate_inv(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    w, xyz = q[0], q[1:]
-    t = 2.0 * np.cross(xyz, v)
-    return v - w * t + np.cross(xyz, t)
 
 
 def _run(templates, seconds: float, seed: int, dynamics, params, timing: dict | None = None) -> dict:
@@ -76,7 +71,7 @@ def _run_one_thread(templates, seconds: float, seed: int, dynamics, params, timi
                 d.qvel[0:2] += kicks[i]
             c.step(d, k)
             foot = d.sensordata[0:4] > cfg.contact_threshold
-            vx[i, k] = _quat_rotate_inv(d.qpos[3:7], d.qvel[0:3])[0]
+            vx[i, k] = quat_rotate_inv(d.qpos[None, 3:7], d.qvel[None, 0:3])[0, 0]
             realized[i, :, k] = foot[TO_SAYTAP]
             steps[i] = k + 1
             unstable = not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()) or bool((np.abs(d.qvel) > 1e3).any())
