@@ -22,6 +22,7 @@ import traceback
 from pathlib import Path
 
 from saytap_eval import __version__
+from saytap_eval.cli import distill as distill_cli
 from saytap_eval.cli import report as report_cli
 from saytap_eval.cli import run as harness_cli
 from saytap_eval.cli import sim as sim_cli
@@ -141,7 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     # The heavier sub-commands register their own options; their modules import nothing back from here.
 
-    for mod in (harness_cli, sim_cli, report_cli, sweep_cli):
+    for mod in (harness_cli, sim_cli, distill_cli, report_cli, sweep_cli):
         mod.add_subcommand(sub)
     return p
 

@@ -132,6 +132,8 @@ def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: in
     preset = dyn.resolve(dynamics)
     n, H = len(templates), int(round(seconds * CONTROL_HZ))
     env = _make_env(policy_eval_config(policy, n, seed), list(templates), preset)
+    if hasattr(policy, "bind"):  # a policy that reads the simulator's state (the MPC teacher, train/teacher.py)
+        policy.bind(env)
     alive = np.ones(n, dtype=bool)
     status = np.array(["ok"] * n, dtype=object)
     vx = np.full((n, H), np.nan)

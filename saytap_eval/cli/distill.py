@@ -1,0 +1,64 @@
+"""``saytap-eval distill``: arguments in, :func:`saytap_eval.sim.train.distill.distill` out (issue 20)."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from pathlib import Path
+
+from saytap_eval.errors import EXIT_OK, UsageError, number, require
+from saytap_eval.sim.obs import MAX_LOOK_AHEAD
+from saytap_eval.sim.train.distill import default_config, distill
+
+
+def add_subcommand(sub: argparse._SubParsersAction) -> None:
+    d = default_config()
+    p = sub.add_parser("distill", help="teach a learned controller from the reference MPC (behaviour cloning + DAgger)")
+    p.add_argument("--out", default="runs/distill", help="the run folder (checkpoint, data, progress.csv, policy.pt)")
+    p.add_argument("--resume", action="store_true", help="continue OUT after its last finished round (same settings)")
+    p.add_argument("--betas", default=",".join(f"{b:g}" for b in d.betas), metavar="B0,B1,...",
+                   help="teacher share of executed actions per round (1 = behaviour cloning; default "
+                   f"{','.join(f'{b:g}' for b in d.betas)}); all 1s is behaviour cloning only")
+    p.add_argument("--labels-per-round", type=int, default=d.labels_per_round)
+    p.add_argument("--epochs", type=int, default=d.epochs, help="passes over the aggregated data after each round")
+    p.add_argument("--workers", type=int, default=d.workers, help="collection processes (default 2: the 2-core budget)")
+    p.add_argument("--envs", type=int, default=d.sim.num_envs, help="robots per worker")
+    p.add_argument("--look-ahead", type=int, default=d.sim.look_ahead,
+                   help=f"steps of the schedule the student sees (1-{MAX_LOOK_AHEAD}; default {d.sim.look_ahead})")
+    p.add_argument("--no-phase-input", action="store_true", help="the student does not see the cycle phase")
+    p.add_argument("--seed", type=int, default=d.seed)
+    p.add_argument("--torch-threads", type=int, default=2)
+    p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
+    p.set_defaults(fn=cmd_distill)
+
+
+def parse_betas(text: str) -> tuple[float, ...]:
+    try:
+        betas = tuple(float(b) for b in text.split(","))
+    except ValueError:
+        raise UsageError(f"--betas: comma-separated shares in [0, 1], got {text!r}") from None
+    for b in betas:
+        number(b, "--betas", 0, 1)
+    return betas
+
+
+def cmd_distill(args: argparse.Namespace) -> int:
+    require("torch", "train", "saytap-eval distill")
+    number(args.labels_per_round, "--labels-per-round", 1, 10**8, integer=True)
+    number(args.epochs, "--epochs", 0, 10**4, integer=True)
+    number(args.workers, "--workers", 1, 64, integer=True)
+    number(args.envs, "--envs", 1, 4096, integer=True)
+    number(args.look_ahead, "--look-ahead", 1, MAX_LOOK_AHEAD, integer=True)
+    number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
+    if args.max_minutes is not None:
+        number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
+    d = default_config()
+    sim = replace(d.sim, num_envs=args.envs, look_ahead=args.look_ahead, phase_input=not args.no_phase_input)
+    try:
+        cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
+                      epochs=args.epochs, workers=args.workers, seed=args.seed)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,
+            say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes)
+    return EXIT_OK

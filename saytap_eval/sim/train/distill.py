@@ -1,0 +1,308 @@
+"""Distil the reference MPC into a learned controller: behaviour cloning, then DAgger (issue 20).
+
+Round 0 is behaviour cloning: the teacher (``teacher.MPCTeacher``, the MPC's joint targets held for
+a control step) drives every robot and labels each state. In each later round the robots execute a
+mixture, per robot and step the teacher's action with probability ``beta`` and the current
+student's otherwise; the teacher labels every visited state, the data set grows (Ross et al. 2011),
+and the student is refitted on all of it. The student is the shipped controllers' MLP used through
+the same double pass (``controllers.policy.double_pass``), so ``MLPPolicy`` loads its ``policy.pt``.
+
+The student sees only its observation (noisy, the environment's ``noise_level``): the look-ahead
+window of the schedule and the cycle phase (``DistillConfig.sim``); the teacher reads the true
+state and the model's parameters. Robots run the ``wide`` distribution with dynamics randomization
+and pushes, one template per episode (an episode of ``episode_steps``; a fall ends it early).
+
+Resumable: every finished round leaves ``data/round_<r>.npz`` and ``checkpoint.pt`` (student and
+optimizer) in the output folder; ``--resume`` continues with the next round under the same config.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import platform
+import shutil
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from saytap_eval.errors import UsageError
+from saytap_eval.sim.config import SimConfig
+
+CONFIG_FILE = "distill.json"
+
+
+def _student_sim() -> SimConfig:
+    return SimConfig(num_envs=32, nthread=1, distribution="wide", dynamics_randomization=True, paper_share=0.4,
+                     look_ahead=16, phase_input=True, episode_steps=400, resample_steps=10**9)
+
+
+@dataclass(frozen=True)
+class DistillConfig:
+    """A distillation run.
+
+    Attributes:
+        sim: each worker's environment (the student's observation options come from it).
+        betas: the teacher's share of executed actions per round; 1.0 is behaviour cloning (round 0).
+        labels_per_round: teacher labels collected in each round, over all workers.
+        workers: collection processes (each its own environment of ``sim.num_envs`` robots).
+        epochs: passes over the aggregated data set after each round.
+        batch_size, learning_rate: the student's Adam fit (MSE on actions through the double pass).
+        max_label: labels are clipped to +-this (action units; a saturated servo needs about 8).
+        hidden: the student's MLP layers (the shipped controllers': 512, 256, 128).
+        seed: seeds the environments (per round and worker) and the student's initialization.
+    """
+
+    sim: SimConfig = field(default_factory=_student_sim)
+    betas: tuple[float, ...] = (1.0, 0.5, 0.25, 0.0, 0.0)
+    labels_per_round: int = 160_000
+    workers: int = 2
+    epochs: int = 8
+    batch_size: int = 2048
+    learning_rate: float = 1e-3
+    max_label: float = 12.0
+    hidden: tuple[int, ...] = (512, 256, 128)
+    seed: int = 0
+
+    def __post_init__(self):
+        if not self.betas or any(not 0.0 <= b <= 1.0 for b in self.betas):
+            raise ValueError(f"betas must be shares in [0, 1], got {self.betas!r}")
+        if self.labels_per_round < self.workers * self.sim.num_envs:
+            raise ValueError("labels_per_round is smaller than one step of every worker's robots")
+
+
+def default_config() -> DistillConfig:
+    return DistillConfig()
+
+
+# -- collection (one worker process) ------------------------------------------------------------
+def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict | None, hidden) -> dict:
+    """Run one environment until ``labels`` states are labelled; the data and the rollout's stats."""
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    import torch
+    from threadpoolctl import threadpool_limits
+
+    from saytap_eval.sim.controllers.policy import build_mlp, double_pass
+    from saytap_eval.sim.env import A1Env
+    from saytap_eval.sim.train.teacher import MPCTeacher
+
+    torch.set_num_threads(1)
+    env = A1Env(replace(sim, seed=seed))
+    teacher = MPCTeacher(obs=sim.obs)
+    teacher.bind(env)
+    mlp = None
+    if student is not None and beta < 1.0:
+        mlp = build_mlp(in_dim=sim.obs.dim, hidden=tuple(hidden))
+        mlp.load_state_dict({k: torch.as_tensor(v) for k, v in student.items()})
+        mlp.eval()
+    rng = np.random.default_rng([seed, 7])
+    steps = -(-labels // env.N)
+    obs_buf = np.empty((steps * env.N, sim.obs.dim), np.float32)
+    act_buf = np.empty((steps * env.N, 12), np.float32)
+    agree = falls = ends = 0
+    obs, _ = env.observe()
+    t0 = time.time()
+    with threadpool_limits(1, "blas"):
+        for s in range(steps):
+            label = teacher.act(obs)
+            act = label
+            if mlp is not None:
+                with torch.inference_mode():
+                    mine = double_pass(mlp, torch.as_tensor(obs)).numpy()
+                use_teacher = rng.random(env.N) < beta
+                act = np.where(use_teacher[:, None], label, mine)
+            obs_buf[s * env.N:(s + 1) * env.N] = obs
+            act_buf[s * env.N:(s + 1) * env.N] = label
+            obs, _, _, done, info = env.step(act)
+            agree += int((info["contact"] == info["desired"]).sum())
+            falls += int(info["fell"].sum())
+            ends += int(done.sum())
+    n = steps * env.N
+    return {"obs": obs_buf, "act": act_buf, "agreement": agree / (4 * n), "falls": falls, "episodes": ends,
+            "steps": n, "wall_s": time.time() - t0, "teacher_failures": teacher.failures}
+
+
+def _collect_job(args):
+    return collect(*args)
+
+
+def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
+    """One round's labels from ``cfg.workers`` processes (spawned: torch and fork do not mix)."""
+    per = -(-cfg.labels_per_round // cfg.workers)
+    jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden) for w in range(cfg.workers)]
+    if cfg.workers == 1:
+        parts = [_collect_job(jobs[0])]
+    else:
+        import multiprocessing as mp
+
+        with mp.get_context("spawn").Pool(cfg.workers) as pool:
+            parts = pool.map(_collect_job, jobs)
+    steps = sum(p["steps"] for p in parts)
+    return {"obs": np.concatenate([p["obs"] for p in parts]), "act": np.concatenate([p["act"] for p in parts]),
+            "agreement": sum(p["agreement"] * p["steps"] for p in parts) / steps,
+            "falls": sum(p["falls"] for p in parts), "episodes": sum(p["episodes"] for p in parts), "steps": steps,
+            "collect_s": max(p["wall_s"] for p in parts), "teacher_failures": sum(p["teacher_failures"] for p in parts)}
+
+
+# -- fitting ------------------------------------------------------------------------------------
+def fit(mlp, optim, obs: np.ndarray, act: np.ndarray, cfg: DistillConfig, rng: np.random.Generator) -> float:
+    """``cfg.epochs`` passes of Adam on the MSE between the double pass and the labels; the last epoch's loss."""
+    import torch
+
+    from saytap_eval.sim.controllers.policy import double_pass
+
+    x_all = torch.as_tensor(obs)
+    y_all = torch.as_tensor(np.clip(act, -cfg.max_label, cfg.max_label))
+    loss_sum = 0.0
+    for _ in range(cfg.epochs):
+        order = torch.as_tensor(rng.permutation(len(obs)))
+        loss_sum, n = 0.0, 0
+        for start in range(0, len(order), cfg.batch_size):
+            idx = order[start:start + cfg.batch_size]
+            loss = torch.nn.functional.mse_loss(double_pass(mlp, x_all[idx]), y_all[idx])
+            optim.zero_grad()
+            loss.backward()
+            optim.step()
+            loss_sum += loss.item() * len(idx)
+            n += len(idx)
+        loss_sum /= max(1, n)
+    return loss_sum
+
+
+def quick_eval(student_path: Path, seconds: float = 5.0, per_family: int = 4) -> dict:
+    """The student on a few fixed draws of every wide family (nominal, seed 0): agreement and falls."""
+    from saytap_eval.sim import patterns
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+    from saytap_eval.sim.rollout import simulate
+
+    rng = np.random.default_rng(12345)
+    fams = [f for f in patterns.families("wide") for _ in range(per_family)]
+    temps = [patterns.draw("wide", f, rng) for f in fams]
+    res = simulate(temps, MLPPolicy(student_path), seconds=seconds, seed=0)
+    out = {"eval_agreement": float(np.mean([r.contact_agreement for r in res])),
+           "eval_falls": float(np.mean([r.fell for r in res]))}
+    for f in dict.fromkeys(fams):
+        out[f"eval_{f.lower()}"] = float(np.mean([r.contact_agreement for r, g in zip(res, fams) if g == f]))
+    return out
+
+
+# -- the run ------------------------------------------------------------------------------------
+def _plain(cfg: DistillConfig) -> dict:
+    return json.loads(json.dumps(asdict(cfg)))
+
+
+def _save_student(mlp, path: Path, meta: dict) -> None:
+    import torch
+
+    tmp = path.with_suffix(".tmp")
+    torch.save({"mlp": {k: v.detach().cpu() for k, v in mlp.state_dict().items()}, "hidden": list(meta["hidden"]),
+                "meta": meta}, tmp)
+    os.replace(tmp, path)
+
+
+def _lock(out: Path) -> None:
+    """Refuse a folder another live distillation is writing (its pid in ``out/.lock``); else take it."""
+    lock = out / ".lock"
+    try:
+        pid = int(lock.read_text().strip())
+    except (OSError, ValueError):
+        pid = None
+    if pid is not None and pid != os.getpid():
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            pass
+        except PermissionError:
+            raise UsageError(f"{out} is in use by process {pid}") from None
+        else:
+            raise UsageError(f"{out} is in use by process {pid} (another distill); wait for it or stop it")
+    lock.write_text(f"{os.getpid()}\n")
+
+
+def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, torch_threads: int = 2, say=print,
+            max_minutes: float | None = None, eval_seconds: float = 5.0, eval_per_family: int = 4) -> list[dict]:
+    """Run (or continue) a distillation in ``out``; returns the progress rows of this call's rounds.
+
+    After each round the student is saved (``policy.pt``, loadable by ``MLPPolicy``; a copy per round
+    in ``rounds/``) and measured on ``eval_per_family`` fixed draws of every wide family for
+    ``eval_seconds`` (the learning curve in ``progress.csv``; the card measures the final one).
+    """
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    import torch
+
+    from saytap_eval.sim.controllers.policy import build_mlp, safe_torch_load
+
+    cfg = cfg or default_config()
+    out.mkdir(parents=True, exist_ok=True)
+    stored = out / CONFIG_FILE
+    ckpt, progress = out / "checkpoint.pt", out / "progress.csv"
+    if resume and stored.exists():
+        if json.loads(stored.read_text()) != _plain(cfg):
+            raise UsageError(f"cannot resume {out}: its {CONFIG_FILE} differs from this run's settings; "
+                             "give the same options, or distil into another --out")
+    elif stored.exists() or ckpt.exists():
+        raise UsageError(f"{out} holds a distillation already: --resume it, or choose another --out")
+    _lock(out)
+    stored.write_text(json.dumps(_plain(cfg), indent=2) + "\n")
+    (out / "data").mkdir(exist_ok=True)
+    torch.set_num_threads(torch_threads)
+    torch.manual_seed(cfg.seed)
+    mlp = build_mlp(in_dim=cfg.sim.obs.dim, hidden=cfg.hidden)
+    optim = torch.optim.Adam(mlp.parameters(), lr=cfg.learning_rate)
+    first, wall_before = 0, 0.0
+    if resume and ckpt.exists():
+        state = safe_torch_load(ckpt, "a distillation checkpoint")
+        mlp.load_state_dict(state["mlp"])
+        optim.load_state_dict(state["optim"])
+        first, wall_before = int(state["round"]) + 1, float(state["wall_s"])
+        say(f"resumed {out} after round {first - 1}")
+    rng = np.random.default_rng([cfg.seed, 3])
+    start, rows = time.time(), []
+    fields = None
+    for r in range(first, len(cfg.betas)):
+        t0 = time.time()
+        student = None if r == 0 else {k: v.detach().numpy().copy() for k, v in mlp.state_dict().items()}
+        got = collect_round(cfg, r, student)
+        np.savez(out / "data" / f"round_{r}.npz", obs=got["obs"], act=got["act"], beta=cfg.betas[r])
+        data = [np.load(out / "data" / f"round_{j}.npz") for j in range(r + 1)]
+        obs = np.concatenate([d["obs"] for d in data])
+        act = np.concatenate([d["act"] for d in data])
+        t1 = time.time()
+        loss = fit(mlp, optim, obs, act, cfg, rng)
+        t2 = time.time()
+        wall = wall_before + time.time() - start
+        meta = {"trainer": "distill (behaviour cloning + DAgger from the mpc reference)", "rounds": r + 1,
+                "labels": int(len(obs)), "teacher": "mpc (held for a control step, train/teacher.py)",
+                "wall_s": round(wall, 1), "machine": f"{platform.machine()}, {os.cpu_count()} cores",
+                "torch_threads": torch_threads, "hidden": list(cfg.hidden), "config": asdict(cfg.sim),
+                "distill": {k: v for k, v in _plain(cfg).items() if k != "sim"}}
+        _save_student(mlp, out / "policy.pt", meta)
+        (out / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+        torch.save({"mlp": mlp.state_dict(), "optim": optim.state_dict(), "round": r, "wall_s": wall},
+                   ckpt.with_suffix(".tmp"))
+        os.replace(ckpt.with_suffix(".tmp"), ckpt)
+        (out / "rounds").mkdir(exist_ok=True)
+        shutil.copyfile(out / "policy.pt", out / "rounds" / f"policy_{r}.pt")
+        ev = quick_eval(out / "policy.pt", eval_seconds, eval_per_family)
+        row = {"round": r, "beta": cfg.betas[r], "labels": int(len(obs)), "rollout_agreement": round(got["agreement"], 4),
+               "rollout_falls": got["falls"], "rollout_episodes": got["episodes"], "teacher_failures": got["teacher_failures"],
+               "fit_loss": round(loss, 4), **{k: round(v, 4) for k, v in ev.items()},
+               "collect_s": round(t1 - t0, 1), "fit_s": round(t2 - t1, 1), "wall_s": round(wall, 1)}
+        fields = fields or list(row)
+        new = not progress.exists()
+        with open(progress, "a", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=fields)
+            if new:
+                w.writeheader()
+            w.writerow(row)
+        rows.append(row)
+        say(f"round {r} (beta {cfg.betas[r]}): {len(obs)} labels, rollout agreement {got['agreement']:.3f}, "
+            f"{got['falls']} falls; fit loss {loss:.4f}; eval agreement {ev['eval_agreement']:.3f}, "
+            f"falls {ev['eval_falls']:.2f}; {t1 - t0:.0f}+{t2 - t1:.0f} s")
+        if max_minutes is not None and time.time() - start > max_minutes * 60 and r + 1 < len(cfg.betas):
+            say(f"stopping after round {r}: wall-time budget of {max_minutes:g} min reached (--resume continues)")
+            break
+    return rows

@@ -1,0 +1,104 @@
+"""The reference MPC as a teacher: its joint targets for every robot of an ``A1Env``, held for a step.
+
+The student acts through the environment's position servos with one target per 50 Hz control step
+(``A1Env.step``: target = default pose + action_scale * action). So the teacher acts the same way:
+at the start of each control step it computes the MPC's joint torques for the current state
+(``MPCController.solve_mpc`` and ``leg_torques`` at substep 0) and turns them into the servo target
+that gives them, ctrl = q + (tau + kv qdot) / kp; the environment then holds that target for the
+step's four physics steps, latency and pushes included. Its labels therefore live in the student's
+action space exactly, and a label for a state the student reached costs one MPC solve (DAgger).
+
+The teacher reads privileged state (the true base state, the model's mass, friction and damping);
+the student sees only its observation. Each robot's controller is rebuilt when the environment
+assigns it a template (``A1Env.phase`` is 0 only right after an assignment).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from saytap_eval.language.constants import MENAGERIE_TO_SAYTAP
+from saytap_eval.language.template import Template
+from saytap_eval.sim.a1 import CONTROL_DT, PHYSICS_DT
+from saytap_eval.sim.controllers.base import Policy
+from saytap_eval.sim.obs import PAPER, ObsOptions
+
+TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)
+
+
+def env_template(env, i: int) -> Template:
+    """Robot i's current template, rebuilt from the environment's Menagerie-order pattern."""
+    rows = env.pattern[i, :, : env.T[i]][TO_SAYTAP]  # the env stores FR, FL, RR, RL; templates are FL, FR, RL, RR
+    return Template(np.asarray(rows, dtype=np.uint8), float(env.cmd_vx[i]))
+
+
+class MPCTeacher(Policy):
+    """Zero-order-hold MPC targets for the robots of one environment (bind it first).
+
+    Args:
+        params: ``MPCParams`` (None: the reference controller's defaults).
+        obs: the observation options of the environment it is bound to (a student's).
+    """
+
+    name = "mpc-hold"
+
+    def __init__(self, params=None, obs: ObsOptions = PAPER):
+        from saytap_eval.sim.controllers.mpc.params import MPCParams
+
+        self.params = params or MPCParams()
+        self.obs = obs
+        self.env = None
+        self.lead = 1.5
+
+    def bind(self, env) -> None:
+        """Attach to an environment (``sim.rollout`` calls this for a policy that has it)."""
+        import mujoco
+
+        self.env = env
+        self._datas = {}
+        self._ctrl = [None] * env.N
+        self._mj = mujoco
+        self.failures = 0
+
+    def _data(self, model):
+        d = self._datas.get(id(model))
+        if d is None:
+            d = self._datas[id(model)] = (model, self._mj.MjData(model))
+        return d[1]
+
+    def targets(self) -> np.ndarray:
+        """(N, 12) joint position targets (Menagerie order) for the environment's current states."""
+        from saytap_eval.sim.controllers.mpc.controller import MPCController
+
+        env, mj = self.env, self._mj
+        out = np.tile(env.default, (env.N, 1))
+        for i in range(env.N):
+            m = env.models[i]
+            d = self._data(m)
+            mj.mj_setState(m, d, env.state[i], mj.mjtState.mjSTATE_FULLPHYSICS)
+            mj.mj_forward(m, d)
+            k = int(env.phase[i])
+            c = self._ctrl[i]
+            if k == 0 or c is None or c.m is not m:
+                c = self._ctrl[i] = MPCController(m, env_template(env, i), self.params)
+                c.reset(d)
+            try:
+                touch = d.sensordata[0:4] > 1.0
+                c.solve_mpc(d, k)
+                tau = c.leg_torques(d, k, 0, touch)
+            except Exception:  # noqa: BLE001  (a failed solve on a wild state: hold the default pose)
+                self.failures += 1
+                self._ctrl[i] = None
+                continue
+            c.t += CONTROL_DT
+            q, qd = d.qpos[7:19], d.qvel[6:18]
+            # the servo applies kp (ctrl - q_j) - kv qd_j at the step's four physics states j = 0..3:
+            # aim at their mean position, q + 1.5 dt qd, so the step's mean torque is the MPC's
+            out[i] = q + self.lead * PHYSICS_DT * qd + (tau + c.kv * qd) / c.kp
+        return out
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """The actions whose targets are the MPC's (``obs`` is unused: the teacher reads the state)."""
+        if self.env is None:
+            raise RuntimeError("MPCTeacher.act before bind(env)")
+        return (self.targets() - self.env.default) / self.env.cfg.action_scale

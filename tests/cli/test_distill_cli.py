@@ -1,0 +1,18 @@
+"""``saytap-eval distill``: bad arguments are one line and exit 2, before any simulation."""
+
+import pytest
+
+from saytap_eval.cli.main import main
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["--betas", "1,2"], "--betas 2.0: must be in [0, 1]"),
+    (["--betas", "1,x"], "--betas: comma-separated"),
+    (["--labels-per-round", "0"], "--labels-per-round"),
+    (["--look-ahead", "40"], "--look-ahead"),
+    (["--workers", "0"], "--workers"),
+])
+def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
+    assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 2
+    assert says in capsys.readouterr().err
+    assert not (tmp_path / "d").exists()

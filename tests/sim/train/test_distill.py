@@ -1,0 +1,66 @@
+"""Distillation (issue 20): rounds, the student file, resume and refusals, on a tiny run.
+
+The run is tiny (one worker, 4 robots, 32 labels a round): it checks the machinery, not the
+student's quality (the card measures that).
+"""
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+pytest.importorskip("mujoco")
+pytest.importorskip("proxsuite")
+
+from saytap_eval.errors import UsageError  # noqa: E402
+from saytap_eval.sim.controllers.policy import MLPPolicy  # noqa: E402
+from saytap_eval.sim.train import distill as D  # noqa: E402
+
+TINY = dict(eval_seconds=0.2, eval_per_family=1, torch_threads=1, say=lambda m: None)
+
+
+def tiny(**kw) -> D.DistillConfig:
+    base = D.DistillConfig(sim=replace(D.default_config().sim, num_envs=4), betas=(1.0, 0.5), labels_per_round=32,
+                           workers=1, epochs=1, batch_size=16, hidden=(32, 16))
+    return replace(base, **kw)
+
+
+def test_rounds_write_data_progress_and_a_loadable_student(tmp_path):
+    rows = D.distill(tmp_path, tiny(), **TINY)
+    assert [r["round"] for r in rows] == [0, 1]
+    assert [r["labels"] for r in rows] == [32, 64]  # the data set aggregates (DAgger)
+    assert (tmp_path / "data" / "round_1.npz").is_file() and (tmp_path / "rounds" / "policy_1.pt").is_file()
+    d = np.load(tmp_path / "data" / "round_0.npz")
+    assert d["obs"].shape == (32, 111) and d["act"].shape == (32, 12) and np.isfinite(d["act"]).all()
+    student = MLPPolicy(tmp_path / "policy.pt")
+    assert student.obs.look_ahead == 16 and student.obs.phase_input
+    assert student.act(d["obs"][:3]).shape == (3, 12)
+    meta = json.loads((tmp_path / "meta.json").read_text())
+    assert meta["rounds"] == 2 and meta["labels"] == 64
+
+
+def test_resume_continues_after_the_last_round(tmp_path):
+    D.distill(tmp_path, tiny(), max_minutes=1e-9, **TINY)  # stops after round 0
+    assert (tmp_path / "progress.csv").read_text().count("\n") == 2
+    rows = D.distill(tmp_path, tiny(), resume=True, **TINY)
+    assert [r["round"] for r in rows] == [1]
+
+
+def test_a_folder_in_use_or_with_other_settings_is_refused(tmp_path):
+    D.distill(tmp_path, tiny(betas=(1.0,)), **TINY)
+    with pytest.raises(UsageError, match="holds a distillation"):
+        D.distill(tmp_path, tiny(betas=(1.0,)), **TINY)
+    with pytest.raises(UsageError, match="differs"):
+        D.distill(tmp_path, tiny(betas=(1.0, 0.0)), resume=True, **TINY)
+    (tmp_path / ".lock").write_text("1\n")  # pid 1 is alive and is not us
+    with pytest.raises(UsageError, match="in use"):
+        D.distill(tmp_path, tiny(betas=(1.0,)), resume=True, **TINY)
+
+
+def test_bad_settings_are_value_errors():
+    with pytest.raises(ValueError, match="betas"):
+        tiny(betas=(1.5,))
+    with pytest.raises(ValueError, match="labels_per_round"):
+        tiny(labels_per_round=1)

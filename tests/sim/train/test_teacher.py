@@ -1,0 +1,44 @@
+"""The MPC teacher (issue 20): its targets in the student's action space, on one simulated robot."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("proxsuite")
+
+from saytap_eval.language.template import Template  # noqa: E402
+from saytap_eval.sim.config import eval_config  # noqa: E402
+from saytap_eval.sim.env import A1Env  # noqa: E402
+from saytap_eval.sim.patterns import build  # noqa: E402
+from saytap_eval.sim.rollout import simulate  # noqa: E402
+from saytap_eval.sim.train.teacher import MPCTeacher, env_template  # noqa: E402
+
+
+def test_env_template_round_trips_the_foot_order():
+    # every foot different: a swapped row would show
+    t = Template.from_rows(["1100110000", "1111100000", "1000000000", "1110001110"], velocity=0.3)
+    env = A1Env(eval_config(num_envs=1), fixed_templates=[t])
+    back = env_template(env, 0)
+    assert back.rows() == t.rows() and back.velocity == pytest.approx(0.3)
+
+
+def test_act_before_bind_is_an_error():
+    with pytest.raises(RuntimeError, match="bind"):
+        MPCTeacher().act(np.zeros((1, 65), np.float32))
+
+
+def test_the_held_teacher_trots_through_the_policy_loop():
+    """The teacher acts through A1Env.step like a student (one target per control step)."""
+    trot = build("TROT", 20, 0.5, velocity=0.5)
+    teacher = MPCTeacher()
+    [res] = simulate([trot], teacher, seconds=3.0, seed=0)
+    assert not res.fell and teacher.failures == 0
+    assert res.contact_agreement >= 0.9
+    assert abs(res.mean_vx - 0.5) <= 0.15
+
+
+def test_the_teacher_is_rebuilt_for_each_template_and_deterministic():
+    temps = [build("TROT", 20, 0.5, velocity=0.3), build("PACE", 24, 0.5, velocity=0.2)]
+    a = [r.contact_agreement for r in simulate(temps, MPCTeacher(), seconds=1.0, seed=3)]
+    b = [r.contact_agreement for r in simulate(temps, MPCTeacher(), seconds=1.0, seed=3)]
+    assert a == b
