@@ -34,7 +34,7 @@ class StaleRun(Exception):
     """A reused run folder holds another controller's run."""
 
 
-def run(name: str, policy: str, out: Path, seconds: float) -> list[Path]:
+def run(name: str, policy: str, out: Path, seconds: float, reference: bool = False) -> list[Path]:
     """The replayed experiment with ``policy`` into ``out/name`` (and its ``-structured`` twin).
 
     A finished pair is reused when it was run with the same weights path and rollout length;
@@ -51,7 +51,8 @@ def run(name: str, policy: str, out: Path, seconds: float) -> list[Path]:
                                "another --out")
     if not all(is_run_folder(f) and (f / "summary.json").exists() for f in folders):
         cmd = [sys.executable, "-m", "saytap_eval", "run", "--interface", "all", "--answer-format", "both",
-               "--policy", policy, "--out", str(folder), "--no-report", "--quiet", "--sim-seconds", str(seconds)]
+               "--policy", policy, "--out", str(folder), "--no-report", "--quiet", "--sim-seconds", str(seconds),
+               "--no-clips"] + ([] if reference else ["--no-reference"])
         subprocess.run(cmd, check=True)
     return folders
 
@@ -94,6 +95,16 @@ def tally(trials: list[tuple[str, TrialRecord]]) -> dict[tuple[str, str], dict[s
         out[(interface, fmt)]["distinct"] += 1
         out[(interface, fmt)]["distinct_realized"] += realized
     return out
+
+
+def reference_walked(trials: list[tuple[str, TrialRecord]]) -> dict[str, int]:
+    """Of the accepted trials the reference walked (its realized verdict correct), how many this
+    controller walked too; per trial and per distinct template (issue 20's replayed goal)."""
+    both = [(fmt, r) for fmt, r in trials if r.verdict == "correct" and (r.extra or {}).get("reference", {})
+            .get("realized_verdict") == "correct"]
+    mine = [r.sim.get("realized_verdict") == "correct" for _, r in both]
+    distinct = {(r.interface, fmt, json.dumps([r.template, r.velocity])): ok for (fmt, r), ok in zip(both, mine)}
+    return dict(trials=len(both), walked=sum(mine), distinct=len(distinct), distinct_walked=sum(distinct.values()))
 
 
 def paired(ref: dict, other: dict) -> dict[str, float]:
@@ -147,6 +158,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="a controller to compare (repeat; the first is the reference)")
     ap.add_argument("--out", required=True, help="one run folder per controller goes here (reused when complete)")
     ap.add_argument("--sim-seconds", type=float, default=10.0)
+    ap.add_argument("--reference", action="store_true",
+                    help="also walk the accepted templates with the reference (mpc) and count, per controller, the "
+                    "ones it walks of those the reference walks")
     args = ap.parse_args(argv)
     pairs: dict[str, str] = {}
     for text in args.policy:
@@ -159,13 +173,21 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     try:
-        trials = {name: executed(run(name, path, out, args.sim_seconds)) for name, path in pairs.items()}
+        trials = {name: executed(run(name, path, out, args.sim_seconds, args.reference)) for name, path in pairs.items()}
     except StaleRun as exc:
         ap.error(str(exc))
     print(markdown({name: tally(t) for name, t in trials.items()}))
     ref = next(iter(trials))
     print(f"\nPaired on distinct templates, against {ref}:\n")
     print(paired_markdown(ref, {name: walks(t) for name, t in trials.items()}))
+    if args.reference:
+        print("\nOf the accepted templates the reference (mpc) walks, the ones each controller walks:\n")
+        print("| controller | trials | walked | share | distinct | walked | share |\n|---|---|---|---|---|---|---|")
+        for name, t in trials.items():
+            w = reference_walked(t)
+            share = lambda a, b: f"{a / b:.0%}" if b else "-"  # noqa: E731
+            print(f"| {name} | {w['trials']} | {w['walked']} | {share(w['walked'], w['trials'])} | {w['distinct']} | "
+                  f"{w['distinct_walked']} | {share(w['distinct_walked'], w['distinct'])} |")
     return 0
 
 

@@ -85,3 +85,23 @@ def test_a_folder_of_another_controllers_run_is_refused_not_reused(tmp_path, cap
             mod.main(["--out", str(tmp_path / "o"), "--policy", f"{bad}={weights}"])
     with pytest.raises(SystemExit):
         mod.main(["--out", str(tmp_path / "o"), "--policy", f"x={weights}", "--policy", f"x={weights}"])
+
+
+def test_reference_walked_counts_the_controllers_walks_among_the_references(tmp_path):
+    """Issue 20's replayed goal: of the accepted templates the reference walks, the share this controller walks."""
+    mod = _mod()
+    f = tmp_path / "a"
+    f.mkdir()
+    t1, t2, t3 = ("1111",) * 4, ("0101",) * 4, ("1010",) * 4
+
+    def with_ref(k, rows, mine, ref):
+        r = _trial(k, "correct", mine, rows=rows)
+        r.extra["reference"] = {"realized_verdict": ref}
+        return r
+
+    write_trials(f, [with_ref(0, t1, "correct", "correct"), with_ref(1, t1, "correct", "correct"),
+                     with_ref(2, t2, "incorrect", "correct"),   # the learned controller's failure
+                     with_ref(3, t3, "correct", "incorrect"),   # the reference cannot: not counted
+                     _trial(4, "incorrect", "correct", rows=t1)])  # rejected answers never count
+    got = mod.reference_walked(mod.executed([f]))
+    assert got == dict(trials=3, walked=2, distinct=2, distinct_walked=1)

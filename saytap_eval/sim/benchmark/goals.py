@@ -10,7 +10,8 @@ Each goal is measured where the card's tables measure it, and says what it found
   below 60%, and mean absolute heading drift <= 10 degrees over the rollout on the straight gaits
   (the symmetric stepping families; a limp or a three-legged walk may turn);
 - every dynamics preset (nominal included): >= 70% of the wide suite's runs meet the goals and
-  <= 2% fall.
+  <= 2% fall;
+- a distilled student (issue 20) also: its wide-suite share within 5 points of its teacher's.
 
 The replayed experiment's goal (no falls on checker-accepted templates) is measured on model
 answers, not here (``bench/replay_controllers.py``).
@@ -19,6 +20,7 @@ answers, not here (``bench/replay_controllers.py``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import pandas as pd
 
@@ -38,6 +40,8 @@ class GoalSet:
         preset_falls: the largest share of falls under each preset.
         run_kappa: an extra per-run goal, kappa >= this (None: not a per-run goal; undefined kappa,
             on a constant pattern, passes).
+        teacher_gap: a distilled student's wide-suite share (nominal) may trail its teacher's by at
+            most this (the teacher's from ``policy/mpc/benchmark.csv``); None: no such goal.
     """
 
     name: str
@@ -46,6 +50,7 @@ class GoalSet:
     preset_share: float = 0.7
     preset_falls: float = 0.02
     run_kappa: float | None = None
+    teacher_gap: float | None = None
 
     def met(self, df: pd.DataFrame) -> pd.Series:
         """Per run: the benchmark's per-run goals, and kappa when this set asks for it."""
@@ -58,6 +63,19 @@ class GoalSet:
 
 ISSUE9 = GoalSet("issue 9 (learned controllers)")
 ISSUE19 = GoalSet("issue 19 (reference controller)", wide_share=0.85, preset_share=0.75, run_kappa=0.8)
+ISSUE20 = GoalSet("issue 20 (student distilled from the reference)", teacher_gap=0.05)
+
+
+def teacher_shares(folder: Path | None = None) -> dict[str, float]:
+    """The reference's share of runs meeting the per-run goals, per wide-suite preset, from its card's CSV."""
+    from saytap_eval.paths import policy_dir
+
+    path = Path(folder or policy_dir() / "mpc") / "benchmark.csv"
+    if not path.exists():
+        return {}
+    df = pd.read_csv(path)
+    wide = df[df["suite"] == "wide"]
+    return {str(k): float(v) for k, v in wide.groupby("dynamics")["goals_met"].mean().items()}
 
 
 @dataclass(frozen=True)
@@ -117,13 +135,24 @@ def preset_goals(df: pd.DataFrame, preset: str, gs: GoalSet = ISSUE9) -> list[Go
                  f"{len(df)})", falls <= gs.preset_falls)]
 
 
-def all_goals(frames: dict[tuple[str, str], pd.DataFrame], gs: GoalSet = ISSUE9) -> list[Goal]:
-    """Every goal of ``gs`` the given benchmark frames (keyed by suite and dynamics) can measure."""
+def all_goals(frames: dict[tuple[str, str], pd.DataFrame], gs: GoalSet = ISSUE9,
+              teacher: dict[str, float] | None = None) -> list[Goal]:
+    """Every goal of ``gs`` the given benchmark frames (keyed by suite and dynamics) can measure.
+
+    ``teacher``: the teacher's wide-suite share per preset (``teacher_shares``), for ``gs.teacher_gap``.
+    """
     out: list[Goal] = []
     if len(frames.get(("paper", "nominal"), ())):
         out += paper_goals(frames[("paper", "nominal")])
     if len(frames.get(("wide", "nominal"), ())):
         out += wide_goals(frames[("wide", "nominal")], gs)
+        if gs.teacher_gap is not None:
+            share = float(gs.met(frames[("wide", "nominal")]).mean())
+            ref = (teacher or {}).get("nominal")
+            out.append(Goal("wide suite", f"within {gs.teacher_gap * 100:.0f} points of the teacher (mpc)",
+                            "teacher not measured (policy/mpc/benchmark.csv)" if ref is None
+                            else f"{share:.0%} vs the teacher's {ref:.0%}",
+                            ref is not None and share >= ref - gs.teacher_gap))
     for (suite, dyn), df in frames.items():
         if suite == "wide" and len(df):
             out += preset_goals(df, dyn, gs)

@@ -45,3 +45,20 @@ def test_preset_goals_and_the_table():
     text = markdown(goals)
     assert text.count("\n| ") == len(goals) and f"{sum(x.met for x in goals)} of {len(goals)} goals met." in text
     assert all(line.count("|") == 5 for line in text.splitlines() if line.startswith("|"))  # no stray pipes
+
+
+def test_a_distilled_student_is_measured_against_its_teacher(tmp_path):
+    from saytap_eval.sim.benchmark.goals import ISSUE20, teacher_shares
+
+    df = pd.DataFrame(_runs("TROT", 8) + _runs("PACE", 2, met=False))  # 80% meet the goals
+    frames = {("wide", "nominal"): df}
+    gap = [g for g in all_goals(frames, ISSUE20, teacher={"nominal": 0.84}) if "teacher" in g.goal]
+    assert len(gap) == 1 and gap[0].met and gap[0].measured == "80% vs the teacher's 84%"
+    assert not [g for g in all_goals(frames, ISSUE20, teacher={"nominal": 0.9}) if "teacher" in g.goal][0].met
+    missing = [g for g in all_goals(frames, ISSUE20) if "teacher" in g.goal][0]
+    assert not missing.met and "not measured" in missing.measured
+    assert not [g for g in all_goals(frames) if "teacher" in g.goal]  # the learned controllers' set has no such goal
+    pd.DataFrame([dict(suite="wide", dynamics="nominal", goals_met=True), dict(suite="wide", dynamics="nominal",
+                  goals_met=False), dict(suite="paper", dynamics="nominal", goals_met=False)]).to_csv(
+        tmp_path / "benchmark.csv", index=False)
+    assert teacher_shares(tmp_path) == {"nominal": 0.5}

@@ -1,0 +1,23 @@
+"""The card's training part for a distilled controller, from a hand-made progress.csv."""
+
+import pandas as pd
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from saytap_eval.sim.benchmark.distill_card import training_section  # noqa: E402
+
+
+def test_the_rounds_table_and_the_learning_curve(tmp_path):
+    pd.DataFrame([dict(round=r, beta=b, labels=1000 * (r + 1), rollout_agreement=0.9, rollout_falls=3,
+                       rollout_episodes=10, teacher_failures=0, fit_loss=0.5 - 0.1 * r, eval_agreement=0.6 + 0.1 * r,
+                       eval_falls=0.5 - 0.2 * r, eval_trot=0.8, eval_bound=0.4, collect_s=10.0, fit_s=2.0,
+                       wall_s=12.0 * (r + 1)) for r, b in enumerate((1.0, 0.5))]).to_csv(tmp_path / "progress.csv",
+                                                                                    index=False)
+    meta = {"rounds": 2, "labels": 2000, "distill": {"betas": [1.0, 0.5], "labels_per_round": 1000, "workers": 2,
+                                                     "epochs": 8, "learning_rate": 0.001, "batch_size": 2048},
+            "wall_s": 24.0, "machine": "x86_64, 2 cores", "torch_threads": 2}
+    text = training_section(tmp_path, meta)
+    assert "2 rounds, 2,000 teacher labels" in text
+    assert "| 1 | 0.5 | 2,000 | 0.900 | 3 of 10 episodes | 0.400 | 0.700 | 30% | 10 | 2 |" in text
+    assert (tmp_path / "learning_curve.png").stat().st_size > 1000
