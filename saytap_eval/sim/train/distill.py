@@ -33,6 +33,8 @@ from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import SimConfig
 
 CONFIG_FILE = "distill.json"
+DROP_BEFORE_FALL = 25
+"""Control steps (0.5 s) of a robot's data dropped before each of its falls."""
 
 
 def _student_sim() -> SimConfig:
@@ -53,18 +55,25 @@ class DistillConfig:
         batch_size, learning_rate: the student's Adam fit (MSE on actions through the double pass).
         max_label: labels are clipped to +-this (action units; a saturated servo needs about 8).
         hidden: the student's MLP layers (the shipped controllers': 512, 256, 128).
+        teacher_position, teacher_heading: the teacher's ``MPCParams.hold_position`` and
+            ``hold_heading``. The reference walks back to its starting position and heading after
+            a push; the student observes neither and could only learn the mean, so by default
+            the teacher holds its position only on templates with velocity 0 (stands) and
+            tracks the current heading.
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
     sim: SimConfig = field(default_factory=_student_sim)
-    betas: tuple[float, ...] = (1.0, 0.5, 0.25, 0.0, 0.0)
-    labels_per_round: int = 160_000
+    betas: tuple[float, ...] = (1.0, 0.5, 0.2, 0.0, 0.0, 0.0)
+    labels_per_round: int = 120_000
     workers: int = 2
     epochs: int = 8
     batch_size: int = 2048
     learning_rate: float = 1e-3
     max_label: float = 12.0
     hidden: tuple[int, ...] = (512, 256, 128)
+    teacher_position: str = "standing"
+    teacher_heading: bool = False
     seed: int = 0
 
     def __post_init__(self):
@@ -79,7 +88,8 @@ def default_config() -> DistillConfig:
 
 
 # -- collection (one worker process) ------------------------------------------------------------
-def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict | None, hidden) -> dict:
+def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict | None, hidden,
+            teacher_position: str = "standing", teacher_heading: bool = False) -> dict:
     """Run one environment until ``labels`` states are labelled; the data and the rollout's stats."""
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
@@ -91,7 +101,9 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
 
     torch.set_num_threads(1)
     env = A1Env(replace(sim, seed=seed))
-    teacher = MPCTeacher(obs=sim.obs)
+    from saytap_eval.sim.controllers.mpc.params import MPCParams
+
+    teacher = MPCTeacher(MPCParams(hold_position=teacher_position, hold_heading=teacher_heading), obs=sim.obs)
     teacher.bind(env)
     mlp = None
     if student is not None and beta < 1.0:
@@ -102,6 +114,7 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
     steps = -(-labels // env.N)
     obs_buf = np.empty((steps * env.N, sim.obs.dim), np.float32)
     act_buf = np.empty((steps * env.N, 12), np.float32)
+    keep = np.ones((steps, env.N), dtype=bool)
     agree = falls = ends = 0
     obs, _ = env.observe()
     t0 = time.time()
@@ -120,9 +133,13 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
             agree += int((info["contact"] == info["desired"]).sum())
             falls += int(info["fell"].sum())
             ends += int(done.sum())
+            # the last DROP_BEFORE_FALL steps before a fall: states past saving, labels of no use
+            keep[max(0, s - DROP_BEFORE_FALL + 1):s + 1, info["fell"]] = False
     n = steps * env.N
-    return {"obs": obs_buf, "act": act_buf, "agreement": agree / (4 * n), "falls": falls, "episodes": ends,
-            "steps": n, "wall_s": time.time() - t0, "teacher_failures": teacher.failures}
+    kept = keep.reshape(-1)
+    return {"obs": obs_buf[kept], "act": act_buf[kept], "agreement": agree / (4 * n), "falls": falls,
+            "episodes": ends, "steps": n, "dropped": int(n - kept.sum()), "wall_s": time.time() - t0,
+            "teacher_failures": teacher.failures}
 
 
 def _collect_job(args):
@@ -132,7 +149,9 @@ def _collect_job(args):
 def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
     """One round's labels from ``cfg.workers`` processes (spawned: torch and fork do not mix)."""
     per = -(-cfg.labels_per_round // cfg.workers)
-    jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden) for w in range(cfg.workers)]
+    jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden, cfg.teacher_position,
+             cfg.teacher_heading)
+            for w in range(cfg.workers)]
     if cfg.workers == 1:
         parts = [_collect_job(jobs[0])]
     else:
@@ -144,7 +163,8 @@ def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
     return {"obs": np.concatenate([p["obs"] for p in parts]), "act": np.concatenate([p["act"] for p in parts]),
             "agreement": sum(p["agreement"] * p["steps"] for p in parts) / steps,
             "falls": sum(p["falls"] for p in parts), "episodes": sum(p["episodes"] for p in parts), "steps": steps,
-            "collect_s": max(p["wall_s"] for p in parts), "teacher_failures": sum(p["teacher_failures"] for p in parts)}
+            "collect_s": max(p["wall_s"] for p in parts), "teacher_failures": sum(p["teacher_failures"] for p in parts),
+            "dropped": sum(p["dropped"] for p in parts)}
 
 
 # -- fitting ------------------------------------------------------------------------------------
@@ -288,7 +308,8 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         shutil.copyfile(out / "policy.pt", out / "rounds" / f"policy_{r}.pt")
         ev = quick_eval(out / "policy.pt", eval_seconds, eval_per_family)
         row = {"round": r, "beta": cfg.betas[r], "labels": int(len(obs)), "rollout_agreement": round(got["agreement"], 4),
-               "rollout_falls": got["falls"], "rollout_episodes": got["episodes"], "teacher_failures": got["teacher_failures"],
+               "rollout_falls": got["falls"], "rollout_episodes": got["episodes"], "dropped": got["dropped"],
+               "teacher_failures": got["teacher_failures"],
                "fit_loss": round(loss, 4), **{k: round(v, 4) for k, v in ev.items()},
                "collect_s": round(t1 - t0, 1), "fit_s": round(t2 - t1, 1), "wall_s": round(wall, 1)}
         fields = fields or list(row)

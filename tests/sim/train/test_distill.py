@@ -30,15 +30,18 @@ def tiny(**kw) -> D.DistillConfig:
 def test_rounds_write_data_progress_and_a_loadable_student(tmp_path):
     rows = D.distill(tmp_path, tiny(), **TINY)
     assert [r["round"] for r in rows] == [0, 1]
-    assert [r["labels"] for r in rows] == [32, 64]  # the data set aggregates (DAgger)
+    # the data set aggregates (DAgger): 32 states a round, less the 0.5 s before each fall
+    assert rows[0]["labels"] == 32 - rows[0]["dropped"]
+    assert rows[1]["labels"] == rows[0]["labels"] + 32 - rows[1]["dropped"]
     assert (tmp_path / "data" / "round_1.npz").is_file() and (tmp_path / "rounds" / "policy_1.pt").is_file()
     d = np.load(tmp_path / "data" / "round_0.npz")
-    assert d["obs"].shape == (32, 111) and d["act"].shape == (32, 12) and np.isfinite(d["act"]).all()
+    n = rows[0]["labels"]
+    assert d["obs"].shape == (n, 111) and d["act"].shape == (n, 12) and np.isfinite(d["act"]).all()
     student = MLPPolicy(tmp_path / "policy.pt")
     assert student.obs.look_ahead == 16 and student.obs.phase_input
     assert student.act(d["obs"][:3]).shape == (3, 12)
     meta = json.loads((tmp_path / "meta.json").read_text())
-    assert meta["rounds"] == 2 and meta["labels"] == 64
+    assert meta["rounds"] == 2 and meta["labels"] == rows[1]["labels"]
 
 
 def test_resume_continues_after_the_last_round(tmp_path):
@@ -64,3 +67,23 @@ def test_bad_settings_are_value_errors():
         tiny(betas=(1.5,))
     with pytest.raises(ValueError, match="labels_per_round"):
         tiny(labels_per_round=1)
+
+
+def test_the_states_before_a_fall_are_dropped(monkeypatch):
+    """A robot that falls at once leaves no labels from its last DROP_BEFORE_FALL steps."""
+    from saytap_eval.sim.env import A1Env
+
+    step = A1Env.step
+
+    def falls_at_step_10(self, actions):
+        out = step(self, actions)
+        self._n = getattr(self, "_n", 0) + 1
+        out[4]["fell"] = np.zeros(self.N, bool)
+        if self._n == 10:
+            out[4]["fell"][0] = True
+        return out
+
+    monkeypatch.setattr(A1Env, "step", falls_at_step_10)
+    cfg = tiny()
+    got = D.collect(replace(cfg.sim, num_envs=2), 0, 40, 1.0, None, cfg.hidden)  # 20 steps of 2 robots
+    assert got["dropped"] == 10 and len(got["obs"]) == 30  # robot 0's steps 0..9 (fewer than 25 existed)

@@ -120,6 +120,10 @@ class MPCController:
         t0 = time.perf_counter()
         sp, N, dt = self.p.srb, self.p.srb.horizon, self.p.srb.dt
         R, x0 = self._state(d)
+        if not self.p.hold_heading:
+            self.yaw0 = float(x0[2])  # the current yaw, unwrapped about the previous reference
+        if self.p.hold_position == "never" or (self.p.hold_position == "standing" and self.sched.velocity != 0):
+            self.p_des = x0[3:5].copy()
         Rz = srb.rot_z(self.yaw0)
         v_w = Rz[:2, :2] @ np.array([self._v_cmd(), 0.0])
         # xy target: integrates the command, shifted to the support centroid, leashed to the com

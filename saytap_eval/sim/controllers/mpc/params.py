@@ -43,6 +43,14 @@ class MPCParams:
             every leg's torque, so that swing tracking and stance forces are what was planned.
         friction_margin: the pyramid's mu is this share of the model's foot-floor friction when
             ``srb.mu`` is None (the oracle reads the friction: 0.6 nominal, 0.3 slippery).
+        hold_position: "always": the xy reference integrates the command from the start (leashed
+            by max_lead), so a push is walked back; "never" restarts it at the com every solve
+            (velocity tracking only); "standing": only templates with velocity 0 hold it (a
+            three-legged stand needs it: without, the com left the support triangle in every
+            run). A student cannot observe its position (issue 20), so it cannot copy a walk back
+            while moving; the teacher (train/teacher.py) uses "standing".
+        hold_heading: the heading reference is the starting yaw; False takes the current yaw at
+            every solve (yaw rate damped only), for the same reason: the student sees no yaw.
     """
 
     srb: srb.SRBParams = field(default_factory=srb.SRBParams)
@@ -63,3 +71,5 @@ class MPCParams:
     catch_steps: int = 3
     catch_steps_flight: int = 6
     friction_margin: float = 0.75
+    hold_position: str = "always"
+    hold_heading: bool = True
