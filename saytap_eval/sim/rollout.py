@@ -25,6 +25,7 @@ from saytap_eval.sim.config import eval_config
 from saytap_eval.sim.controllers.base import Controller, Policy, ReferenceController
 from saytap_eval.sim.env import A1Env
 from saytap_eval.sim.obs import PAPER
+from saytap_eval.sim.record import RawRecorder
 
 TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)  # realized/desired contacts leave the simulator here
 SETTLE_S = 1.0
@@ -134,39 +135,23 @@ def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: in
     env = _make_env(policy_eval_config(policy, n, seed), list(templates), preset)
     if hasattr(policy, "bind"):  # a policy that reads the simulator's state (the MPC teacher, train/teacher.py)
         policy.bind(env)
-    alive = np.ones(n, dtype=bool)
-    status = np.array(["ok"] * n, dtype=object)
-    vx = np.full((n, H), np.nan)
-    pos = np.full((n, H, 3), np.nan)
-    yaw = np.full((n, H), np.nan)
-    desired = (np.stack([M.desired_series(t.pattern, H) for t in templates]).astype(np.uint8) if n
-               else np.zeros((0, 4, H), np.uint8))
-    realized = np.zeros((n, 4, H), dtype=np.uint8)
-    steps = np.zeros(n, dtype=int)
+    rec = RawRecorder(templates, H)
     obs, _ = env.observe()
     for k in range(H):
-        live = alive.copy()
-        qpos = env.state[:, 1:1 + env.nq]
-        pos[live, k] = qpos[live, 0:3]
-        yaw[live, k] = M.yaw_from_quat(qpos[live, 3:7])
+        live = rec.live()
+        rec.pose(k, live, env.state[live, 1:1 + env.nq])
         with np.errstate(all="ignore"):
             act = policy.act(obs)
         act = np.where(np.isfinite(act), act, 0.0)
         obs, _, _, _, info = env.step(act)
         # the env's phase bookkeeping and ours must agree, or every contact metric is shifted
-        assert (info["desired"][live][:, TO_SAYTAP] == desired[live, :, k]).all(), "desired contact series out of phase"
-        vx[live, k] = info["v_base"][live, 0]
-        realized[live, :, k] = info["contact"][live][:, TO_SAYTAP]
-        steps[live] = k + 1
-        status[live & info["unstable"]] = "unstable"
-        status[live & info["fell"] & ~info["unstable"]] = "fell"
-        alive &= ~info["fell"]
+        assert (info["desired"][live][:, TO_SAYTAP] == rec.desired[live, :, k]).all(), "desired contact series out of phase"
+        rec.after_step(k, live, info["v_base"][live, 0], info["contact"][live], info["fell"][live], info["unstable"][live])
         if progress is not None and ((k + 1) % CONTROL_HZ == 0 or k + 1 == H):
             progress(k + 1, H)
-        if not alive.any():
+        if not rec.any_alive():
             break
-    return {"desired": desired, "realized": realized, "vx": vx, "pos": pos, "yaw": yaw, "steps": steps,
-            "status": status, "horizon": H}
+    return rec.as_dict()
 
 
 def measure(raw: dict, templates: list[Template], dynamics_name: str = dyn.NOMINAL) -> list[SimResult]:

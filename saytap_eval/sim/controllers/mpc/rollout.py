@@ -1,10 +1,11 @@
 """Roll templates out under ``MPCController`` and return ``saytap_eval.sim.rollout.rollout``'s raw dict.
 
-Same conventions as the policy rollout: desired/realized in SayTap order, uint8 (N, 4, H); realized
-is the foot touch sensor > the environment's contact_threshold at the end of each control step
-(the sensor of the last physics step, as ``mujoco.rollout`` records it); vx the base-frame forward
-velocity after the step; pose (position, yaw) read at the START of each step; fell = trunk below
-min_height or an unstable state (non-finite, |qvel| > 1e3); a fallen robot is not stepped again.
+Same conventions as the policy rollout (both record with ``sim.record.RawRecorder``): desired/realized
+in SayTap order, uint8 (N, 4, H); realized is the foot touch sensor > the environment's
+contact_threshold at the end of each control step (the sensor of the last physics step, as
+``mujoco.rollout`` records it); vx the base-frame forward velocity after the step; pose (position,
+yaw) read at the START of each step; fell = trunk below min_height or an unstable state
+(non-finite, |qvel| > 1e3); a fallen robot is not stepped again.
 Initial states, models (dynamics presets applied) and push schedules come from ``A1Env`` built
 with ``eval_config`` for the same templates and seed, so they are exactly the policy's; robots
 are stepped in lock-step so that ``Pushes.kicks`` sees the same per-robot timers as in the env.
@@ -14,12 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from saytap_eval.language.constants import CONTROL_HZ, MENAGERIE_TO_SAYTAP
+from saytap_eval.language.constants import CONTROL_HZ
 from saytap_eval.sim import dynamics as dyn
-from saytap_eval.sim import metrics as M
 from saytap_eval.sim.env import quat_rotate_inv
-
-TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)
+from saytap_eval.sim.record import RawRecorder
 
 
 def _run(templates, seconds: float, seed: int, dynamics, params, timing: dict | None = None) -> dict:
@@ -51,41 +50,27 @@ def _run_one_thread(templates, seconds: float, seed: int, dynamics, params, timi
         c.reset(d)
         datas.append(d)
         ctrls.append(c)
-    alive = np.ones(n, dtype=bool)
-    status = np.array(["ok"] * n, dtype=object)
-    vx = np.full((n, H), np.nan)
-    pos = np.full((n, H, 3), np.nan)
-    yaw = np.full((n, H), np.nan)
-    desired = (np.stack([M.desired_series(t.pattern, H) for t in templates]).astype(np.uint8) if n
-               else np.zeros((0, 4, H), np.uint8))
-    realized = np.zeros((n, 4, H), dtype=np.uint8)
-    steps = np.zeros(n, dtype=int)
+    rec = RawRecorder(templates, H)
     pushed = np.array([env._pushed[env.model_idx[i]] for i in range(n)], dtype=bool) if n else np.zeros(0, bool)
     for k in range(H):
         kicks = env.pushes.kicks(pushed) if env.pushes is not None else None
-        for i in np.flatnonzero(alive):
+        for i in rec.live():
             d, c = datas[i], ctrls[i]
-            pos[i, k] = d.qpos[0:3]
-            yaw[i, k] = M.yaw_from_quat(d.qpos[3:7])
+            rec.pose(k, i, d.qpos)
             if kicks is not None:
                 d.qvel[0:2] += kicks[i]
             c.step(d, k)
-            foot = d.sensordata[0:4] > cfg.contact_threshold
-            vx[i, k] = quat_rotate_inv(d.qpos[None, 3:7], d.qvel[None, 0:3])[0, 0]
-            realized[i, :, k] = foot[TO_SAYTAP]
-            steps[i] = k + 1
+            vx = quat_rotate_inv(d.qpos[None, 3:7], d.qvel[None, 0:3])[0, 0]
             unstable = not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()) or bool((np.abs(d.qvel) > 1e3).any())
-            if unstable or d.qpos[2] < cfg.min_height:
-                status[i] = "unstable" if unstable else "fell"
-                alive[i] = False
-        if not alive.any():
+            rec.after_step(k, i, vx, d.sensordata[0:4] > cfg.contact_threshold, unstable or d.qpos[2] < cfg.min_height,
+                           unstable)
+        if not rec.any_alive():
             break
     if timing is not None:
         for c in ctrls:
             for key, val in c.timing.items():
                 timing[key] = timing.get(key, 0.0) + val
-    return {"desired": desired, "realized": realized, "vx": vx, "pos": pos, "yaw": yaw, "steps": steps,
-            "status": status, "horizon": H}
+    return rec.as_dict()
 
 
 def _worker(args):
