@@ -14,30 +14,19 @@ import pytest
 
 from fakes import ScriptedServer, chat_body
 from handwritten.answers import CORRECT_OURS, TROT, ours
+from harness.live_run import REQ, live, no_traceback
 from saytap_eval.cli.main import main
 from saytap_eval.harness.openai_provider import OpenAIProvider, RetryPolicy, content_text
-from saytap_eval.harness.providers import ChatRequest, Completion, Provider, ProviderError
+from saytap_eval.harness.providers import Completion, Provider, ProviderError
 from saytap_eval.harness.run import STOP_AFTER_FAILURES, RunFailed, sample_all
 from saytap_eval.runs.config import default_config
 from saytap_eval.runs.folder import RAW_TEXT_CAP, REASON_CAP, read_trials
 
 CANARY = "sk-canary-echo-91b2c3d4e5f60718"
-REQ = ChatRequest(model="m", prompt="Input: Trot", temperature=0.5, max_tokens=64, seed=1, trial=0)
-
-
-def live(url, out, *extra, commands="1", trials="2"):
-    return ["run", "--model", "openai/fake", "--base-url", url, "--commands", commands, "--trials", trials,
-            "--concurrency", "1", "--no-sim", "--no-report", "--quiet", "--out", str(out), *extra]
 
 
 def records(out):
     return [r.to_dict() for r in read_trials(out)]
-
-
-def no_traceback(capsys):
-    printed = capsys.readouterr()
-    assert "Traceback" not in printed.out + printed.err
-    return printed
 
 
 # 1. odd answers -------------------------------------------------------------------------------

@@ -12,25 +12,14 @@ import pytest
 from fakes import ScriptedServer, chat_body
 from handwritten.answers import CORRECT_OURS
 from harness.hostile import TrickleServer, chat_bytes
+from harness.live_run import REQ, live, no_traceback
 from saytap_eval.cli.main import main
 from saytap_eval.harness.openai_provider import OpenAIProvider, RetryPolicy
-from saytap_eval.harness.providers import ChatRequest, ProviderError
+from saytap_eval.harness.providers import ProviderError
 from saytap_eval.harness.redact import MASK
 from saytap_eval.runs.folder import read_trials
 
 CANARY = "sk-canary-hostile-5e6f7a8b9c0d"
-REQ = ChatRequest(model="m", prompt="Input: Trot", temperature=0.5, max_tokens=64, seed=1, trial=0)
-
-
-def live(url, out, *extra, commands="1", trials="2"):
-    return ["run", "--model", "openai/fake", "--base-url", url, "--commands", commands, "--trials", trials,
-            "--concurrency", "1", "--no-sim", "--no-report", "--quiet", "--out", str(out), *extra]
-
-
-def no_traceback(capsys):
-    printed = capsys.readouterr()
-    assert "Traceback" not in printed.out + printed.err
-    return printed
 
 
 def every_file_is_utf8_without(tmp_path, secret):
