@@ -86,5 +86,12 @@ def test_run_with_closed_loop_reports_realized_accuracy_and_the_extended_table(t
     assert executed["realized_reason"].notna().all()
     html = write_report([out], tmp_path / "rep").read_text()
     assert "realized accuracy (1-25)" in html
+    # contact agreement beside both chance levels (issues 8, 21), the per-command means of the run's records
+    assert "<th>contact agreement</th><th>all feet down</th><th>best constant per foot</th><th>kappa</th>" in html
+    cl = summary["per_command"]["1"]["closed_loop"]
+    assert cl["best_constant_agreement"] >= cl["chance_agreement"]
+    cells = (f'<td class="num">{cl["contact_agreement"]}</td><td class="num">{cl["chance_agreement"]}</td>'
+             f'<td class="num">{cl["best_constant_agreement"]}</td>')
+    assert cells in html
     for cid, text in paper.OBSERVED.items():
         assert html.count(f"<td>{text}</td>") == 5, cid  # one row per trial, the paper's motion beside each
