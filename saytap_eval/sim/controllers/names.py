@@ -44,9 +44,12 @@ def _card_line(folder: Path) -> str:
     card = folder / "CARD.md"
     if not card.is_file():
         return f"learned (PPO), {folder.name}/policy.pt, no card"
-    trained = next((line[2:].strip() for line in card.read_text(errors="replace").splitlines()
-                    if line.startswith("- iterations:")), "")
-    return f"learned (PPO) {trained}; card policy/{folder.name}/CARD.md"[:200]
+    lines = card.read_text(errors="replace").splitlines()
+    trained = next((line[2:].strip() for line in lines if line.startswith("- iterations:")), None)
+    if trained is not None:
+        return f"learned (PPO) {trained}; card policy/{folder.name}/CARD.md"[:200]
+    rounds = next((line[2:].split(";")[0].strip() for line in lines if " teacher labels" in line and line.startswith("- ")), "")
+    return f"learned (distilled from mpc) {rounds}; card policy/{folder.name}/CARD.md"[:200]
 
 
 def _learned(path: Path) -> Callable[[], Controller]:

@@ -287,7 +287,7 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         student = None if r == 0 else {k: v.detach().numpy().copy() for k, v in mlp.state_dict().items()}
         got = collect_round(cfg, r, student)
         np.savez(out / "data" / f"round_{r}.npz", obs=got["obs"], act=got["act"], beta=cfg.betas[r])
-        data = [np.load(out / "data" / f"round_{j}.npz") for j in range(r + 1)]
+        data = [np.load(out / "data" / f"round_{j}.npz", allow_pickle=False) for j in range(r + 1)]
         obs = np.concatenate([d["obs"] for d in data])
         act = np.concatenate([d["act"] for d in data])
         t1 = time.time()
