@@ -153,3 +153,15 @@ def test_rollout_reports_progress_once_per_simulated_second():
     calls = []
     simulate([build("STAND_STILL", 20, 1.0)], MLPPolicy(), seconds=2.5, progress=lambda k, h: calls.append((k, h)))
     assert calls == [(50, 125), (100, 125), (125, 125)]
+
+
+def test_the_controller_listing_line_reads_a_ppo_or_a_distilled_card(tmp_path):
+    from saytap_eval.sim.controllers.names import _card_line
+
+    ppo, student = tmp_path / "ppo", tmp_path / "student"
+    ppo.mkdir()
+    student.mkdir()
+    (ppo / "CARD.md").write_text("## Training\n- iterations: 400; environment steps: 4,915,200\n")
+    (student / "CARD.md").write_text("## Training\n- 6 rounds, 648,666 teacher labels; teacher share per round\n")
+    assert _card_line(ppo).startswith("learned (PPO) iterations: 400")
+    assert _card_line(student) == "learned (distilled from mpc) 6 rounds, 648,666 teacher labels; card policy/student/CARD.md"
