@@ -31,6 +31,7 @@ import numpy as np
 
 from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import SimConfig
+from saytap_eval.sim.train.ppo import plain_dict
 
 CONFIG_FILE = "distill.json"
 DROP_BEFORE_FALL = 25
@@ -210,10 +211,6 @@ def quick_eval(student_path: Path, seconds: float = 5.0, per_family: int = 4) ->
 
 
 # -- the run ------------------------------------------------------------------------------------
-def _plain(cfg: DistillConfig) -> dict:
-    return json.loads(json.dumps(asdict(cfg)))
-
-
 def _save_student(mlp, path: Path, meta: dict) -> None:
     import torch
 
@@ -260,13 +257,13 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
     stored = out / CONFIG_FILE
     ckpt, progress = out / "checkpoint.pt", out / "progress.csv"
     if resume and stored.exists():
-        if json.loads(stored.read_text()) != _plain(cfg):
+        if json.loads(stored.read_text()) != plain_dict(cfg):
             raise UsageError(f"cannot resume {out}: its {CONFIG_FILE} differs from this run's settings; "
                              "give the same options, or distil into another --out")
     elif stored.exists() or ckpt.exists():
         raise UsageError(f"{out} holds a distillation already: --resume it, or choose another --out")
     _lock(out)
-    stored.write_text(json.dumps(_plain(cfg), indent=2) + "\n")
+    stored.write_text(json.dumps(plain_dict(cfg), indent=2) + "\n")
     (out / "data").mkdir(exist_ok=True)
     torch.set_num_threads(torch_threads)
     torch.manual_seed(cfg.seed)
@@ -298,7 +295,7 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
                 "labels": int(len(obs)), "teacher": "mpc (held for a control step, train/teacher.py)",
                 "wall_s": round(wall, 1), "machine": f"{platform.machine()}, {os.cpu_count()} cores",
                 "torch_threads": torch_threads, "hidden": list(cfg.hidden), "config": asdict(cfg.sim),
-                "distill": {k: v for k, v in _plain(cfg).items() if k != "sim"}}
+                "distill": {k: v for k, v in plain_dict(cfg).items() if k != "sim"}}
         _save_student(mlp, out / "policy.pt", meta)
         (out / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
         torch.save({"mlp": mlp.state_dict(), "optim": optim.state_dict(), "round": r, "wall_s": wall},

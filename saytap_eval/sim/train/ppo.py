@@ -35,8 +35,9 @@ RUNNER_ONLY = ("num_steps_per_env", "bf16")
 PPO_MACHINE_FIELDS = ("bf16",)  # the update's arithmetic, not its settings
 
 
-def _plain(x) -> dict:
-    return json.loads(json.dumps(asdict(x)))  # tuples as lists, as meta.json holds them
+def plain_dict(x) -> dict:
+    """A dataclass as JSON-plain values (tuples as lists), as meta.json and distill.json hold them."""
+    return json.loads(json.dumps(asdict(x)))
 
 
 def _filled(got, default):
@@ -56,8 +57,8 @@ def config_difference(meta: dict, sim: SimConfig, ppo: PPOConfig | None = None, 
                                       ("PPO ", ppo, meta.get("ppo"), PPO_MACHINE_FIELDS)):
         if want is None or got_all is None:
             continue
-        default = _plain(type(want)())
-        for k, v in _plain(want).items():
+        default = plain_dict(type(want)())
+        for k, v in plain_dict(want).items():
             got = _filled(got_all.get(k, default.get(k)), default.get(k))
             if k not in skip and got != v:
                 return f"its {name}{k} is {json.dumps(got)}, {this} {json.dumps(v)}"
