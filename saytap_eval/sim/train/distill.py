@@ -277,6 +277,9 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         first, wall_before = int(state["round"]) + 1, float(state["wall_s"])
         say(f"resumed {out} after round {first - 1}")
     rng = np.random.default_rng([cfg.seed, 3])
+    # the aggregated data set: earlier rounds read once (on resume), later ones kept from collection
+    parts = [np.load(out / "data" / f"round_{j}.npz", allow_pickle=False) for j in range(first)]
+    obs_parts, act_parts = [d["obs"] for d in parts], [d["act"] for d in parts]
     start, rows = time.time(), []
     fields = None
     for r in range(first, len(cfg.betas)):
@@ -284,9 +287,9 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         student = None if r == 0 else {k: v.detach().numpy().copy() for k, v in mlp.state_dict().items()}
         got = collect_round(cfg, r, student)
         np.savez(out / "data" / f"round_{r}.npz", obs=got["obs"], act=got["act"], beta=cfg.betas[r])
-        data = [np.load(out / "data" / f"round_{j}.npz", allow_pickle=False) for j in range(r + 1)]
-        obs = np.concatenate([d["obs"] for d in data])
-        act = np.concatenate([d["act"] for d in data])
+        obs_parts.append(got["obs"])
+        act_parts.append(got["act"])
+        obs, act = np.concatenate(obs_parts), np.concatenate(act_parts)
         t1 = time.time()
         loss = fit(mlp, optim, obs, act, cfg, rng)
         t2 = time.time()
