@@ -14,9 +14,12 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import re
+import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _args import named_policies  # noqa: E402
 
 from saytap_eval.sim.benchmark.run import run_suites
 from saytap_eval.sim.controllers.policy import MLPPolicy
@@ -56,10 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=10.0)
     args = ap.parse_args(argv)
     rows, labels = {}, {}
-    for text in args.policy:
-        name, eq, path = text.partition("=")
-        if not eq or not re.fullmatch(r"[A-Za-z0-9_.+-]+", name) or not Path(path).is_file():
-            ap.error(f"--policy {text}: expected NAME=POLICY_PT with an existing file")
+    for name, path in named_policies(args.policy, ap.error).items():
         policy = MLPPolicy(path)
         if policy.meta.get("labels"):
             labels[name] = f"{policy.meta['labels']:,} ({policy.meta.get('rounds')} rounds)"

@@ -1,8 +1,7 @@
 """The README's main results table, printed from run folders (numbers come from a command, never by hand).
 
-    saytap-eval run --interface ours --no-clips --out results/readme-ours            # with the reference
-    saytap-eval run --interface all --answer-format both --no-reference --no-clips --out results/readme
-    python bench/readme_table.py results/readme-ours results/readme results/readme-structured
+    saytap-eval run --interface all --answer-format both --no-clips --out results/readme   # with the reference
+    python bench/readme_table.py results/readme results/readme-structured
 
 Each folder is read through ``saytap_eval.runs.folder``; a structured run's rows are labelled so; an
 (interface, format) row already printed from an earlier folder is not printed again.

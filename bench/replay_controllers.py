@@ -21,10 +21,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import subprocess
 import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _args import named_policies  # noqa: E402
 
 from saytap_eval.runs.folder import TrialRecord, is_run_folder, read_config, read_trials
 from saytap_eval.runs.summary import mcnemar_exact
@@ -162,14 +164,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="also walk the accepted templates with the reference (mpc) and count, per controller, the "
                     "ones it walks of those the reference walks")
     args = ap.parse_args(argv)
-    pairs: dict[str, str] = {}
-    for text in args.policy:
-        name, eq, path = text.partition("=")
-        if not eq or not re.fullmatch(r"[A-Za-z0-9_.-]+", name) or not Path(path).is_file():
-            ap.error(f"--policy {text}: expected NAME=POLICY_PT (NAME of letters, digits, _ . -) with an existing file")
-        if name in pairs:
-            ap.error(f"--policy {name} given twice")
-        pairs[name] = path
+    pairs = named_policies(args.policy, ap.error)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     try:

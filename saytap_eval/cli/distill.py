@@ -15,7 +15,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     d = default_config()
     p = sub.add_parser("distill", help="teach a learned controller from the reference MPC (behaviour cloning + DAgger)")
     p.add_argument("--out", default="runs/distill", help="the run folder (checkpoint, data, progress.csv, policy.pt)")
-    p.add_argument("--resume", action="store_true", help="continue OUT after its last finished round (same settings)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue OUT after its last finished round (same settings; a longer --betas adds rounds)")
     p.add_argument("--betas", default=",".join(f"{b:g}" for b in d.betas), metavar="B0,B1,...",
                    help="teacher share of executed actions per round (1 = behaviour cloning; default "
                    f"{','.join(f'{b:g}' for b in d.betas)}); all 1s is behaviour cloning only")

@@ -16,6 +16,8 @@ moves); identical templates give identical rollouts, so each distinct (template,
 
 from __future__ import annotations
 
+import time
+
 from saytap_eval.language.realized import realized_fields
 from saytap_eval.language.template import Template
 from saytap_eval.sim.controllers.base import Controller
@@ -52,7 +54,10 @@ def add_reference(records: list[dict], seconds: float, reference: Controller, dy
     say(f"reference: walking {len(keys)} distinct accepted templates ({len(accepted)} trials) for {seconds:g} s "
         f"each with {reference.describe().get('policy')}")
     templates = [Template.from_rows(list(rows), v) for rows, v in keys]
+    t0 = time.perf_counter()
     results = simulate(templates, reference, seconds=seconds, seed=seed, dynamics=dynamics) if templates else []
+    if templates:
+        say(f"reference: {len(templates)} templates x {seconds:g} s walked in {time.perf_counter() - t0:.0f} s")
     out = [dict(r) for r in records]
     meta = reference.describe()
     for i in accepted:

@@ -105,3 +105,22 @@ def test_reference_walked_counts_the_controllers_walks_among_the_references(tmp_
                      _trial(4, "incorrect", "correct", rows=t1)])  # rejected answers never count
     got = mod.reference_walked(mod.executed([f]))
     assert got == dict(trials=3, walked=2, distinct=2, distinct_walked=1)
+
+
+def test_named_policies_are_checked_pairs_in_order(tmp_path):
+    _mod()  # puts bench/ on the path, as running the script does
+    from _args import named_policies
+
+    a, b = tmp_path / "a.pt", tmp_path / "b.pt"
+    a.write_bytes(b"x")
+    b.write_bytes(b"x")
+
+    def error(msg):
+        raise SystemExit(msg)
+
+    assert list(named_policies([f"v4={a}", f"dagger+ppo={b}"], error).items()) == [("v4", str(a)), ("dagger+ppo", str(b))]
+    for bad, why in ((f"{a}", "expected NAME=POLICY_PT"), (f"v 4={a}", "expected"), ("v4=/no/such.pt", "existing file"),
+                     (None, "given twice")):
+        texts = [f"v4={a}", f"v4={b}"] if bad is None else [bad]
+        with pytest.raises(SystemExit, match=why):
+            named_policies(texts, error)

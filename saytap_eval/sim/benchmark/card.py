@@ -288,10 +288,10 @@ def available_presets() -> tuple[list[str], dict[str, str]]:
 
 
 def run_all(folder: Path, seeds: int = 2, seconds: float = 10.0, suites=SUITE_ORDER, presets=None,
-            say=lambda msg: print(msg, flush=True), controller=None) -> tuple[dict[tuple[str, str], pd.DataFrame],
-                                                                         dict[str, str]]:
-    """Benchmark the folder's controller (or ``controller``) on every suite x preset; returns the frames
-    and the skipped presets."""
+            say=lambda msg: print(msg, flush=True), controller=None,
+            first_seed: int = 0) -> tuple[dict[tuple[str, str], pd.DataFrame], dict[str, str]]:
+    """Benchmark the folder's controller (or ``controller``) on every suite x preset for seeds
+    ``first_seed`` .. ``seeds``-1; returns the frames and the skipped presets."""
 
     policy = controller if controller is not None else MLPPolicy(Path(folder) / "policy.pt")
     names, skipped = available_presets()
@@ -301,12 +301,43 @@ def run_all(folder: Path, seeds: int = 2, seconds: float = 10.0, suites=SUITE_OR
     frames = {}
     for dyn in names:
         t0 = time.perf_counter()
-        got = run_suites(policy, tuple(suites), seeds, seconds, dynamics=dyn)
+        got = run_suites(policy, tuple(suites), seeds, seconds, dynamics=dyn, first_seed=first_seed)
         for suite in suites:
             frames[(suite, dyn)] = got[suite]
         say(f"{dyn:<10} {sum(len(df) for df in got.values()):>5} runs ({', '.join(suites)}) in "
             f"{time.perf_counter() - t0:.0f} s")
     return frames, skipped
+
+
+def kept_rows(folder: Path, seeds: int, seconds: float, suites, presets, error) -> tuple[dict, int]:
+    """The folder's benchmark rows to keep for ``--add-seeds`` and the first seed still to run.
+
+    Kept rows must cover seeds 0 .. k-1 for every suite x preset about to run, at the same horizon;
+    anything else is an error (``error`` reports it and exits), so a card never mixes horizons or
+    has holes in its seeds.
+    """
+    csv = Path(folder) / "benchmark.csv"
+    if not csv.exists():
+        error(f"--add-seeds: {csv} does not exist (run without --add-seeds first)")
+    df = pd.read_csv(csv)
+    if "seconds" in df and len(df) and set(df["seconds"].astype(float)) != {float(seconds)}:
+        error(f"--add-seeds: {csv} was run for {sorted(set(df['seconds']))} s, not {seconds:g} s")
+    names = presets or available_presets()[0]
+    have = {(s, d): set(g["seed"].astype(int)) for (s, d), g in df.groupby(["suite", "dynamics"], sort=False)}
+    firsts = set()
+    for key in ((s, d) for s in suites for d in names):
+        got = have.get(key, set())
+        if got != set(range(len(got))):
+            error(f"--add-seeds: {csv} has seeds {sorted(got)} for {key[0]} / {key[1]}; expected 0 .. k-1")
+        firsts.add(len(got))
+    if len(firsts) != 1:
+        error(f"--add-seeds: {csv} has different seed counts per suite and preset ({sorted(firsts)}); rerun in full")
+    first = firsts.pop()
+    if first >= seeds:
+        error(f"--add-seeds: {csv} already has {first} seed(s); give --seeds above that")
+    kept = {(s, d): g.reset_index(drop=True) for (s, d), g in df.groupby(["suite", "dynamics"], sort=False)
+            if s in suites and d in names}
+    return kept, first
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -319,6 +350,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--suites", nargs="+", choices=SUITE_ORDER, default=list(SUITE_ORDER))
     ap.add_argument("--dynamics", nargs="+", default=None, metavar="NAME", help="presets to run (default: all)")
     ap.add_argument("--from-csv", action="store_true", help="rebuild CARD.md from the folder's benchmark.csv")
+    ap.add_argument("--add-seeds", action="store_true",
+                    help="keep the folder's benchmark.csv rows and run only the seeds they lack (up to --seeds)")
     ap.add_argument("--compare", default=None, metavar="FOLDER",
                     help="show another controller's benchmark_summary.csv beside this one (e.g. policy/paper)")
     args = ap.parse_args(argv)
@@ -330,7 +363,9 @@ def main(argv: list[str] | None = None) -> int:
         controller = resolve_controller(args.controller)
     elif not (folder / "policy.pt").exists():
         ap.error(f"{folder}: no policy.pt (give --controller NAME for a reference controller)")
-    cmd = "python -m saytap_eval.sim.benchmark.card " + " ".join(argv if argv is not None else __import__("sys").argv[1:])
+    # --add-seeds gives the same rows as running every seed (a seed's cases do not depend on the others)
+    cmd = "python -m saytap_eval.sim.benchmark.card " + " ".join(
+        a for a in (argv if argv is not None else __import__("sys").argv[1:]) if a != "--add-seeds")
     if args.from_csv:
         csv = folder / "benchmark.csv"
         df = pd.read_csv(csv) if csv.exists() else pd.DataFrame()
@@ -344,8 +379,11 @@ def main(argv: list[str] | None = None) -> int:
         unknown = [d for d in args.dynamics or [] if d not in preset_names()]
         if unknown:
             ap.error(f"unknown dynamics preset {', '.join(unknown)}; choose from {', '.join(preset_names())}")
+        kept, first = (kept_rows(folder, args.seeds, args.seconds, args.suites, args.dynamics, ap.error)
+                       if args.add_seeds else ({}, 0))
         frames, skipped = run_all(folder, args.seeds, args.seconds, args.suites, args.dynamics,
-                                  controller=controller if reference else None)
+                                  controller=controller if reference else None, first_seed=first)
+        frames = {k: pd.concat([kept[k], df], ignore_index=True) if k in kept else df for k, df in frames.items()}
     print(write_card(folder, frames, seconds=args.seconds, skipped=skipped, command=cmd,
                      compare=Path(args.compare) if args.compare else None, reference=reference))
     return 0

@@ -36,16 +36,18 @@ def run_benchmark(policy: Policy, suite: str = "paper", seeds: int = 3, seconds:
 
 
 def run_suites(policy: Policy, suites=("paper", "wide"), seeds: int = 3, seconds: float = 10.0,
-               dynamics=None) -> dict[str, pd.DataFrame]:
+               dynamics=None, first_seed: int = 0) -> dict[str, pd.DataFrame]:
     """``run_benchmark`` for several suites, all of a seed's templates in one batched rollout.
 
     A template's numbers do not depend on its batch (the initial-state noise and pushes are seeded per
     template), so batching the suites together only saves the per-step overhead of small batches.
+    Seeds ``first_seed`` .. ``seeds``-1 are run (a seed's cases do not depend on the others), so a
+    card can add seeds to the rows it has.
     """
     dyn_name = dyn.resolve(dynamics).name
     per_suite = {s: cases(s, seeds) for s in suites}
     rows: dict[str, list] = {s: [] for s in suites}
-    for seed in range(seeds):  # one batch per seed: the simulator seed sets the initial-state noise
+    for seed in range(first_seed, seeds):  # one batch per seed: the simulator seed sets the initial-state noise
         sub = [(s, c) for s in suites for c in per_suite[s] if c.seed == seed]
         results = simulate([c.template for _, c in sub], policy, seconds=seconds, seed=seed, dynamics=dynamics)
         for (s, c), r in zip(sub, results):

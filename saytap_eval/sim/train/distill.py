@@ -239,6 +239,14 @@ def _lock(out: Path) -> None:
     lock.write_text(f"{os.getpid()}\n")
 
 
+def extends(stored: dict, now: dict) -> bool:
+    """Whether a run stored with ``stored`` settings may continue under ``now``: the same settings,
+    except that ``now``'s betas may add rounds after the stored ones (more DAgger rounds)."""
+    b0, b1 = list(stored.get("betas", [])), list(now.get("betas", []))
+    same = {k: v for k, v in stored.items() if k != "betas"} == {k: v for k, v in now.items() if k != "betas"}
+    return same and b1[:len(b0)] == b0
+
+
 def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, torch_threads: int = 2, say=print,
             max_minutes: float | None = None, eval_seconds: float = 5.0, eval_per_family: int = 4) -> list[dict]:
     """Run (or continue) a distillation in ``out``; returns the progress rows of this call's rounds.
@@ -257,9 +265,10 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
     stored = out / CONFIG_FILE
     ckpt, progress = out / "checkpoint.pt", out / "progress.csv"
     if resume and stored.exists():
-        if json.loads(stored.read_text()) != plain_dict(cfg):
+        if not extends(json.loads(stored.read_text()), plain_dict(cfg)):
             raise UsageError(f"cannot resume {out}: its {CONFIG_FILE} differs from this run's settings; "
-                             "give the same options, or distil into another --out")
+                             "give the same options (--betas may add rounds after the stored ones), "
+                             "or distil into another --out")
     elif stored.exists() or ckpt.exists():
         raise UsageError(f"{out} holds a distillation already: --resume it, or choose another --out")
     _lock(out)

@@ -151,3 +151,44 @@ def test_card_lists_config_changes_per_family_curve_and_comparison(tmp_path):
     assert '`distribution`: `"wide"` (paper configuration: `"paper"`)' in text
     assert "`entropy_coef`: `0.003` (paper configuration: `0.01`)" in text and "iteration 1400" in text
     assert "| wide | nominal | 50% / 0% |" in text and "1/2 / 2/2" in text
+
+
+def test_add_seeds_keeps_the_rows_it_has_and_refuses_holes_or_other_horizons(tmp_path):
+    from saytap_eval.sim.benchmark.card import kept_rows
+
+    def fail(msg):
+        raise SystemExit(msg)
+
+    rows = [{"seed": 0}, {"seed": 1}, {"seed": 0, "suite": "paper"}, {"seed": 1, "suite": "paper"}]
+    _frame(rows).to_csv(tmp_path / "benchmark.csv", index=False)
+    kept, first = kept_rows(tmp_path, 3, 10.0, ("paper", "wide"), ["nominal"], fail)
+    assert first == 2 and {k: len(v) for k, v in kept.items()} == {("wide", "nominal"): 2, ("paper", "nominal"): 2}
+    with pytest.raises(SystemExit, match="already has 2 seed"):
+        kept_rows(tmp_path, 2, 10.0, ("paper", "wide"), ["nominal"], fail)
+    with pytest.raises(SystemExit, match="not 5 s"):
+        kept_rows(tmp_path, 3, 5.0, ("paper", "wide"), ["nominal"], fail)
+    with pytest.raises(SystemExit, match=r"different seed counts per suite and preset \(\[0, 2\]\)"):
+        kept_rows(tmp_path, 3, 10.0, ("wide",), ["nominal", "damped"], fail)
+    _frame([{"seed": 0}, {"seed": 2}]).to_csv(tmp_path / "benchmark.csv", index=False)
+    with pytest.raises(SystemExit, match=r"seeds \[0, 2\]"):
+        kept_rows(tmp_path, 3, 10.0, ("wide",), ["nominal"], fail)
+    with pytest.raises(SystemExit, match="does not exist"):
+        kept_rows(tmp_path / "none", 3, 10.0, ("wide",), ["nominal"], fail)
+
+
+def test_card_add_seeds_runs_only_the_missing_seed(tmp_path, monkeypatch):
+    pytest.importorskip("mujoco")
+    torch = pytest.importorskip("torch")
+    from saytap_eval.sim.benchmark import card
+    from saytap_eval.sim.controllers.policy import HIDDEN, build_mlp
+
+    torch.save({"mlp": build_mlp().state_dict(), "hidden": list(HIDDEN), "meta": {}}, tmp_path / "policy.pt")
+    args = [str(tmp_path), "--suites", "paper", "--dynamics", "nominal", "--seconds", "0.2"]
+    assert card.main(args + ["--seeds", "1"]) == 0
+    seen = []
+    real = card.run_suites
+    monkeypatch.setattr(card, "run_suites", lambda *a, **k: seen.append(k["first_seed"]) or real(*a, **k))
+    assert card.main(args + ["--seeds", "2", "--add-seeds"]) == 0
+    df = pd.read_csv(tmp_path / "benchmark.csv")
+    assert seen == [1] and sorted(df["seed"].unique()) == [0, 1] and len(df) == 40
+    assert "Suite `paper`, dynamics `nominal`, 2 seed(s), 40 runs" in (tmp_path / "CARD.md").read_text()

@@ -51,12 +51,23 @@ def test_resume_continues_after_the_last_round(tmp_path):
     assert [r["round"] for r in rows] == [1]
 
 
+def test_resume_with_more_betas_adds_rounds(tmp_path):
+    D.distill(tmp_path, tiny(betas=(1.0,)), **TINY)
+    rows = D.distill(tmp_path, tiny(betas=(1.0, 0.0, 0.0)), resume=True, **TINY)
+    assert [r["round"] for r in rows] == [1, 2]
+    assert json.loads((tmp_path / D.CONFIG_FILE).read_text())["betas"] == [1.0, 0.0, 0.0]
+    assert D.extends({"betas": [1.0], "epochs": 8}, {"betas": [1.0, 0.0], "epochs": 8})
+    assert not D.extends({"betas": [1.0, 0.5], "epochs": 8}, {"betas": [1.0], "epochs": 8})
+
+
 def test_a_folder_in_use_or_with_other_settings_is_refused(tmp_path):
     D.distill(tmp_path, tiny(betas=(1.0,)), **TINY)
     with pytest.raises(UsageError, match="holds a distillation"):
         D.distill(tmp_path, tiny(betas=(1.0,)), **TINY)
     with pytest.raises(UsageError, match="differs"):
-        D.distill(tmp_path, tiny(betas=(1.0, 0.0)), resume=True, **TINY)
+        D.distill(tmp_path, tiny(betas=(1.0,), epochs=2), resume=True, **TINY)
+    with pytest.raises(UsageError, match="differs"):  # a stored round's beta cannot change
+        D.distill(tmp_path, tiny(betas=(0.5, 0.0)), resume=True, **TINY)
     (tmp_path / ".lock").write_text("1\n")  # pid 1 is alive and is not us
     with pytest.raises(UsageError, match="in use"):
         D.distill(tmp_path, tiny(betas=(1.0,)), resume=True, **TINY)
