@@ -1,4 +1,5 @@
-"""``saytap-eval distill``: arguments in, :func:`saytap_eval.sim.train.distill.distill` out (issue 20)."""
+"""``saytap-eval distill`` and ``finetune``: arguments in, :func:`saytap_eval.sim.train.distill.distill`
+and :func:`saytap_eval.sim.train.finetune.finetune` out (issue 20)."""
 
 from __future__ import annotations
 
@@ -32,6 +33,24 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
     p.set_defaults(fn=cmd_distill)
 
+    from saytap_eval.sim.train.finetune import default_config as ft_default
+
+    f = ft_default()
+    q = sub.add_parser("finetune", help="PPO fine-tune of a distilled student that keeps a cloning term")
+    q.add_argument("--student", required=True, help="a distill run folder (policy.pt and its data/round_*.npz)")
+    q.add_argument("--out", default="runs/finetune", help="the run folder (a train run folder)")
+    q.add_argument("--resume", action="store_true", help="continue OUT from its checkpoint")
+    q.add_argument("--iterations", type=int, default=f.iterations)
+    q.add_argument("--envs", type=int, default=f.num_envs)
+    q.add_argument("--cloning-coef", type=float, default=f.cloning_coef, help="weight of the cloning MSE (0: plain PPO)")
+    q.add_argument("--critic-warmup", type=int, default=f.critic_warmup, help="iterations in which only the critic learns")
+    q.add_argument("--init-std", type=float, default=f.init_std, help="initial action noise")
+    q.add_argument("--learning-rate", type=float, default=f.learning_rate)
+    q.add_argument("--seed", type=int, default=f.seed)
+    q.add_argument("--torch-threads", type=int, default=2)
+    q.add_argument("--max-minutes", type=float, default=None, help="stop at the first checkpoint past this wall time")
+    q.set_defaults(fn=cmd_finetune)
+
 
 def parse_betas(text: str) -> tuple[float, ...]:
     try:
@@ -62,4 +81,28 @@ def cmd_distill(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,
             say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes)
+    return EXIT_OK
+
+
+def cmd_finetune(args: argparse.Namespace) -> int:
+    require("rsl_rl", "train", "saytap-eval finetune")
+    from saytap_eval.sim.train.finetune import default_config as ft_default
+    from saytap_eval.sim.train.finetune import finetune
+
+    number(args.iterations, "--iterations", 1, 10**7, integer=True)
+    number(args.envs, "--envs", 1, 65536, integer=True)
+    number(args.cloning_coef, "--cloning-coef", 0, 10**6)
+    number(args.critic_warmup, "--critic-warmup", 0, 10**7, integer=True)
+    number(args.init_std, "--init-std", 0, 10, lo_open=True)
+    number(args.learning_rate, "--learning-rate", 0, 1, lo_open=True)
+    number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
+    if args.max_minutes is not None:
+        number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
+    if not (Path(args.student) / "policy.pt").is_file():
+        raise UsageError(f"--student: no policy.pt in {args.student}")
+    cfg = replace(ft_default(), iterations=args.iterations, num_envs=args.envs, cloning_coef=args.cloning_coef,
+                  critic_warmup=args.critic_warmup, init_std=args.init_std, learning_rate=args.learning_rate,
+                  seed=args.seed)
+    finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
+             say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes)
     return EXIT_OK

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 from saytap_eval.language.constants import WINDOW
 from saytap_eval.sim.a1 import DEFAULT_POSE  # noqa: F401  (re-exported: the pose is an A1 fact, see a1.py)
@@ -136,6 +136,30 @@ class PPOConfig:
     desired_kl: float = 0.01
     num_steps_per_env: int = 24
     bf16: bool = False
+    init_std: float = 1.0
+    """The action noise's initial standard deviation (a fine-tune from a good actor starts lower)."""
+
+
+def _tuples(v):
+    return tuple(_tuples(x) for x in v) if isinstance(v, list) else v
+
+
+def sim_config_from(d: dict) -> SimConfig:
+    """The ``SimConfig`` a run's ``meta["config"]`` (``asdict`` of one, through JSON) describes.
+
+    A field the dict lacks is older than its option and takes the default (as ``config_difference``
+    reads old runs); a field this version does not know is an error, not silently dropped.
+    """
+    known = {f.name for f in fields(SimConfig)}
+    unknown = sorted(set(d) - known)
+    if unknown:
+        raise ValueError(f"unknown SimConfig field(s) {', '.join(unknown)}")
+    kw = {k: _tuples(v) for k, v in d.items() if k not in ("randomization", "rewards")}
+    if "randomization" in d:
+        kw["randomization"] = Randomization(**{k: _tuples(v) for k, v in d["randomization"].items()})
+    if "rewards" in d:
+        kw["rewards"] = RewardScales(**d["rewards"])
+    return SimConfig(**kw)
 
 
 def wide_config() -> SimConfig:

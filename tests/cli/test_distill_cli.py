@@ -16,3 +16,16 @@ def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 2
     assert says in capsys.readouterr().err
     assert not (tmp_path / "d").exists()
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["--iterations", "0"], "--iterations"),
+    (["--init-std", "0"], "--init-std"),
+    (["--cloning-coef", "-1"], "--cloning-coef"),
+    ([], "--student: no policy.pt"),
+])
+def test_finetune_bad_arguments_exit_2(argv, says, tmp_path, capsys):
+    pytest.importorskip("rsl_rl")
+    assert main(["finetune", "--student", str(tmp_path / "none"), "--out", str(tmp_path / "f"), *argv]) == 2
+    assert says in capsys.readouterr().err
+    assert not (tmp_path / "f").exists()

@@ -31,7 +31,7 @@ from saytap_eval.sim.controllers.policy import HIDDEN
 from saytap_eval.sim.env import A1Env
 from saytap_eval.sim.train.warm_start import load_checkpoint, load_into, load_start
 
-RUNNER_ONLY = ("num_steps_per_env", "bf16")
+RUNNER_ONLY = ("num_steps_per_env", "bf16", "init_std")
 PPO_MACHINE_FIELDS = ("bf16",)  # the update's arithmetic, not its settings
 
 
@@ -69,7 +69,7 @@ def runner_config(ppo: PPOConfig | None = None) -> dict:
     """The flat rsl_rl 5.x runner config; actor and critic are MLPModels (the actor with the double pass)."""
     ppo = ppo or PPOConfig()
     algorithm = {"class_name": "PPO", **{k: v for k, v in asdict(ppo).items() if k not in RUNNER_ONLY}}
-    dist = {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"}
+    dist = {"class_name": "GaussianDistribution", "init_std": ppo.init_std, "std_type": "scalar"}
     return {
         "num_steps_per_env": ppo.num_steps_per_env, "save_interval": 10**9, "check_for_nan": True,
         "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
@@ -163,11 +163,14 @@ def _bf16_update(alg) -> None:
 
 def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch_threads: int = 1,
           checkpoint_every: int = 25, sim: SimConfig | None = None, say=print, max_minutes: float | None = None,
-          ppo: PPOConfig | None = None, init_from: Path | None = None) -> dict:
+          ppo: PPOConfig | None = None, init_from: Path | None = None, prepare=None) -> dict:
     """Train (or continue) a controller in ``out``; returns the final metrics row.
 
     Stops after ``iterations`` in total, or at the first checkpoint past ``max_minutes`` of wall time.
     ``init_from`` (a checkpoint.pt) gives a fresh run its starting weights and optimizer state.
+    ``prepare(runner, done_iterations, resumed)``, if given, runs once the runner holds its start
+    (a fine-tune loads an actor or attaches a loss term there); a dict it returns on a fresh run is
+    recorded as the run's start (``meta.json``'s ``init_from``).
     """
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
@@ -208,6 +211,10 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
             say(f"starting from {init_from} (iteration {start_meta['iterations']} of that run"
                 + (f"; its observation, {src_obs.describe()}, adapted to {sim.obs.describe()})" if src_obs != sim.obs
                    else ")"))
+    if prepare is not None:
+        got = prepare(runner, done_iters, bool(resume and ckpt.exists()))
+        if got and not (resume and ckpt.exists()):
+            start_meta = got
     start = time.time()
     row: dict = {}
     fields = ["iteration", "env_steps", "wall_s", "step_reward", "contact_agreement", "lin_vel_reward", "falls",

@@ -55,6 +55,42 @@ def test_qp_respects_pyramid_bounds_and_swing_legs():
     assert 0.7 * p.mass * srb.GRAVITY < total < 1.6 * p.mass * srb.GRAVITY
 
 
+def test_condensed_cost_equals_the_cost_of_the_simulated_horizon():
+    """U^T H U + 2 g^T U + const is the horizon's cost from stepping x_{j+1} = A_d x_j + B_j u_j one
+    step at a time (the condensing, checked against the recursion it replaces), for random forces."""
+    rng = np.random.default_rng(3)
+    p = srb.SRBParams(mu=0.6)
+    N, dt = 8, p.dt
+    x0 = rng.normal(size=13)
+    x0[12] = -srb.GRAVITY
+    ref = rng.normal(size=(N, 13))
+    arms = rng.normal(size=(N, 4, 3)) * 0.2
+    contacts = rng.random((N, 4)) < 0.6
+    R = srb.rot_z(0.4) @ np.array([[1, 0, 0], [0, np.cos(0.2), -np.sin(0.2)], [0, np.sin(0.2), np.cos(0.2)]])
+    qp = srb.build_qp(x0, ref, R, arms, contacts, p)
+    iw_inv = np.linalg.inv(R @ p.inertia @ R.T)
+    A, _ = srb.continuous(x0[2], iw_inv, np.zeros((0, 3)), p.mass)
+    Ad, Bmap = np.eye(13) + A * dt + A @ A * dt * dt / 2, np.eye(13) * dt + A * dt * dt / 2
+    n_st = contacts.sum(1)
+
+    def cost(U):
+        x, c, t = x0.copy(), 0.0, 0
+        for j in range(N):
+            legs = np.flatnonzero(contacts[j])
+            u = U[3 * t:3 * (t + len(legs))]
+            t += len(legs)
+            _, Bc = srb.continuous(x0[2], iw_inv, arms[j, legs], p.mass)
+            x = Ad @ x + Bmap @ Bc @ u
+            u_g = np.tile([0.0, 0.0, p.mass * srb.GRAVITY / max(1, n_st[j])], len(legs))
+            c += (p.q * (x - ref[j]) ** 2).sum() + p.alpha * ((u - u_g) ** 2).sum()
+        return c
+
+    n = len(qp["g"])
+    for _ in range(3):
+        U = rng.normal(size=n) * 30
+        assert np.isclose(cost(U) - cost(np.zeros(n)), U @ qp["H"] @ U + 2 * qp["g"] @ U, rtol=1e-9)
+
+
 def test_rollout_format_matches_policy_rollout():
     t = build("TROT", 26, 0.5, 0.5)
     raw = rollout([t], seconds=0.4, seed=0)

@@ -111,20 +111,22 @@ def build_qp(x0: np.ndarray, x_ref: np.ndarray, R: np.ndarray, arms: np.ndarray,
     powers[0] = np.eye(NX)
     for m in range(1, N + 1):
         powers[m] = Ad @ powers[m - 1]
-    index = np.array([(j, i) for j in range(N) for i in range(4) if contacts[j, i]], dtype=int).reshape(-1, 2)
-    n = 3 * len(index)
-    Bqp = np.zeros((N, NX, n))
-    col = 0
-    for j in range(N):
-        legs = np.flatnonzero(contacts[j])
-        if len(legs) == 0:
-            continue
-        _, Bc = continuous(x0[2], iw_inv, arms[j, legs], p.mass)
-        Bj = Bmap @ Bc  # (13, 3 k)
-        w = Bj.shape[1]
-        Bqp[j:, :, col:col + w] = powers[:N - j] @ Bj  # X_{j+1..N} depend on u_j
-        col += w
-    Bqp = Bqp.reshape(N * NX, n)
+    index = np.argwhere(contacts[:N]).astype(int).reshape(-1, 2)  # (step, leg), step-major: u's order
+    k = len(index)
+    n = 3 * k
+    # every stance foot's B_c columns at once (``continuous`` per step, vectorized: this is the
+    # build's hot path), then X_m depends on u_j through A_d^(m-j) B_j for m >= j
+    r = arms[index[:, 0], index[:, 1]] if k else np.zeros((0, 3))
+    sk = np.zeros((k, 3, 3))
+    sk[:, 0, 1], sk[:, 0, 2], sk[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
+    sk[:, 1, 0], sk[:, 2, 0], sk[:, 2, 1] = r[:, 2], -r[:, 1], r[:, 0]
+    Bc = np.zeros((NX, k, 3))
+    Bc[6:9] = np.einsum("ab,kbc->akc", iw_inv, sk)
+    Bc[9:12] = (np.eye(3) / p.mass)[:, None, :]
+    PB = powers[:N] @ (Bmap @ Bc.reshape(NX, n))  # (N, 13, n): lag L -> A_d^L B
+    lag = np.arange(N)[:, None] - np.repeat(index[:, 0], 3)[None, :]  # (N, n): row step minus u's step
+    Bqp = PB[np.maximum(lag, 0), :, np.arange(n)[None, :]] * (lag >= 0)[..., None]  # (N, n, 13)
+    Bqp = Bqp.transpose(0, 2, 1).reshape(N * NX, n)
     free = (powers[1:] @ x0).reshape(-1)
     qw = np.tile(p.q, N)
     BtQ = Bqp.T * qw

@@ -1,0 +1,164 @@
+"""A short PPO fine-tune of a distilled student that keeps a cloning term (issue 20, "DAgger + PPO").
+
+The student (a ``distill`` run's ``policy.pt``) starts as PPO's actor, with a small action noise;
+the critic starts fresh and learns alone for ``critic_warmup`` iterations (the actor's gradients
+are dropped), so that the first policy updates do not follow a random value function. After that
+every PPO optimizer step also follows ``cloning_coef`` x the MSE between the actor's double pass
+and the teacher's labels on a batch of the distillation's own data (its ``data/round_*.npz``): the
+rewards can correct the student where the teacher's model is wrong, while the labels keep it near
+the teacher elsewhere (as DAgger + RL fine-tunes do; the cloning gradient is added after PPO's
+gradient clipping, so its weight is not clipped away).
+
+Environment and rewards are the student's own (its ``meta["config"]``, the ``wide`` distribution
+with dynamics randomization); PPO is ``config.PPOConfig`` with the fine-tune's learning rate,
+entropy and initial noise. The run folder is a ``train`` run folder (``checkpoint.pt``,
+``progress.csv``, ``policy.pt``, ``meta.json``), resumable the same way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from saytap_eval.errors import UsageError
+from saytap_eval.sim.config import PPOConfig, sim_config_from
+
+
+@dataclass(frozen=True)
+class FinetuneConfig:
+    """A fine-tune.
+
+    Attributes:
+        iterations: PPO iterations in all (each ``num_envs`` x 24 steps).
+        num_envs: robots.
+        init_std: the action noise's initial standard deviation (PPO's default 1.0 would swamp
+            the student's actions, whose typical size is 1-3).
+        learning_rate: PPO's starting learning rate (adapted by KL as in training).
+        entropy_coef: PPO's entropy bonus.
+        critic_warmup: iterations in which only the critic learns.
+        cloning_coef: weight of the cloning MSE beside PPO's loss.
+        cloning_batch: labelled states per cloning term.
+        max_label: labels clipped to +-this, as the distillation clipped them.
+        seed: environment and batch sampling.
+    """
+
+    iterations: int = 400
+    num_envs: int = 512
+    init_std: float = 0.3
+    learning_rate: float = 3e-4
+    entropy_coef: float = 0.0
+    critic_warmup: int = 20
+    cloning_coef: float = 1.0
+    cloning_batch: int = 2048
+    max_label: float = 12.0
+    seed: int = 0
+
+    def __post_init__(self):
+        if self.iterations < 1 or self.num_envs < 1 or self.cloning_batch < 1:
+            raise ValueError("iterations, num_envs and cloning_batch must be positive")
+        if self.init_std <= 0 or self.learning_rate <= 0 or self.cloning_coef < 0 or self.critic_warmup < 0:
+            raise ValueError("init_std and learning_rate must be positive; cloning_coef and critic_warmup not negative")
+
+    def ppo(self) -> PPOConfig:
+        return replace(PPOConfig(), learning_rate=self.learning_rate, entropy_coef=self.entropy_coef,
+                       init_std=self.init_std)
+
+
+def default_config() -> FinetuneConfig:
+    return FinetuneConfig()
+
+
+def load_labels(distill_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    """The aggregated (observation, label) pairs of a distillation folder's ``data/round_*.npz``."""
+    files = sorted(Path(distill_dir).glob("data/round_*.npz"), key=lambda p: int(p.stem.split("_")[1]))
+    if not files:
+        raise UsageError(f"{distill_dir}: no data/round_*.npz (the distillation's labels) to keep a cloning term on")
+    parts = [np.load(f, allow_pickle=False) for f in files]
+    return np.concatenate([d["obs"] for d in parts]), np.concatenate([d["act"] for d in parts])
+
+
+class CloningTerm:
+    """Adds the cloning gradient to every PPO optimizer step; drops the actor's gradient in warm-up.
+
+    Wraps ``alg.update`` (to count iterations) and ``alg.optimizer.step`` (rsl_rl clips PPO's
+    gradient, then steps: the cloning gradient joins between the two).
+    """
+
+    def __init__(self, obs: np.ndarray, act: np.ndarray, cfg: FinetuneConfig, done_iterations: int = 0):
+        import torch
+
+        self.x = torch.as_tensor(obs)
+        self.y = torch.as_tensor(np.clip(act, -cfg.max_label, cfg.max_label))
+        self.cfg, self.iteration = cfg, done_iterations
+        self.rng = np.random.default_rng([cfg.seed, done_iterations])
+        self.last_loss = float("nan")
+
+    def attach(self, alg) -> None:
+        import torch
+
+        from saytap_eval.sim.controllers.policy import double_pass
+
+        actor_params = [p for p in alg.actor.parameters()]
+        mlp_params = list(alg.actor.mlp.parameters())
+        update, step = alg.update, alg.optimizer.step
+
+        def counted_update(*a, **k):
+            out = update(*a, **k)
+            self.iteration += 1
+            return out
+
+        def step_with_cloning(*a, **k):
+            if self.iteration < self.cfg.critic_warmup:
+                for p in actor_params:
+                    p.grad = None  # Adam skips a parameter without a gradient
+            elif self.cfg.cloning_coef > 0:
+                idx = torch.as_tensor(self.rng.integers(0, len(self.x), self.cfg.cloning_batch))
+                loss = torch.nn.functional.mse_loss(double_pass(alg.actor.mlp, self.x[idx]), self.y[idx])
+                grads = torch.autograd.grad(self.cfg.cloning_coef * loss, mlp_params)
+                for p, g in zip(mlp_params, grads):
+                    p.grad = g if p.grad is None else p.grad + g
+                self.last_loss = float(loss.detach())
+            return step(*a, **k)
+
+        alg.update, alg.optimizer.step = counted_update, step_with_cloning
+
+
+def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume: bool = False,
+             torch_threads: int = 2, say=print, max_minutes: float | None = None,
+             labels: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
+    """Fine-tune the student folder's ``policy.pt`` (a distillation run) with PPO + cloning into ``out``.
+
+    ``labels`` (observations, actions) replace the student folder's own data (tests pass a few).
+    Returns PPO's last progress row.
+    """
+    import torch
+
+    from saytap_eval.sim.controllers.policy import HIDDEN, safe_torch_load
+    from saytap_eval.sim.train.ppo import train
+
+    cfg = cfg or default_config()
+    student = Path(student)
+    saved = safe_torch_load(student / "policy.pt", "a distilled student")
+    meta = saved.get("meta") or {}
+    if not str(meta.get("trainer", "")).startswith("distill"):
+        raise UsageError(f"{student}/policy.pt is not a distilled student (its meta names no distill trainer)")
+    if list(saved.get("hidden") or []) != list(HIDDEN):
+        raise UsageError(f"{student}/policy.pt has layers {saved.get('hidden')}; PPO's actor has {list(HIDDEN)}")
+    sim = sim_config_from(meta["config"])
+    sim = replace(sim, num_envs=cfg.num_envs, seed=cfg.seed, nthread=min(2, torch_threads))
+    obs, act = labels if labels is not None else load_labels(student)
+    if obs.shape[1] != sim.obs.dim:
+        raise UsageError(f"{student}: its labels have {obs.shape[1]} inputs, the student {sim.obs.dim}")
+
+    def prepare(runner, done: int, resumed: bool):
+        if not resumed:
+            runner.alg.actor.mlp.load_state_dict({k: torch.as_tensor(v) for k, v in saved["mlp"].items()})
+        CloningTerm(obs, act, cfg, done).attach(runner.alg)
+        return {"student": str(student), "labels": int(len(obs)), "finetune": asdict(cfg)}
+
+    say(f"fine-tuning {student} with PPO + cloning on {len(obs):,} labels: {cfg.iterations} iterations x "
+        f"{cfg.num_envs} robots, critic warm-up {cfg.critic_warmup}")
+    return train(Path(out), cfg.num_envs, cfg.iterations, resume=resume, torch_threads=torch_threads, sim=sim,
+                 say=say, max_minutes=max_minutes, ppo=cfg.ppo(), prepare=prepare, checkpoint_every=10)

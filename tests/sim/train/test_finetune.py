@@ -1,0 +1,93 @@
+"""PPO fine-tune with a cloning term (issue 20): the student starts as the actor, warm-up leaves it
+alone, the cloning gradient joins PPO's, and the run folder is a train run folder. Tiny runs: the
+machinery, not the result (bench/RESULTS.md measures that)."""
+
+import json
+from dataclasses import asdict, replace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+pytest.importorskip("mujoco")
+pytest.importorskip("rsl_rl")
+
+from saytap_eval.errors import UsageError  # noqa: E402
+from saytap_eval.sim.config import sim_config_from  # noqa: E402
+from saytap_eval.sim.controllers.policy import HIDDEN, MLPPolicy  # noqa: E402
+from saytap_eval.sim.train import finetune as F  # noqa: E402
+
+
+def _student(folder, trainer="distill (behaviour cloning + DAgger from the mpc reference)"):
+    """A student file as distill writes one (random weights, the student's observation)."""
+    import torch
+
+    from saytap_eval.sim.controllers.policy import build_mlp
+    from saytap_eval.sim.train.distill import default_config
+
+    sim = default_config().sim
+    folder.mkdir(parents=True, exist_ok=True)
+    mlp = build_mlp(in_dim=sim.obs.dim)
+    torch.save({"mlp": mlp.state_dict(), "hidden": list(HIDDEN), "meta": {"trainer": trainer, "config": asdict(sim)}},
+               folder / "policy.pt")
+    rng = np.random.default_rng(0)
+    labels = rng.normal(size=(64, sim.obs.dim)).astype(np.float32), rng.normal(size=(64, 12)).astype(np.float32)
+    return mlp, labels
+
+
+TINY = F.FinetuneConfig(iterations=2, num_envs=4, critic_warmup=1, cloning_batch=16)
+
+
+def test_the_student_starts_as_the_actor_and_warm_up_leaves_it_alone(tmp_path):
+    import torch
+
+    mlp, labels = _student(tmp_path / "s")
+    F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1), torch_threads=1, say=lambda m: None,
+               labels=labels)
+    after = torch.load(tmp_path / "w" / "policy.pt", weights_only=True)["mlp"]
+    for k, v in mlp.state_dict().items():
+        assert torch.equal(after[k], v), k  # one iteration of warm-up: only the critic moved
+    meta = json.loads((tmp_path / "w" / "meta.json").read_text())
+    assert meta["init_from"]["student"] == str(tmp_path / "s") and meta["init_from"]["labels"] == 64
+    assert meta["ppo"]["init_std"] == 0.3 and meta["config"]["look_ahead"] == 16
+
+
+def test_after_warm_up_the_actor_moves_and_the_cloning_term_is_measured(tmp_path, monkeypatch):
+    import torch
+
+    mlp, labels = _student(tmp_path / "s")
+    seen = []
+    real = F.CloningTerm.attach
+
+    def spy(self, alg):
+        seen.append(self)
+        real(self, alg)
+
+    monkeypatch.setattr(F.CloningTerm, "attach", spy)
+    F.finetune(tmp_path / "w", tmp_path / "s", TINY, torch_threads=1, say=lambda m: None, labels=labels)
+    after = MLPPolicy(tmp_path / "w" / "policy.pt")
+    assert after.obs.look_ahead == 16 and after.act(labels[0][:2]).shape == (2, 12)
+    moved = torch.load(tmp_path / "w" / "policy.pt", weights_only=True)["mlp"]
+    assert any(not torch.equal(moved[k], v) for k, v in mlp.state_dict().items())
+    assert seen[0].iteration == 2 and np.isfinite(seen[0].last_loss)
+
+
+def test_a_student_that_is_not_distilled_or_has_no_labels_is_refused(tmp_path):
+    _student(tmp_path / "ppo", trainer="")
+    with pytest.raises(UsageError, match="not a distilled student"):
+        F.finetune(tmp_path / "w", tmp_path / "ppo", TINY, say=lambda m: None)
+    _student(tmp_path / "s")
+    with pytest.raises(UsageError, match="no data/round"):
+        F.finetune(tmp_path / "w", tmp_path / "s", TINY, say=lambda m: None)
+    with pytest.raises(ValueError, match="positive"):
+        F.FinetuneConfig(init_std=0)
+
+
+def test_sim_config_round_trips_through_meta_and_refuses_unknown_fields():
+    from saytap_eval.sim.train.distill import default_config
+
+    sim = default_config().sim
+    assert sim_config_from(json.loads(json.dumps(asdict(sim)))) == sim
+    assert sim_config_from({"look_ahead": 8}).look_ahead == 8
+    with pytest.raises(ValueError, match="unknown SimConfig field"):
+        sim_config_from({"warp": 9})
