@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from saytap_eval.sim.benchmark import distill_card
+from saytap_eval.sim.benchmark import demands, distill_card
 from saytap_eval.sim.benchmark.goals import ISSUE9, ISSUE19, ISSUE20, all_goals, teacher_shares
 from saytap_eval.sim.benchmark.goals import markdown as goals_markdown
 from saytap_eval.sim.benchmark.run import (
@@ -255,6 +255,8 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
                   "Measured on the runs above (`saytap_eval/sim/benchmark/goals.py` says where "
                   "each is measured); the replayed experiment's goal is measured on model answers instead "
                   "(`bench/replay_controllers.py`).", "", goals_markdown(goals), ""]
+    if reference:
+        parts += [demands.shortfalls(frames), ""]
     if compare is not None:
         parts += [_comparison(frames, compare), ""]
     for suite in SUITE_ORDER:

@@ -107,10 +107,10 @@ def rollout(templates, seconds: float = 10.0, seed: int = 0, dynamics=None, para
 
     chunks = [c.tolist() for c in np.array_split(np.arange(len(templates)), processes) if len(c)]
     jobs = [([templates[i] for i in c], seconds, seed, dynamics, params) for c in chunks]
-    # Spawned, not forked: proxsuite's solve runs an OpenMP region, and in a worker forked from a
-    # process that had run torch (whose libgomp proxsuite then binds to) it spun in that region:
-    # `run --interface all`'s 72 templates x 10 s did not end in 7 min forked; 2.5 min spawned, the
-    # whole run included (2026-12-17). A caller's script needs the usual `__main__` guard.
+    # Spawned, not forked: proxsuite's solve runs an OpenMP region, and in workers forked from
+    # `run`'s process (torch's libgomp loaded) it spun in that region: `run --interface all`'s 72
+    # templates x 10 s did not end in 7 min forked; 2.5 min spawned, the whole run included
+    # (2026-12-17; docs/controllers.md). A caller's script needs the usual `__main__` guard.
     with mp.get_context("spawn").Pool(len(jobs), initializer=_worker_signals) as pool:
         parts = pool.map(_worker, jobs)  # an interrupt in the parent leaves the block: terminate() ends the workers
     return _merge(parts)
