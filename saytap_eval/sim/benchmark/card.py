@@ -365,9 +365,10 @@ def main(argv: list[str] | None = None) -> int:
         controller = resolve_controller(args.controller)
     elif not (folder / "policy.pt").exists():
         ap.error(f"{folder}: no policy.pt (give --controller NAME for a reference controller)")
-    # --add-seeds gives the same rows as running every seed (a seed's cases do not depend on the others)
+    # the command that makes these rows: --add-seeds gives the same rows as running every seed (a
+    # seed's cases do not depend on the others), --from-csv rebuilds the text from them
     cmd = "python -m saytap_eval.sim.benchmark.card " + " ".join(
-        a for a in (argv if argv is not None else __import__("sys").argv[1:]) if a != "--add-seeds")
+        a for a in (argv if argv is not None else __import__("sys").argv[1:]) if a not in ("--add-seeds", "--from-csv"))
     if args.from_csv:
         csv = folder / "benchmark.csv"
         df = pd.read_csv(csv) if csv.exists() else pd.DataFrame()

@@ -132,5 +132,6 @@ def shortfalls(frames: dict, paper_agreement: float = 0.9, family_share: float =
                       "flight with the take-off speed and apex it needs, the share of the cycle on one foot or "
                       "none (no support polygon) and on two (a line), and the mean vertical force each down foot "
                       "must give to carry the weight over a cycle. They say what is asked, not that it is "
-                      "impossible: a pattern the reference does not walk is beyond its model (a single rigid "
-                      "body, linearized about the current attitude, 16 steps of preview) at least.", ""] + lines)
+                      "impossible: a pattern the reference does not walk is beyond what it realizes (a single "
+                      "rigid body that knows neither the legs' reach nor their torque limits, 16 steps of "
+                      "preview), not shown to be unwalkable.", ""] + lines)
