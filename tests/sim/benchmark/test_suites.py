@@ -192,3 +192,11 @@ def test_card_add_seeds_runs_only_the_missing_seed(tmp_path, monkeypatch):
     df = pd.read_csv(tmp_path / "benchmark.csv")
     assert seen == [1] and sorted(df["seed"].unique()) == [0, 1] and len(df) == 40
     assert "Suite `paper`, dynamics `nominal`, 2 seed(s), 40 runs" in (tmp_path / "CARD.md").read_text()
+
+
+def test_card_names_the_student_a_fine_tune_started_from(tmp_path):
+    meta = {"iterations": 5, "init_from": {"student": "bench/students/dagger/training", "labels": 1234,
+                                           "finetune": {"cloning_coef": 1.0}}}
+    text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta=meta).read_text()
+    assert "started from the distilled student `bench/students/dagger/training` (1,234 teacher labels)" in text
+    assert '"cloning_coef": 1.0' in text
