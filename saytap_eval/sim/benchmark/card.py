@@ -221,6 +221,8 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         meta = {} if reference else _read_meta(folder)
     obs = ObsOptions.from_config(meta.get("config")).actor  # the weights' input; the critic shows under changes
     distilled = str(meta.get("trainer", "")).startswith("distill")
+    # a student's goals (issue 20) hold for a fine-tune of one too; its text is a PPO run's
+    student = distilled or bool((meta.get("init_from") or {}).get("student"))
     pd.concat(list(frames.values()), ignore_index=True).to_csv(folder / "benchmark.csv", index=False)
     summary = pd.DataFrame([summary_row(df) for df in frames.values() if len(df)])
     summary.to_csv(folder / "benchmark_summary.csv", index=False)
@@ -252,8 +254,8 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         "### Overview", "", _overview(frames), ""]
     if skipped:
         parts += ["Not run: " + "; ".join(f"`{k}` ({v})" for k, v in skipped.items()) + ".", ""]
-    goal_set = ISSUE19 if reference else ISSUE20 if distilled else ISSUE9
-    goals = all_goals(frames, goal_set, teacher=teacher_shares() if distilled else None)
+    goal_set = ISSUE19 if reference else ISSUE20 if student else ISSUE9
+    goals = all_goals(frames, goal_set, teacher=teacher_shares() if student else None)
     if goals:
         parts += [f"### Goals of {goal_set.name}", "",
                   "Measured on the runs above (`saytap_eval/sim/benchmark/goals.py` says where "

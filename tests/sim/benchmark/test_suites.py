@@ -199,4 +199,4 @@ def test_card_names_the_student_a_fine_tune_started_from(tmp_path):
                                            "finetune": {"cloning_coef": 1.0}}}
     text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta=meta).read_text()
     assert "started from the distilled student `bench/students/dagger/training` (1,234 teacher labels)" in text
-    assert '"cloning_coef": 1.0' in text
+    assert '"cloning_coef": 1.0' in text and "### Goals of issue 20" in text
