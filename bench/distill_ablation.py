@@ -61,8 +61,11 @@ def main(argv: list[str] | None = None) -> int:
     rows, labels = {}, {}
     for name, path in named_policies(args.policy, ap.error).items():
         policy = MLPPolicy(path)
+        start = policy.meta.get("init_from") or {}
         if policy.meta.get("labels"):
             labels[name] = f"{policy.meta['labels']:,} ({policy.meta.get('rounds')} rounds)"
+        elif start.get("labels"):  # a fine-tune of a student: its labels, plus PPO's own steps
+            labels[name] = f"{start['labels']:,} + PPO {policy.meta.get('env_steps', 0):,} steps"
         rows[name] = measure(policy, args.seeds, args.seconds)
         print(f"{name}: {rows[name]['seconds']:.0f} s", flush=True)
     print(f"\n{args.seeds} seed(s) x {args.seconds:g} s; paper and wide suites nominal, wide under push.\n")
