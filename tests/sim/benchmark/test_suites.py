@@ -200,3 +200,4 @@ def test_card_names_the_student_a_fine_tune_started_from(tmp_path):
     text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta=meta).read_text()
     assert "started from the distilled student `bench/students/dagger/training` (1,234 teacher labels)" in text
     assert '"cloning_coef": 1.0' in text and "### Goals of issue 20" in text
+    assert "fine-tuned by PPO with a cloning term (issue 20" in text and "PPO-trained" not in text
