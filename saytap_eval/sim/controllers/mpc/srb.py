@@ -24,8 +24,12 @@ GRAVITY = 9.81
 
 
 def skew(r: np.ndarray) -> np.ndarray:
-    """(3,) -> (3, 3) cross-product matrix, skew(a) @ b = a x b."""
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+    """(..., 3) -> (..., 3, 3) cross-product matrices, skew(a) @ b = a x b."""
+    r = np.asarray(r, dtype=float)
+    out = np.zeros(r.shape + (3,))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -r[..., 2], r[..., 1], -r[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = r[..., 2], -r[..., 1], r[..., 0]
+    return out
 
 
 def euler_zyx(R: np.ndarray) -> np.ndarray:
@@ -78,11 +82,11 @@ def continuous(yaw: float, inertia_world_inv: np.ndarray, r: np.ndarray, mass: f
     A[0:3, 6:9] = rot_z(yaw).T
     A[3:6, 9:12] = np.eye(3)
     A[11, 12] = 1.0
-    B = np.zeros((NX, 3 * len(r)))
-    for i, ri in enumerate(r):
-        B[6:9, 3 * i:3 * i + 3] = inertia_world_inv @ skew(ri)
-        B[9:12, 3 * i:3 * i + 3] = np.eye(3) / mass
-    return A, B
+    k = len(r)
+    B = np.zeros((NX, k, 3))  # all feet at once: this is the QP build's hot path
+    B[6:9] = np.einsum("ab,kbc->akc", inertia_world_inv, skew(np.reshape(r, (k, 3))))
+    B[9:12] = (np.eye(3) / mass)[:, None, :]
+    return A, B.reshape(NX, 3 * k)
 
 
 def build_qp(x0: np.ndarray, x_ref: np.ndarray, R: np.ndarray, arms: np.ndarray, contacts: np.ndarray,
@@ -103,7 +107,11 @@ def build_qp(x0: np.ndarray, x_ref: np.ndarray, R: np.ndarray, arms: np.ndarray,
     """
     N = len(x_ref)
     iw_inv = np.linalg.inv(R @ p.inertia @ R.T)
-    A, _ = continuous(x0[2], iw_inv, np.zeros((0, 3)), p.mass)
+    index = np.argwhere(contacts[:N]).astype(int).reshape(-1, 2)  # (step, leg), step-major: u's order
+    k = len(index)
+    n = 3 * k
+    # every stance foot's B_c columns in one call; X_m depends on u_j through A_d^(m-j) B_j, m >= j
+    A, Bc = continuous(x0[2], iw_inv, arms[index[:, 0], index[:, 1]].reshape(k, 3), p.mass)
     dt = p.dt
     Ad = np.eye(NX) + A * dt + A @ A * (dt * dt / 2)
     Bmap = np.eye(NX) * dt + A * (dt * dt / 2)
@@ -111,19 +119,7 @@ def build_qp(x0: np.ndarray, x_ref: np.ndarray, R: np.ndarray, arms: np.ndarray,
     powers[0] = np.eye(NX)
     for m in range(1, N + 1):
         powers[m] = Ad @ powers[m - 1]
-    index = np.argwhere(contacts[:N]).astype(int).reshape(-1, 2)  # (step, leg), step-major: u's order
-    k = len(index)
-    n = 3 * k
-    # every stance foot's B_c columns at once (``continuous`` per step, vectorized: this is the
-    # build's hot path), then X_m depends on u_j through A_d^(m-j) B_j for m >= j
-    r = arms[index[:, 0], index[:, 1]] if k else np.zeros((0, 3))
-    sk = np.zeros((k, 3, 3))
-    sk[:, 0, 1], sk[:, 0, 2], sk[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
-    sk[:, 1, 0], sk[:, 2, 0], sk[:, 2, 1] = r[:, 2], -r[:, 1], r[:, 0]
-    Bc = np.zeros((NX, k, 3))
-    Bc[6:9] = np.einsum("ab,kbc->akc", iw_inv, sk)
-    Bc[9:12] = (np.eye(3) / p.mass)[:, None, :]
-    PB = powers[:N] @ (Bmap @ Bc.reshape(NX, n))  # (N, 13, n): lag L -> A_d^L B
+    PB = powers[:N] @ (Bmap @ Bc)  # (N, 13, n): lag L -> A_d^L B
     lag = np.arange(N)[:, None] - np.repeat(index[:, 0], 3)[None, :]  # (N, n): row step minus u's step
     Bqp = PB[np.maximum(lag, 0), :, np.arange(n)[None, :]] * (lag >= 0)[..., None]  # (N, n, 13)
     Bqp = Bqp.transpose(0, 2, 1).reshape(N * NX, n)
