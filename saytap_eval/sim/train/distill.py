@@ -239,6 +239,15 @@ def _lock(out: Path) -> None:
     lock.write_text(f"{os.getpid()}\n")
 
 
+def read_labels(out: Path, rounds: int | None = None) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Observations and labels of a run's rounds 0 .. rounds-1 (all its ``data/round_<r>.npz``: None),
+    one array per round."""
+    if rounds is None:
+        rounds = len(list(Path(out).glob("data/round_*.npz")))
+    parts = [np.load(Path(out) / "data" / f"round_{j}.npz", allow_pickle=False) for j in range(rounds)]
+    return [d["obs"] for d in parts], [d["act"] for d in parts]
+
+
 def extends(stored: dict, now: dict) -> bool:
     """Whether a run stored with ``stored`` settings may continue under ``now``: the same settings,
     except that ``now``'s betas may add rounds after the stored ones (more DAgger rounds)."""
@@ -287,8 +296,7 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         say(f"resumed {out} after round {first - 1}")
     rng = np.random.default_rng([cfg.seed, 3])
     # the aggregated data set: earlier rounds read once (on resume), later ones kept from collection
-    parts = [np.load(out / "data" / f"round_{j}.npz", allow_pickle=False) for j in range(first)]
-    obs_parts, act_parts = [d["obs"] for d in parts], [d["act"] for d in parts]
+    obs_parts, act_parts = read_labels(out, first)
     start, rows = time.time(), []
     fields = None
     for r in range(first, len(cfg.betas)):

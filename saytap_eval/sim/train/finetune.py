@@ -71,12 +71,13 @@ def default_config() -> FinetuneConfig:
 
 
 def load_labels(distill_dir: Path) -> tuple[np.ndarray, np.ndarray]:
-    """The aggregated (observation, label) pairs of a distillation folder's ``data/round_*.npz``."""
-    files = sorted(Path(distill_dir).glob("data/round_*.npz"), key=lambda p: int(p.stem.split("_")[1]))
-    if not files:
+    """The aggregated (observation, label) pairs of a distillation folder (``distill.read_labels``)."""
+    from saytap_eval.sim.train.distill import read_labels
+
+    obs, act = read_labels(distill_dir)
+    if not obs:
         raise UsageError(f"{distill_dir}: no data/round_*.npz (the distillation's labels) to keep a cloning term on")
-    parts = [np.load(f, allow_pickle=False) for f in files]
-    return np.concatenate([d["obs"] for d in parts]), np.concatenate([d["act"] for d in parts])
+    return np.concatenate(obs), np.concatenate(act)
 
 
 class CloningTerm:
