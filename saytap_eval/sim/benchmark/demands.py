@@ -85,28 +85,24 @@ def shortfalls(frames: dict, paper_agreement: float = 0.9, family_share: float =
     def templates_of(suite, df):
         return {(c.seed, c.name, float(c.template.velocity)): c.template for c in cases(suite, int(df["seed"].max()) + 1)}
 
+    nominal = {s: df for s in ("paper", "wide") if (df := frames.get((s, "nominal"))) is not None and len(df)}
+    by_suite = {s: templates_of(s, df) for s, df in nominal.items()}  # regenerated once per suite
     # the longest flight among the runs of each family that do meet the goals: the measured boundary
     walked: dict[str, float] = {}
-    for suite in ("paper", "wide"):
-        df = frames.get((suite, "nominal"))
-        if df is None or not len(df):
-            continue
-        ts = templates_of(suite, df)
+    for suite, df in nominal.items():
+        ts = by_suite[suite]
         for r in df[df["goals_met"].astype(bool)].itertuples():
             t = ts.get((int(r.seed), r.case, float(r.velocity)))
             if t is not None:
                 walked[r.family] = max(walked.get(r.family, 0.0), demands(t.pattern).flight_s)
     lines = []
-    for suite in ("paper", "wide"):
-        df = frames.get((suite, "nominal"))
-        if df is None or not len(df):
-            continue
+    for suite, df in nominal.items():
         fam = df.groupby("family", sort=False)
         low = fam["contact_agreement"].mean() < paper_agreement if suite == "paper" else fam["goals_met"].mean() < family_share
         bad = [f for f, is_low in low.items() if is_low]
         if not bad:
             continue
-        templates = templates_of(suite, df)
+        templates = by_suite[suite]
         for f in bad:
             rows = df[(df["family"] == f) & ~df["goals_met"].astype(bool)]
             measure = (f"mean agreement {fam['contact_agreement'].mean()[f]:.3f}" if suite == "paper"
