@@ -194,7 +194,8 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
     ckpt, progress = out / "checkpoint.pt", out / "progress.csv"
     done_iters, wall_before = 0, 0.0
     start_meta: dict = {}
-    if resume and ckpt.exists():
+    resumed = bool(resume and ckpt.exists())
+    if resumed:
         infos = load_into(runner, load_checkpoint(ckpt))  # weights_only: not runner.load, which unpickles
         done_iters, wall_before = int(infos.get("iterations", 0)), float(infos.get("wall_s", 0.0))
         start_meta = infos.get("init_from") or {}
@@ -212,8 +213,8 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
                 + (f"; its observation, {src_obs.describe()}, adapted to {sim.obs.describe()})" if src_obs != sim.obs
                    else ")"))
     if prepare is not None:
-        got = prepare(runner, done_iters, bool(resume and ckpt.exists()))
-        if got and not (resume and ckpt.exists()):
+        got = prepare(runner, done_iters, resumed)
+        if got and not resumed:
             start_meta = got
     start = time.time()
     row: dict = {}
