@@ -8,7 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from saytap_eval.errors import EXIT_OK, UsageError, number, require
-from saytap_eval.sim.obs import MAX_LOOK_AHEAD
+from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
 
 
@@ -28,6 +28,10 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--look-ahead", type=int, default=d.sim.look_ahead,
                    help=f"steps of the schedule the student sees (1-{MAX_LOOK_AHEAD}; default {d.sim.look_ahead})")
     p.add_argument("--no-phase-input", action="store_true", help="the student does not see the cycle phase")
+    p.add_argument("--history", type=int, default=d.sim.obs_history, metavar="H",
+                   help=f"previous steps of proprioception the student sees (0-{MAX_HISTORY}; default {d.sim.obs_history})")
+    p.add_argument("--init-from", default=None, metavar="POLICY_PT",
+                   help="start from this student's weights (new inputs at zero weight)")
     p.add_argument("--seed", type=int, default=d.seed)
     p.add_argument("--torch-threads", type=int, default=2)
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
@@ -70,13 +74,17 @@ def cmd_distill(args: argparse.Namespace) -> int:
     number(args.envs, "--envs", 1, 4096, integer=True)
     number(args.look_ahead, "--look-ahead", 1, MAX_LOOK_AHEAD, integer=True)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
+    number(args.history, "--history", 0, MAX_HISTORY, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
+    if args.init_from is not None and not Path(args.init_from).is_file():
+        raise UsageError(f"--init-from: no such file: {args.init_from}")
     d = default_config()
-    sim = replace(d.sim, num_envs=args.envs, look_ahead=args.look_ahead, phase_input=not args.no_phase_input)
+    sim = replace(d.sim, num_envs=args.envs, look_ahead=args.look_ahead, phase_input=not args.no_phase_input,
+                  obs_history=args.history)
     try:
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
-                      epochs=args.epochs, workers=args.workers, seed=args.seed)
+                      epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,

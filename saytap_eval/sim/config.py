@@ -37,6 +37,8 @@ class SimConfig:
         look_ahead: steps of desired contacts the controller sees (the paper's L_w = 5, Sec. 3); an
             ablation option of issue 9 (see obs.py), like ``phase_input``.
         phase_input: append sin and cos of the template's cycle position to the observation (obs.py).
+        obs_history: previous control steps of proprioception appended to the actor's observation
+            (obs.py; not the paper's: issue 20's students, which must infer what they cannot see).
         privileged_critic: not the paper's (issue 9): the critic, used only in training, also sees each
             robot's dynamics parameters, realized foot contacts and foot heights (privileged.py); the
             actor, and so the exported policy, is unchanged. Off by default.
@@ -75,6 +77,7 @@ class SimConfig:
     look_ahead: int = WINDOW
     phase_input: bool = False
     privileged_critic: bool = False
+    obs_history: int = 0
     clearance_height: float = 0.08
     paper_share: float | None = None
     randomization: Randomization = field(default_factory=Randomization)
@@ -93,7 +96,7 @@ class SimConfig:
     @property
     def obs(self) -> ObsOptions:
         """The observation options (obs.py); the defaults are the paper's 65 values."""
-        return ObsOptions(self.look_ahead, self.phase_input, self.privileged_critic)
+        return ObsOptions(self.look_ahead, self.phase_input, self.privileged_critic, self.obs_history)
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,8 @@ the base linear velocity * 2 (68 values). ``SimConfig.look_ahead`` and ``phase_i
 change the window's length and append the cycle position; their defaults give exactly the above.
 ``RewardScales.foot_clearance`` (off by default) adds a swing-foot height term (rewards.py), its
 foot heights computed from the state by kinematics.py. ``SimConfig.privileged_critic`` (off by
-default) appends 16 values to the critic's observation only (privileged.py).
+default) appends 16 values to the critic's observation only (privileged.py). ``SimConfig.obs_history``
+H (off by default) appends the noisy proprioception the robot observed at its H previous steps.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from saytap_eval.sim.a1 import CONTROL_DT, DEFAULT_POSE, OBS_SCALES, TORQUE_LIMI
 from saytap_eval.sim.config import SimConfig
 from saytap_eval.sim.kinematics import FootKinematics
 from saytap_eval.sim.model import load_model
-from saytap_eval.sim.obs import BASE_DIM, ObsOptions
+from saytap_eval.sim.obs import BASE_DIM, PROPRIO, ObsOptions
 from saytap_eval.sim.privileged import PrivilegedObs
 
 MAX_T = 200
@@ -42,7 +43,8 @@ NOISE = np.concatenate([np.full(3, 0.25), np.full(3, 1.0), np.zeros(3), np.full(
 
 
 def noise_vector(opts: ObsOptions) -> np.ndarray:
-    """``NOISE`` for an observation with these options: the window and the phase are exact, no noise."""
+    """``NOISE`` for an observation with these options: the window and the phase are exact, no noise
+    (nor is any added to the history, which repeats values noised when they were observed)."""
     return np.concatenate([NOISE[:BASE_DIM], np.zeros(opts.dim - BASE_DIM)])
 
 
@@ -118,6 +120,9 @@ class A1Env:
         self.since_resample = np.zeros(self.N, dtype=int)
         self.contact = np.zeros((self.N, 4), dtype=bool)
         self.fixed = fixed_templates
+        self._hist = np.zeros((self.N, self.obs_opts.obs_history, len(PROPRIO)))  # most recent first
+        self._hist_fresh = np.ones(self.N, dtype=bool)  # rows whose history restarts at the next observation
+        self._proprio = np.zeros((self.N, len(PROPRIO)))  # the last observation's, as the robot saw it
         self.reset(np.arange(self.N))
 
     # -- set-up -------------------------------------------------------------------------------
@@ -199,6 +204,7 @@ class A1Env:
         self.prev_targets[idx] = self.default
         self.episode_len[idx] = 0
         self.contact[idx] = False
+        self._hist_fresh[idx] = True
         if self.cfg.randomize:
             picks = self.rng.integers(0, len(self._gain_models), len(idx))
             for i, p in zip(idx, picks):
@@ -237,18 +243,29 @@ class A1Env:
                  self.last_action, self.desired_window().reshape(self.N, 4 * self.obs_opts.look_ahead)]
         if self.obs_opts.phase_input:
             parts.append(self.phase_features())
-        obs = np.concatenate(parts, axis=1)
-        critic = np.concatenate([obs, v_base * s["critic_lin_vel"]], axis=1)
+        clean = np.concatenate(parts, axis=1)
+        obs = clean
+        if self.cfg.noise_level > 0:
+            obs = clean + self.rng.uniform(-1, 1, clean.shape) * self._noise[:clean.shape[1]] * self.cfg.noise_level
+        if self.obs_opts.obs_history:
+            self._proprio = obs[:, PROPRIO].copy()
+            fresh = self._hist_fresh
+            self._hist[fresh] = self._proprio[fresh, None, :]  # a new episode has no past: repeat its first values
+            self._hist_fresh[:] = False
+            past = self._hist.reshape(self.N, -1)
+            obs, clean = np.concatenate([obs, past], axis=1), np.concatenate([clean, past], axis=1)
+        critic = np.concatenate([clean, v_base * s["critic_lin_vel"]], axis=1)
         if self._privileged is not None:
             critic = np.concatenate([critic, self._privileged(self.model_idx, self.contact, qpos)], axis=1)
-        if self.cfg.noise_level > 0:
-            obs = obs + self.rng.uniform(-1, 1, obs.shape) * self._noise * self.cfg.noise_level
         return obs.astype(np.float32), critic.astype(np.float32)
 
     # -- stepping -----------------------------------------------------------------------------
     def step(self, actions: np.ndarray):
         cfg = self.cfg
         actions = np.clip(np.asarray(actions, dtype=float), -100.0, 100.0)
+        if self.obs_opts.obs_history:  # the observation the actions answered becomes the most recent past
+            self._hist = np.roll(self._hist, 1, axis=1)
+            self._hist[:, 0] = self._proprio
         targets = self.default + cfg.action_scale * actions
         # Latency: the first L substeps of this control step still hold the previous target.
         held = np.arange(cfg.substeps)[None, :] < self._latency[self.model_idx][:, None]

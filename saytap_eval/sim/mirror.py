@@ -5,7 +5,7 @@ mirror swaps FR<->FL and RR<->RL, flips hip abduction angles, and flips lateral 
 velocity x and z, gravity y, commanded lateral velocity and yaw rate. The contact window's feet
 swap the same way at every step, whatever its length (``obs.ObsOptions.look_ahead``); the phase
 features (``phase_input``) are left as they are: a mirrored template keeps its timing, only its
-legs trade places.
+legs trade places. History frames (``obs_history``) mirror as the values they repeat.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 
 from saytap_eval.language.constants import MENAGERIE_FOOT_ORDER
 from saytap_eval.sim.a1 import ACT_DIM, OBS_DIM  # noqa: F401  (ACT_DIM re-exported for policy.py)
-from saytap_eval.sim.obs import BASE_DIM, PAPER, ObsOptions
+from saytap_eval.sim.obs import BASE_DIM, PAPER, PROPRIO, ObsOptions
 
 _SWAP_FEET = [MENAGERIE_FOOT_ORDER.index(f) for f in ("FL", "FR", "RL", "RR")]  # new slot i holds mirrored foot
 assert [MENAGERIE_FOOT_ORDER[i] for i in _SWAP_FEET] == ["FL", "FR", "RL", "RR"]
@@ -45,6 +45,11 @@ def obs_perm_and_sign(opts: ObsOptions = PAPER) -> tuple[np.ndarray, np.ndarray]
     if opts.phase_input:                              # cycle position: the same in the mirror
         p = BASE_DIM + 4 * opts.look_ahead
         perm += [p, p + 1]; sign += [1, 1]
+    if opts.obs_history:                              # past proprioception: each frame as the base values
+        start, width = opts.dim - len(PROPRIO) * opts.obs_history, len(PROPRIO)
+        at = {j: i for i, j in enumerate(PROPRIO)}   # base index -> position within a frame
+        for k in range(opts.obs_history):
+            perm += [start + k * width + at[perm[j]] for j in PROPRIO]; sign += [sign[j] for j in PROPRIO]
     perm, sign = np.array(perm), np.array(sign, dtype=float)
     assert len(perm) == opts.dim and sorted(perm) == list(range(opts.dim))
     perm.setflags(write=False)  # cached and shared: nobody may edit them in place

@@ -13,7 +13,14 @@ Width = 45 + 4 L (+ 2 with the phase); the critic adds the base linear velocity 
 45 + 4 L is odd and the phase adds 2, every width belongs to exactly one (L, phase) pair, so
 ``from_width`` recovers the options from a network's input layer.
 
-A third option changes only the critic (training), never the actor:
+A third option serves students that must infer what they cannot see (issue 20: a friction, a
+velocity): ``obs_history`` H appends the proprioceptive values (``PROPRIO``: angular velocity,
+gravity, joint positions and velocities, last action; 42 values, the command left out as it is
+constant) of the H previous control steps, most recent first, as the robot observed them (noisy).
+A fresh episode repeats its first values. Widths with a history are no longer unique, so a network
+with one states it in its ``meta["config"]`` and ``from_width`` assumes none.
+
+A fourth option changes only the critic (training), never the actor:
 
 - ``privileged_critic``: the critic also gets ``PRIVILEGED`` (16 values, privileged.py): its robot's
   dynamics parameters, realized foot contacts and foot heights (an asymmetric actor-critic, as in
@@ -33,11 +40,14 @@ from saytap_eval.sim.dynamics import PARAMETERS
 
 BASE_DIM = OBS_LAYOUT["desired_contacts"][0]  # everything before the contact window (45)
 MAX_LOOK_AHEAD = 25
+MAX_HISTORY = 8
+PROPRIO = (*range(0, 6), *range(9, BASE_DIM))  # the base values a history frame repeats (not the command)
 CRITIC_EXTRA = 3  # the critic's privileged base linear velocity, after the actor's values
 # the privileged critic's further columns, after the linear velocity (computed in privileged.py)
 PRIVILEGED = (*(f"dyn.{p}" for p in PARAMETERS), *(f"foot_contact[{f}]" for f in range(4)),
               *(f"foot_height[{f}]" for f in range(4)))
-FIELDS = ("look_ahead", "phase_input", "privileged_critic")  # their names in SimConfig and a policy's meta["config"]
+# their names in SimConfig and a policy's meta["config"]
+FIELDS = ("look_ahead", "phase_input", "privileged_critic", "obs_history")
 
 
 @dataclass(frozen=True)
@@ -48,11 +58,13 @@ class ObsOptions:
         look_ahead: steps of desired contacts in the window (paper: L_w = 5), 1..MAX_LOOK_AHEAD.
         phase_input: append sin and cos of the template's cycle position.
         privileged_critic: the critic also sees ``PRIVILEGED``; the actor's input is the same either way.
+        obs_history: previous control steps whose ``PROPRIO`` values follow (0: none, the paper's).
     """
 
     look_ahead: int = WINDOW
     phase_input: bool = False
     privileged_critic: bool = False
+    obs_history: int = 0
 
     def __post_init__(self):
         la = self.look_ahead
@@ -62,6 +74,10 @@ class ObsOptions:
             raise ValueError(f"phase_input must be true or false, got {self.phase_input!r}")
         if not isinstance(self.privileged_critic, (bool, np.bool_)):
             raise ValueError(f"privileged_critic must be true or false, got {self.privileged_critic!r}")
+        h = self.obs_history
+        if isinstance(h, (bool, np.bool_)) or not isinstance(h, (int, np.integer)) or not 0 <= h <= MAX_HISTORY:
+            raise ValueError(f"obs_history must be a whole number in 0..{MAX_HISTORY}, got {h!r}")
+        object.__setattr__(self, "obs_history", int(h))
         object.__setattr__(self, "look_ahead", int(la))
         object.__setattr__(self, "phase_input", bool(self.phase_input))
         object.__setattr__(self, "privileged_critic", bool(self.privileged_critic))
@@ -69,7 +85,7 @@ class ObsOptions:
     @property
     def dim(self) -> int:
         """The actor's observation width."""
-        return BASE_DIM + 4 * self.look_ahead + (2 if self.phase_input else 0)
+        return BASE_DIM + 4 * self.look_ahead + (2 if self.phase_input else 0) + len(PROPRIO) * self.obs_history
 
     @property
     def critic_dim(self) -> int:
@@ -87,10 +103,12 @@ class ObsOptions:
     def as_dict(self) -> dict:
         """The options by name; ``privileged_critic`` only when set (older runs and every policy lack it)."""
         return {"look_ahead": self.look_ahead, "phase_input": self.phase_input,
-                **({"privileged_critic": True} if self.privileged_critic else {})}
+                **({"privileged_critic": True} if self.privileged_critic else {}),
+                **({"obs_history": self.obs_history} if self.obs_history else {})}
 
     def describe(self) -> str:
         return (f"look-ahead {self.look_ahead} steps" + (", phase input" if self.phase_input else "")
+                + (f", {self.obs_history} steps of history" if self.obs_history else "")
                 + (", privileged critic" if self.privileged_critic else ""))
 
     def layout(self) -> dict[str, tuple[int, int]]:
@@ -99,6 +117,8 @@ class ObsOptions:
         out["desired_contacts"] = (BASE_DIM, 4 * self.look_ahead)
         if self.phase_input:
             out["phase"] = (BASE_DIM + 4 * self.look_ahead, 2)
+        if self.obs_history:
+            out["history"] = (self.dim - len(PROPRIO) * self.obs_history, len(PROPRIO) * self.obs_history)
         return out
 
     def names(self, critic: bool = False) -> list[str]:
@@ -109,6 +129,9 @@ class ObsOptions:
                 names += [f"contact[t+{k + 1}][{f}]" for k in range(self.look_ahead) for f in range(4)]
             elif key == "phase":
                 names += ["phase_sin", "phase_cos"]
+            elif key == "history":
+                base = _base_names()
+                names += [f"{base[j]}@t-{k + 1}" for k in range(self.obs_history) for j in PROPRIO]
             else:
                 names += [f"{key}[{i}]" for i in range(n)]
         if not critic:
@@ -120,6 +143,7 @@ class ObsOptions:
         """The options whose actor (or critic, privileged or not) observation has this width; ValueError if none has.
 
         An actor's width says nothing of the critic: the options returned for it have ``privileged_critic`` False.
+        Nor does it say whether there is a history (``obs_history``): the options returned have none.
         """
         privileged = critic and privileged_critic
         rest = int(width) - BASE_DIM - (CRITIC_EXTRA if critic else 0) - (len(PRIVILEGED) if privileged else 0)
@@ -148,6 +172,10 @@ class ObsOptions:
 PAPER = ObsOptions()
 """The paper's observation (L_w = 5, no phase): 65 values, ``a1.OBS_LAYOUT``."""
 assert PAPER.dim == OBS_DIM and PAPER.layout() == OBS_LAYOUT
+
+
+def _base_names() -> list[str]:
+    return [f"{key}[{i}]" for key, (_, n) in OBS_LAYOUT.items() if key != "desired_contacts" for i in range(n)]
 
 
 def column_map(src: ObsOptions, dst: ObsOptions, critic: bool = False) -> np.ndarray:

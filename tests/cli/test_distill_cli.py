@@ -11,6 +11,8 @@ from saytap_eval.cli.main import main
     (["--labels-per-round", "0"], "--labels-per-round"),
     (["--look-ahead", "40"], "--look-ahead"),
     (["--workers", "0"], "--workers"),
+    (["--history", "9"], "--history"),
+    (["--init-from", "no/such.pt"], "--init-from: no such file"),
 ])
 def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 2

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from saytap_eval.sim.mirror import OBS_DIM, mirror_act, mirror_obs
+from saytap_eval.sim.obs import ObsOptions
 
 
 def test_maps_are_their_own_inverse():
@@ -61,3 +62,16 @@ def test_the_mirrored_observation_is_the_mirrored_templates_observation():
         np.testing.assert_array_equal(mirror_obs(oa)[:, 45:], ob[:, 45:])  # window and phase (the state differs)
         a.step(np.zeros((1, 12)))
         b.step(np.zeros((1, 12)))
+
+
+def test_history_frames_mirror_as_the_values_they_repeat():
+    from saytap_eval.sim.obs import PROPRIO
+
+    opts = ObsOptions(16, True, False, 2)
+    s = np.random.default_rng(3).normal(size=(5, opts.dim))
+    m = mirror_obs(s, opts)
+    np.testing.assert_allclose(mirror_obs(m, opts), s)
+    # a frame of the past, mirrored, is the mirror of an observation whose current values were that frame
+    now = s.copy()
+    now[:, list(PROPRIO)] = s[:, 111 + 42:111 + 84]
+    np.testing.assert_allclose(m[:, 111 + 42:111 + 84], mirror_obs(now, opts)[:, list(PROPRIO)])

@@ -134,3 +134,36 @@ def test_column_map_matches_entries_by_meaning():
     assert cols[:65].tolist() == list(range(65)) and (cols[65:] == -1).all() and len(cols) == 79
     back = column_map(ObsOptions(8, True), PAPER, critic=True)
     assert back.tolist() == list(range(65)) + [79, 80, 81]  # the critic's linear velocity follows the phase
+
+
+def test_a_history_appends_past_proprioception_most_recent_first():
+    from saytap_eval.sim.obs import PROPRIO
+
+    opts = ObsOptions(16, True, False, 3)
+    assert opts.dim == 111 + 3 * 42 and opts.layout()["history"] == (111, 126)
+    assert opts.names()[111] == "ang_vel[0]@t-1" and opts.names()[-1] == "last_action[11]@t-3"
+    assert "command[0]@t-1" not in opts.names()  # the command is constant within an episode
+    assert ObsOptions.from_config({"look_ahead": 16, "phase_input": True, "obs_history": 3}) == opts
+    assert opts.as_dict()["obs_history"] == 3 and "obs_history" not in PAPER.as_dict()
+    env = A1Env(replace(eval_config(num_envs=3, seed=1), look_ahead=16, phase_input=True, obs_history=3,
+                        noise_level=0.05))
+    seen = [env.observe()[0]]
+    for _ in range(4):
+        seen.append(env.step(np.full((3, 12), 0.3))[0])
+    first = seen[0][:, PROPRIO]
+    np.testing.assert_array_equal(seen[0][:, 111:], np.tile(first, 3))  # no past yet: the first values repeat
+    for k in range(1, 5):  # the past is what the robot was shown (noise included), not a new draw
+        for lag in (1, 2, 3):
+            want = seen[max(0, k - lag)][:, PROPRIO]
+            np.testing.assert_array_equal(seen[k][:, 111 + 42 * (lag - 1):111 + 42 * lag], want)
+    env.reset(np.array([1]))
+    again = env.observe()[0]
+    np.testing.assert_array_equal(again[1, 111:], np.tile(again[1, PROPRIO], 3))  # a new episode forgets
+    np.testing.assert_array_equal(again[0, 111:153], seen[3][0, PROPRIO])  # observing again is no step
+
+
+def test_a_history_is_never_read_from_a_width_and_bad_lengths_are_refused():
+    assert ObsOptions.from_width(ObsOptions(16, True).dim).obs_history == 0
+    for bad in (-1, 9, 1.5, True):
+        with pytest.raises(ValueError, match="obs_history"):
+            ObsOptions(obs_history=bad)

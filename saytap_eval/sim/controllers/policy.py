@@ -33,11 +33,18 @@ def build_mlp(in_dim: int = OBS_DIM, out_dim: int = ACT_DIM, hidden=HIDDEN):
     return nn.Sequential(*layers)
 
 
-def double_pass(mlp, obs):
-    """a = 0.5 * [pi(s) + f_act(pi(f_obs(s)))] on torch tensors (the mirror read from the width)."""
+def double_pass(mlp, obs, opts: ObsOptions | None = None):
+    """a = 0.5 * [pi(s) + f_act(pi(f_obs(s)))] on torch tensors.
+
+    ``opts`` are the observation's options; None reads them from the width, which holds for every
+    observation without a history (``ObsOptions.obs_history``: a width cannot say it has one).
+    """
     import torch
 
-    perm, sign = obs_perm_and_sign(ObsOptions.from_width(obs.shape[-1]))
+    opts = opts or ObsOptions.from_width(obs.shape[-1])
+    if opts.dim != obs.shape[-1]:
+        raise ValueError(f"observations are {obs.shape[-1]} wide, but {opts.describe()} gives {opts.dim}")
+    perm, sign = obs_perm_and_sign(opts)
     perm_o = torch.tensor(perm, device=obs.device)  # a copy: the cached arrays are read-only
     sign_o = torch.tensor(sign, dtype=obs.dtype, device=obs.device)
     perm_a = torch.as_tensor(JOINT_PERM, device=obs.device)
@@ -132,7 +139,7 @@ class MLPPolicy(Policy):
         torch = self._torch
         with torch.inference_mode():
             x = torch.as_tensor(np.asarray(obs, dtype=np.float32))
-            return double_pass(self.mlp, x).numpy()
+            return double_pass(self.mlp, x, self.obs).numpy()
 
     def describe(self) -> dict:
         out = {"policy": self.name, "path": str(self.path), **{k: v for k, v in self.meta.items() if k != "config"}}

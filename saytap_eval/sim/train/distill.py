@@ -56,6 +56,9 @@ class DistillConfig:
         batch_size, learning_rate: the student's Adam fit (MSE on actions through the double pass).
         max_label: labels are clipped to +-this (action units; a saturated servo needs about 8).
         hidden: the student's MLP layers (the shipped controllers': 512, 256, 128).
+        init_from: a student (``policy.pt``) whose weights start the run: its input columns are placed
+            where this run's observation has the same entries (``obs.column_map``), and new ones
+            (a history, say) start at zero weight, so round 0's student acts as that one did.
         teacher_position, teacher_heading: the teacher's ``MPCParams.hold_position`` and
             ``hold_heading``. The reference walks back to its starting position and heading after
             a push; the student observes neither and could only learn the mean, so by default
@@ -73,6 +76,7 @@ class DistillConfig:
     learning_rate: float = 1e-3
     max_label: float = 12.0
     hidden: tuple[int, ...] = (512, 256, 128)
+    init_from: str | None = None
     teacher_position: str = "standing"
     teacher_heading: bool = False
     seed: int = 0
@@ -125,7 +129,7 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
             act = label
             if mlp is not None:
                 with torch.inference_mode():
-                    mine = double_pass(mlp, torch.as_tensor(obs)).numpy()
+                    mine = double_pass(mlp, torch.as_tensor(obs), sim.obs.actor).numpy()
                 use_teacher = rng.random(env.N) < beta
                 act = np.where(use_teacher[:, None], label, mine)
             obs_buf[s * env.N:(s + 1) * env.N] = obs
@@ -183,7 +187,7 @@ def fit(mlp, optim, obs: np.ndarray, act: np.ndarray, cfg: DistillConfig, rng: n
         loss_sum, n = 0.0, 0
         for start in range(0, len(order), cfg.batch_size):
             idx = order[start:start + cfg.batch_size]
-            loss = torch.nn.functional.mse_loss(double_pass(mlp, x_all[idx]), y_all[idx])
+            loss = torch.nn.functional.mse_loss(double_pass(mlp, x_all[idx], cfg.sim.obs.actor), y_all[idx])
             optim.zero_grad()
             loss.backward()
             optim.step()
@@ -248,9 +252,31 @@ def read_labels(out: Path, rounds: int | None = None) -> tuple[list[np.ndarray],
     return [d["obs"] for d in parts], [d["act"] for d in parts]
 
 
+def start_from(mlp, path: Path, dst, hidden) -> None:
+    """Load the student at ``path`` into ``mlp`` (observation ``dst``), its first layer's columns mapped."""
+    import torch
+
+    from saytap_eval.sim.controllers.policy import load_weights, policy_obs
+    from saytap_eval.sim.obs import column_map
+
+    blob = load_weights(path)
+    if list(blob.get("hidden", [])) != list(hidden):
+        raise UsageError(f"--init-from {path}: its layers are {blob.get('hidden')}, this run's {list(hidden)}")
+    src = policy_obs(path, blob.get("meta", {}), blob["mlp"])
+    cols = column_map(src, dst)
+    state = {k: v.clone() for k, v in blob["mlp"].items()}
+    w = torch.zeros(state["0.weight"].shape[0], dst.dim)
+    w[:, cols >= 0] = state["0.weight"][:, cols[cols >= 0]]
+    state["0.weight"] = w
+    mlp.load_state_dict(state)
+
+
 def extends(stored: dict, now: dict) -> bool:
     """Whether a run stored with ``stored`` settings may continue under ``now``: the same settings,
-    except that ``now``'s betas may add rounds after the stored ones (more DAgger rounds)."""
+    except that ``now``'s betas may add rounds after the stored ones (more DAgger rounds). A field the
+    stored run lacks is older than its option, so that run had the option's default."""
+    defaults = plain_dict(DistillConfig())
+    stored, now = ({**defaults, **c, "sim": {**defaults["sim"], **c.get("sim", {})}} for c in (stored, now))
     b0, b1 = list(stored.get("betas", [])), list(now.get("betas", []))
     same = {k: v for k, v in stored.items() if k != "betas"} == {k: v for k, v in now.items() if k != "betas"}
     return same and b1[:len(b0)] == b0
@@ -288,6 +314,9 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
     mlp = build_mlp(in_dim=cfg.sim.obs.dim, hidden=cfg.hidden)
     optim = torch.optim.Adam(mlp.parameters(), lr=cfg.learning_rate)
     first, wall_before = 0, 0.0
+    if cfg.init_from and not (resume and ckpt.exists()):
+        start_from(mlp, Path(cfg.init_from), cfg.sim.obs.actor, cfg.hidden)
+        say(f"started from {cfg.init_from}")
     if resume and ckpt.exists():
         state = safe_torch_load(ckpt, "a distillation checkpoint")
         mlp.load_state_dict(state["mlp"])

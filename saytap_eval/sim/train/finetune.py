@@ -116,7 +116,7 @@ class CloningTerm:
                     p.grad = None  # Adam skips a parameter without a gradient
             elif self.cfg.cloning_coef > 0:
                 idx = torch.as_tensor(self.rng.integers(0, len(self.x), self.cfg.cloning_batch))
-                loss = torch.nn.functional.mse_loss(double_pass(alg.actor.mlp, self.x[idx]), self.y[idx])
+                loss = torch.nn.functional.mse_loss(double_pass(alg.actor.mlp, self.x[idx], alg.actor.obs_opts), self.y[idx])
                 grads = torch.autograd.grad(self.cfg.cloning_coef * loss, mlp_params)
                 for p, g in zip(mlp_params, grads):
                     p.grad = g if p.grad is None else p.grad + g

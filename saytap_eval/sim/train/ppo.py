@@ -189,6 +189,7 @@ def train(out: Path, num_envs: int, iterations: int, resume: bool = False, torch
     torch.manual_seed(sim.seed)
     venv = make_vec_env(sim)
     runner = OnPolicyRunner(venv, runner_config(ppo), log_dir=None, device="cpu")
+    runner.alg.actor.obs_opts = sim.obs.actor  # the double pass's mirror (a history is not in the width)
     if ppo.bf16:
         _bf16_update(runner.alg)
     ckpt, progress = out / "checkpoint.pt", out / "progress.csv"

@@ -8,11 +8,16 @@ from saytap_eval.sim.controllers.policy import double_pass
 
 
 class DoublePassMLPModel(MLPModel):
-    """MLPModel whose output mean is the mirror-averaged double pass (paper Sec. 3.2)."""
+    """MLPModel whose output mean is the mirror-averaged double pass (paper Sec. 3.2).
+
+    ``obs_opts`` (set by ``ppo.train``) are the actor's observation options; None reads them from the width.
+    """
+
+    obs_opts = None
 
     def forward(self, obs, masks=None, hidden_state=None, stochastic_output: bool = False):
         latent = self.get_latent(obs, masks, hidden_state)
-        mean = double_pass(self.mlp, latent)
+        mean = double_pass(self.mlp, latent, self.obs_opts)
         if self.distribution is not None:
             if stochastic_output:
                 self.distribution.update(mean)

@@ -116,3 +116,28 @@ def test_the_double_pass_of_a_wider_policy_is_mirror_equivariant():
         a = double_pass(mlp, torch.from_numpy(s)).numpy()
         b = double_pass(mlp, torch.from_numpy(mirror_obs(s).astype(np.float32))).numpy()
     np.testing.assert_allclose(b, mirror_act(a), atol=1e-5)
+
+
+def test_a_history_policy_states_it_and_is_evaluated_with_it(tmp_path):
+    opts = ObsOptions(16, True, False, 2)
+    path = save(tmp_path / "h.pt", opts.dim, {"look_ahead": 16, "phase_input": True, "obs_history": 2})
+    policy = Recording(path)
+    policy.widths = []
+    assert policy.obs == opts and policy.describe()["obs"]["obs_history"] == 2
+    simulate([build("TROT", 20, 0.5, 0.5)], policy, seconds=0.1)
+    assert set(policy.widths) == {opts.dim}
+
+
+def test_the_double_pass_with_a_history_is_mirror_equivariant_and_checks_the_width():
+    from saytap_eval.sim.controllers.policy import double_pass
+    from saytap_eval.sim.mirror import mirror_act, mirror_obs
+
+    opts = ObsOptions(16, True, False, 3)
+    mlp = build_mlp(opts.dim, hidden=(32,))
+    s = np.random.default_rng(0).normal(size=(4, opts.dim)).astype(np.float32)
+    with torch.no_grad():
+        a = double_pass(mlp, torch.from_numpy(s), opts).numpy()
+        b = double_pass(mlp, torch.from_numpy(mirror_obs(s, opts).astype(np.float32)), opts).numpy()
+        np.testing.assert_allclose(b, mirror_act(a), atol=1e-5)
+        with pytest.raises(ValueError, match="237 wide"):
+            double_pass(mlp, torch.from_numpy(s), ObsOptions(16, True))

@@ -98,3 +98,34 @@ def test_the_states_before_a_fall_are_dropped(monkeypatch):
     cfg = tiny()
     got = D.collect(replace(cfg.sim, num_envs=2), 0, 40, 1.0, None, cfg.hidden)  # 20 steps of 2 robots
     assert got["dropped"] == 10 and len(got["obs"]) == 30  # robot 0's steps 0..9 (fewer than 25 existed)
+
+
+def test_a_history_student_starts_from_a_plain_one_and_acts_as_it_did(tmp_path):
+    """``init_from`` maps the columns the two observations share; the history starts at zero weight."""
+    import torch
+
+    from saytap_eval.sim.obs import PROPRIO
+
+    D.distill(tmp_path / "plain", tiny(betas=(1.0,)), **TINY)
+    plain = MLPPolicy(tmp_path / "plain" / "policy.pt")
+    cfg = tiny(betas=(0.0,), epochs=0, init_from=str(tmp_path / "plain" / "policy.pt"),
+               sim=replace(tiny().sim, obs_history=2))
+    rows = D.distill(tmp_path / "hist", cfg, **TINY)
+    assert rows[0]["labels"] > 0  # round 0 with beta 0: the warm student drove
+    student = MLPPolicy(tmp_path / "hist" / "policy.pt")
+    assert student.obs.obs_history == 2 and student.obs.dim == 111 + 84
+    x = np.random.default_rng(0).normal(size=(6, 111)).astype(np.float32)
+    past = np.random.default_rng(1).normal(size=(6, 84)).astype(np.float32)  # any past: zero weight
+    np.testing.assert_allclose(student.act(np.concatenate([x, past], axis=1)), plain.act(x), atol=1e-5)
+    d = np.load(tmp_path / "hist" / "data" / "round_0.npz")
+    assert d["obs"].shape[1] == 195 and np.isfinite(d["obs"][:, 111:]).all()
+    assert np.abs(d["obs"][:, 111:153] - d["obs"][:, list(PROPRIO)]).max() > 0  # the past is not the present
+    with pytest.raises(UsageError, match="layers"):
+        D.start_from(torch.nn.Linear(1, 1), tmp_path / "plain" / "policy.pt", student.obs, (64,))
+
+
+def test_a_run_stored_before_an_option_existed_resumes_with_its_default():
+    stored = D.plain_dict(tiny())
+    del stored["init_from"], stored["sim"]["obs_history"]
+    assert D.extends(stored, D.plain_dict(tiny(betas=(1.0, 0.5, 0.0))))
+    assert not D.extends(stored, D.plain_dict(tiny(sim=replace(tiny().sim, obs_history=1))))
