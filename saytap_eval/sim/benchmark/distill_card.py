@@ -56,6 +56,9 @@ def training_section(folder: Path, meta: dict) -> str:
              f"(beta) {d.get('betas')}; {d.get('labels_per_round', 0):,} labels a round from {d.get('workers')} "
              f"workers; {d.get('epochs')} epochs of Adam (lr {d.get('learning_rate')}, batch {d.get('batch_size')}) "
              "on the aggregated data after each round, MSE through the double pass"]
+    if d.get("init_from"):
+        lines.append(f"- started from the student `{d['init_from']}` (the inputs both observations share keep "
+                     "their weights, new ones start at zero); its labels are not in this run's data set")
     if meta.get("wall_s") is not None:
         lines.append(f"- wall time: {meta['wall_s'] / 60:.1f} min on {meta.get('machine', '?')} (CPU only), "
                      f"torch threads {meta.get('torch_threads', '?')}")

@@ -21,3 +21,9 @@ def test_the_rounds_table_and_the_learning_curve(tmp_path):
     assert "2 rounds, 2,000 teacher labels" in text
     assert "| 1 | 0.5 | 2,000 | 0.900 | 3 of 10 episodes | 0.400 | 0.700 | 30% | 10 | 2 |" in text
     assert (tmp_path / "learning_curve.png").stat().st_size > 1000
+
+
+def test_a_warm_started_run_names_its_start(tmp_path):
+    meta = {"rounds": 1, "labels": 10, "distill": {"betas": [0.0], "init_from": "a/policy.pt"}}
+    assert "started from the student `a/policy.pt`" in training_section(tmp_path, meta)
+    assert "started from" not in training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": {"betas": [1.0]}})
