@@ -330,7 +330,9 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
     fields = None
     for r in range(first, len(cfg.betas)):
         t0 = time.time()
-        student = None if r == 0 else {k: v.detach().numpy().copy() for k, v in mlp.state_dict().items()}
+        # round 0 of a fresh run has no student yet; a warm-started run's round 0 has one
+        fresh = r == 0 and not cfg.init_from
+        student = None if fresh else {k: v.detach().numpy().copy() for k, v in mlp.state_dict().items()}
         got = collect_round(cfg, r, student)
         np.savez(out / "data" / f"round_{r}.npz", obs=got["obs"], act=got["act"], beta=cfg.betas[r])
         obs_parts.append(got["obs"])

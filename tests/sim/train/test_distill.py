@@ -100,7 +100,7 @@ def test_the_states_before_a_fall_are_dropped(monkeypatch):
     assert got["dropped"] == 10 and len(got["obs"]) == 30  # robot 0's steps 0..9 (fewer than 25 existed)
 
 
-def test_a_history_student_starts_from_a_plain_one_and_acts_as_it_did(tmp_path):
+def test_a_history_student_starts_from_a_plain_one_and_acts_as_it_did(tmp_path, monkeypatch):
     """``init_from`` maps the columns the two observations share; the history starts at zero weight."""
     import torch
 
@@ -110,8 +110,16 @@ def test_a_history_student_starts_from_a_plain_one_and_acts_as_it_did(tmp_path):
     plain = MLPPolicy(tmp_path / "plain" / "policy.pt")
     cfg = tiny(betas=(0.0,), epochs=0, init_from=str(tmp_path / "plain" / "policy.pt"),
                sim=replace(tiny().sim, obs_history=2))
+    seen = []
+    collect_round = D.collect_round
+
+    def spy(cfg, r, student):
+        seen.append(student is not None)
+        return collect_round(cfg, r, student)
+
+    monkeypatch.setattr(D, "collect_round", spy)
     rows = D.distill(tmp_path / "hist", cfg, **TINY)
-    assert rows[0]["labels"] > 0  # round 0 with beta 0: the warm student drove
+    assert seen == [True] and rows[0]["labels"] > 0  # round 0 with beta 0: the warm student drove
     student = MLPPolicy(tmp_path / "hist" / "policy.pt")
     assert student.obs.obs_history == 2 and student.obs.dim == 111 + 84
     x = np.random.default_rng(0).normal(size=(6, 111)).astype(np.float32)
