@@ -18,14 +18,14 @@ from saytap_eval.sim.controllers.policy import HIDDEN, MLPPolicy  # noqa: E402
 from saytap_eval.sim.train import finetune as F  # noqa: E402
 
 
-def _student(folder, trainer="distill (behaviour cloning + DAgger from the mpc reference)"):
+def _student(folder, trainer="distill (behaviour cloning + DAgger from the mpc reference)", history: int = 0):
     """A student file as distill writes one (random weights, the student's observation)."""
     import torch
 
     from saytap_eval.sim.controllers.policy import build_mlp
     from saytap_eval.sim.train.distill import default_config
 
-    sim = default_config().sim
+    sim = replace(default_config().sim, obs_history=history)
     folder.mkdir(parents=True, exist_ok=True)
     mlp = build_mlp(in_dim=sim.obs.dim)
     torch.save({"mlp": mlp.state_dict(), "hidden": list(HIDDEN), "meta": {"trainer": trainer, "config": asdict(sim)}},
@@ -70,6 +70,14 @@ def test_after_warm_up_the_actor_moves_and_the_cloning_term_is_measured(tmp_path
     moved = torch.load(tmp_path / "w" / "policy.pt", weights_only=True)["mlp"]
     assert any(not torch.equal(moved[k], v) for k, v in mlp.state_dict().items())
     assert seen[0].iteration == 2 and np.isfinite(seen[0].last_loss)
+
+
+def test_a_student_with_a_history_fine_tunes_with_it(tmp_path):
+    """The actor's double pass mirrors the history frames (ppo.train tells it the options)."""
+    _, labels = _student(tmp_path / "s", history=2)
+    F.finetune(tmp_path / "w", tmp_path / "s", TINY, torch_threads=1, say=lambda m: None, labels=labels)
+    after = MLPPolicy(tmp_path / "w" / "policy.pt")
+    assert after.obs.obs_history == 2 and after.act(labels[0][:2]).shape == (2, 12)
 
 
 def test_a_student_that_is_not_distilled_or_has_no_labels_is_refused(tmp_path):
