@@ -36,7 +36,7 @@ def checkpoint_obs(ckpt: dict) -> ObsOptions:
     The actor's width gives the look-ahead and phase; the critic's then says whether it was privileged
     (the critic's width alone is ambiguous: a privileged critic can be as wide as a longer window's plain one).
     Widths cannot show an observation history (``ObsOptions.obs_history``): read so, a checkpoint
-    with one is refused or mistaken for another layout, so PPO runs start only from ones without.
+    with one is refused or mistaken for another layout: starting from one is not supported.
     """
     width = int(ckpt["actor_state_dict"][FIRST].shape[1])
     obs = ObsOptions.from_width(width)
