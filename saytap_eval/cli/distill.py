@@ -32,6 +32,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help=f"previous steps of proprioception the student sees (0-{MAX_HISTORY}; default {d.sim.obs_history})")
     p.add_argument("--init-from", default=None, metavar="POLICY_PT",
                    help="start from this student's weights (new inputs at zero weight)")
+    p.add_argument("--drop-before-fall", type=int, default=d.drop_before_fall, metavar="STEPS",
+                   help=f"control steps of labels dropped before each fall (default {d.drop_before_fall}; 0 keeps all)")
     p.add_argument("--seed", type=int, default=d.seed)
     p.add_argument("--torch-threads", type=int, default=2)
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
@@ -75,6 +77,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
     number(args.look_ahead, "--look-ahead", 1, MAX_LOOK_AHEAD, integer=True)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     number(args.history, "--history", 0, MAX_HISTORY, integer=True)
+    number(args.drop_before_fall, "--drop-before-fall", 0, 10**4, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
     if args.init_from is not None and not Path(args.init_from).is_file():
@@ -84,7 +87,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
                   obs_history=args.history)
     try:
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
-                      epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from)
+                      epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
+                      drop_before_fall=args.drop_before_fall)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,

@@ -12,6 +12,7 @@ from saytap_eval.cli.main import main
     (["--look-ahead", "40"], "--look-ahead"),
     (["--workers", "0"], "--workers"),
     (["--history", "9"], "--history"),
+    (["--drop-before-fall", "-1"], "--drop-before-fall"),
     (["--init-from", "no/such.pt"], "--init-from: no such file"),
 ])
 def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):

@@ -35,7 +35,7 @@ from saytap_eval.sim.train.ppo import plain_dict
 
 CONFIG_FILE = "distill.json"
 DROP_BEFORE_FALL = 25
-"""Control steps (0.5 s) of a robot's data dropped before each of its falls."""
+"""Control steps (0.5 s) of a robot's data dropped before each of its falls (``DistillConfig.drop_before_fall``)."""
 
 
 def _student_sim() -> SimConfig:
@@ -59,6 +59,8 @@ class DistillConfig:
         init_from: a student (``policy.pt``) whose weights start the run: its input columns are placed
             where this run's observation has the same entries (``obs.column_map``), and new ones
             (a history, say) start at zero weight, so round 0's student acts as that one did.
+        drop_before_fall: control steps of a robot's labels dropped before each of its falls (states
+            taken as past saving). 0 keeps them all: DAgger's corrections where the student fails.
         teacher_position, teacher_heading: the teacher's ``MPCParams.hold_position`` and
             ``hold_heading``. The reference walks back to its starting position and heading after
             a push; the student observes neither and could only learn the mean, so by default
@@ -77,6 +79,7 @@ class DistillConfig:
     max_label: float = 12.0
     hidden: tuple[int, ...] = (512, 256, 128)
     init_from: str | None = None
+    drop_before_fall: int = DROP_BEFORE_FALL
     teacher_position: str = "standing"
     teacher_heading: bool = False
     seed: int = 0
@@ -84,6 +87,8 @@ class DistillConfig:
     def __post_init__(self):
         if not self.betas or any(not 0.0 <= b <= 1.0 for b in self.betas):
             raise ValueError(f"betas must be shares in [0, 1], got {self.betas!r}")
+        if not 0 <= self.drop_before_fall <= 10**4:
+            raise ValueError(f"drop_before_fall must be 0..10000 control steps, got {self.drop_before_fall!r}")
         if self.labels_per_round < self.workers * self.sim.num_envs:
             raise ValueError("labels_per_round is smaller than one step of every worker's robots")
 
@@ -94,7 +99,8 @@ def default_config() -> DistillConfig:
 
 # -- collection (one worker process) ------------------------------------------------------------
 def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict | None, hidden,
-            teacher_position: str = "standing", teacher_heading: bool = False) -> dict:
+            teacher_position: str = "standing", teacher_heading: bool = False,
+            drop_before_fall: int = DROP_BEFORE_FALL) -> dict:
     """Run one environment until ``labels`` states are labelled; the data and the rollout's stats."""
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
@@ -138,8 +144,9 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
             agree += int((info["contact"] == info["desired"]).sum())
             falls += int(info["fell"].sum())
             ends += int(done.sum())
-            # the last DROP_BEFORE_FALL steps before a fall: states past saving, labels of no use
-            keep[max(0, s - DROP_BEFORE_FALL + 1):s + 1, info["fell"]] = False
+            # the last drop_before_fall steps before a fall: taken as past saving, their labels of no use
+            if drop_before_fall:
+                keep[max(0, s - drop_before_fall + 1):s + 1, info["fell"]] = False
     n = steps * env.N
     kept = keep.reshape(-1)
     return {"obs": obs_buf[kept], "act": act_buf[kept], "agreement": agree / (4 * n), "falls": falls,
@@ -155,7 +162,7 @@ def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
     """One round's labels from ``cfg.workers`` processes (spawned: torch and fork do not mix)."""
     per = -(-cfg.labels_per_round // cfg.workers)
     jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden, cfg.teacher_position,
-             cfg.teacher_heading)
+             cfg.teacher_heading, cfg.drop_before_fall)
             for w in range(cfg.workers)]
     if cfg.workers == 1:
         parts = [_collect_job(jobs[0])]

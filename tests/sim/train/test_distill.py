@@ -137,3 +137,24 @@ def test_a_run_stored_before_an_option_existed_resumes_with_its_default():
     del stored["init_from"], stored["sim"]["obs_history"]
     assert D.extends(stored, D.plain_dict(tiny(betas=(1.0, 0.5, 0.0))))
     assert not D.extends(stored, D.plain_dict(tiny(sim=replace(tiny().sim, obs_history=1))))
+
+
+def test_drop_before_fall_0_keeps_every_label(monkeypatch):
+    from saytap_eval.sim.env import A1Env
+
+    step = A1Env.step
+
+    def falls_at_step_10(self, actions):
+        out = step(self, actions)
+        self._n = getattr(self, "_n", 0) + 1
+        out[4]["fell"] = np.zeros(self.N, bool)
+        if self._n == 10:
+            out[4]["fell"][0] = True
+        return out
+
+    monkeypatch.setattr(A1Env, "step", falls_at_step_10)
+    cfg = tiny(drop_before_fall=0)
+    got = D.collect(replace(cfg.sim, num_envs=2), 0, 40, 1.0, None, cfg.hidden, drop_before_fall=cfg.drop_before_fall)
+    assert got["dropped"] == 0 and len(got["obs"]) == 40
+    with pytest.raises(ValueError, match="drop_before_fall"):
+        tiny(drop_before_fall=-1)
