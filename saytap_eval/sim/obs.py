@@ -129,9 +129,8 @@ class ObsOptions:
                 names += [f"contact[t+{k + 1}][{f}]" for k in range(self.look_ahead) for f in range(4)]
             elif key == "phase":
                 names += ["phase_sin", "phase_cos"]
-            elif key == "history":
-                base = _base_names()
-                names += [f"{base[j]}@t-{k + 1}" for k in range(self.obs_history) for j in PROPRIO]
+            elif key == "history":  # the base values' names are the first BASE_DIM already listed
+                names += [f"{names[j]}@t-{k + 1}" for k in range(self.obs_history) for j in PROPRIO]
             else:
                 names += [f"{key}[{i}]" for i in range(n)]
         if not critic:
@@ -172,10 +171,6 @@ class ObsOptions:
 PAPER = ObsOptions()
 """The paper's observation (L_w = 5, no phase): 65 values, ``a1.OBS_LAYOUT``."""
 assert PAPER.dim == OBS_DIM and PAPER.layout() == OBS_LAYOUT
-
-
-def _base_names() -> list[str]:
-    return [f"{key}[{i}]" for key, (_, n) in OBS_LAYOUT.items() if key != "desired_contacts" for i in range(n)]
 
 
 def column_map(src: ObsOptions, dst: ObsOptions, critic: bool = False) -> np.ndarray:

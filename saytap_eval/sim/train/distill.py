@@ -261,20 +261,16 @@ def read_labels(out: Path, rounds: int | None = None) -> tuple[list[np.ndarray],
 
 def start_from(mlp, path: Path, dst, hidden) -> None:
     """Load the student at ``path`` into ``mlp`` (observation ``dst``), its first layer's columns mapped."""
-    import torch
-
     from saytap_eval.sim.controllers.policy import load_weights, policy_obs
     from saytap_eval.sim.obs import column_map
+    from saytap_eval.sim.train.warm_start import remap_columns
 
     blob = load_weights(path)
     if list(blob.get("hidden", [])) != list(hidden):
         raise UsageError(f"--init-from {path}: its layers are {blob.get('hidden')}, this run's {list(hidden)}")
     src = policy_obs(path, blob.get("meta", {}), blob["mlp"])
-    cols = column_map(src, dst)
-    state = {k: v.clone() for k, v in blob["mlp"].items()}
-    w = torch.zeros(state["0.weight"].shape[0], dst.dim)
-    w[:, cols >= 0] = state["0.weight"][:, cols[cols >= 0]]
-    state["0.weight"] = w
+    state = dict(blob["mlp"])
+    state["0.weight"] = remap_columns(state["0.weight"], column_map(src, dst))
     mlp.load_state_dict(state)
 
 

@@ -47,7 +47,7 @@ def checkpoint_obs(ckpt: dict) -> ObsOptions:
     raise ValueError(f"actor input {width} and critic input {critic} are not one observation layout")
 
 
-def _remap(w, cols: np.ndarray, fill=None):
+def remap_columns(w, cols: np.ndarray, fill=None):
     """Columns of ``w`` (out, in) re-indexed by ``cols`` (-1: a new column, zero or ``fill`` per row)."""
     import torch
 
@@ -81,7 +81,7 @@ def adapt_checkpoint(ckpt: dict, dst: ObsOptions) -> tuple[dict, ObsOptions]:
         sd = dict(ckpt[key])
         cols = column_map(src, dst, critic)
         old = sd[FIRST]
-        sd[FIRST] = _remap(old, cols)
+        sd[FIRST] = remap_columns(old, cols)
         out[key] = sd
         idx = offset + list(ckpt[key]).index(FIRST)  # parameters are in state-dict order (PPO chains actor, critic)
         if idx in state:
@@ -89,8 +89,8 @@ def adapt_checkpoint(ckpt: dict, dst: ObsOptions) -> tuple[dict, ObsOptions]:
             if tuple(st["exp_avg"].shape) != tuple(old.shape):
                 raise ValueError(f"optimizer state {idx} has shape {tuple(st['exp_avg'].shape)}, not the input "
                                  f"layer's {tuple(old.shape)}")
-            st["exp_avg"] = _remap(st["exp_avg"], cols)
-            st["exp_avg_sq"] = _remap(st["exp_avg_sq"], cols, fill=st["exp_avg_sq"].mean(dim=1))
+            st["exp_avg"] = remap_columns(st["exp_avg"], cols)
+            st["exp_avg_sq"] = remap_columns(st["exp_avg_sq"], cols, fill=st["exp_avg_sq"].mean(dim=1))
             state[idx] = st
         offset += len(ckpt[key])
     if opt is not None:

@@ -80,8 +80,9 @@ def test_bad_settings_are_value_errors():
         tiny(labels_per_round=1)
 
 
-def test_the_states_before_a_fall_are_dropped(monkeypatch):
-    """A robot that falls at once leaves no labels from its last DROP_BEFORE_FALL steps."""
+@pytest.fixture
+def robot_0_falls_at_step_10(monkeypatch):
+    """``A1Env.step`` reports robot 0 fallen at its 10th step and nobody else ever."""
     from saytap_eval.sim.env import A1Env
 
     step = A1Env.step
@@ -95,6 +96,10 @@ def test_the_states_before_a_fall_are_dropped(monkeypatch):
         return out
 
     monkeypatch.setattr(A1Env, "step", falls_at_step_10)
+
+
+def test_the_states_before_a_fall_are_dropped(robot_0_falls_at_step_10):
+    """A robot that falls at once leaves no labels from its last DROP_BEFORE_FALL steps."""
     cfg = tiny()
     got = D.collect(replace(cfg.sim, num_envs=2), 0, 40, 1.0, None, cfg.hidden)  # 20 steps of 2 robots
     assert got["dropped"] == 10 and len(got["obs"]) == 30  # robot 0's steps 0..9 (fewer than 25 existed)
@@ -139,20 +144,7 @@ def test_a_run_stored_before_an_option_existed_resumes_with_its_default():
     assert not D.extends(stored, D.plain_dict(tiny(sim=replace(tiny().sim, obs_history=1))))
 
 
-def test_drop_before_fall_0_keeps_every_label(monkeypatch):
-    from saytap_eval.sim.env import A1Env
-
-    step = A1Env.step
-
-    def falls_at_step_10(self, actions):
-        out = step(self, actions)
-        self._n = getattr(self, "_n", 0) + 1
-        out[4]["fell"] = np.zeros(self.N, bool)
-        if self._n == 10:
-            out[4]["fell"][0] = True
-        return out
-
-    monkeypatch.setattr(A1Env, "step", falls_at_step_10)
+def test_drop_before_fall_0_keeps_every_label(robot_0_falls_at_step_10):
     cfg = tiny(drop_before_fall=0)
     got = D.collect(replace(cfg.sim, num_envs=2), 0, 40, 1.0, None, cfg.hidden, drop_before_fall=cfg.drop_before_fall)
     assert got["dropped"] == 0 and len(got["obs"]) == 40
