@@ -145,8 +145,7 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
             falls += int(info["fell"].sum())
             ends += int(done.sum())
             # the last drop_before_fall steps before a fall: taken as past saving, their labels of no use
-            if drop_before_fall:
-                keep[max(0, s - drop_before_fall + 1):s + 1, info["fell"]] = False
+            keep[max(0, s - drop_before_fall + 1):s + 1, info["fell"]] = False  # 0: an empty slice
     n = steps * env.N
     kept = keep.reshape(-1)
     return {"obs": obs_buf[kept], "act": act_buf[kept], "agreement": agree / (4 * n), "falls": falls,
@@ -317,10 +316,11 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
     mlp = build_mlp(in_dim=cfg.sim.obs.dim, hidden=cfg.hidden)
     optim = torch.optim.Adam(mlp.parameters(), lr=cfg.learning_rate)
     first, wall_before = 0, 0.0
-    if cfg.init_from and not (resume and ckpt.exists()):
+    resumed = bool(resume and ckpt.exists())
+    if cfg.init_from and not resumed:
         start_from(mlp, Path(cfg.init_from), cfg.sim.obs.actor, cfg.hidden)
         say(f"started from {cfg.init_from}")
-    if resume and ckpt.exists():
+    if resumed:
         state = safe_torch_load(ckpt, "a distillation checkpoint")
         mlp.load_state_dict(state["mlp"])
         optim.load_state_dict(state["optim"])
