@@ -34,6 +34,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="start from this student's weights (new inputs at zero weight)")
     p.add_argument("--drop-before-fall", type=int, default=d.drop_before_fall, metavar="STEPS",
                    help=f"control steps of labels dropped before each fall (default {d.drop_before_fall}; 0 keeps all)")
+    p.add_argument("--data-from", default=None, metavar="RUN",
+                   help="another distill folder whose labels join this run's data set (same observation)")
     p.add_argument("--seed", type=int, default=d.seed)
     p.add_argument("--torch-threads", type=int, default=2)
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
@@ -82,13 +84,15 @@ def cmd_distill(args: argparse.Namespace) -> int:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
     if args.init_from is not None and not Path(args.init_from).is_file():
         raise UsageError(f"--init-from: no such file: {args.init_from}")
+    if args.data_from is not None and not Path(args.data_from).is_dir():
+        raise UsageError(f"--data-from: no such folder: {args.data_from}")
     d = default_config()
     sim = replace(d.sim, num_envs=args.envs, look_ahead=args.look_ahead, phase_input=not args.no_phase_input,
                   obs_history=args.history)
     try:
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
-                      drop_before_fall=args.drop_before_fall)
+                      drop_before_fall=args.drop_before_fall, data_from=args.data_from)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,

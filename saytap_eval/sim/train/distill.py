@@ -61,6 +61,9 @@ class DistillConfig:
             (a history, say) start at zero weight, so round 0's student acts as that one did.
         drop_before_fall: control steps of a robot's labels dropped before each of its falls (states
             taken as past saving). 0 keeps them all: DAgger's corrections where the student fails.
+        data_from: another distillation's folder whose labels (all its ``data/round_<r>.npz``) join
+            this run's data set before its own rounds, so DAgger continues from that aggregate with
+            new settings (its observation must be this run's). They are read, not copied.
         teacher_position, teacher_heading: the teacher's ``MPCParams.hold_position`` and
             ``hold_heading``. The reference walks back to its starting position and heading after
             a push; the student observes neither and could only learn the mean, so by default
@@ -80,6 +83,7 @@ class DistillConfig:
     hidden: tuple[int, ...] = (512, 256, 128)
     init_from: str | None = None
     drop_before_fall: int = DROP_BEFORE_FALL
+    data_from: str | None = None
     teacher_position: str = "standing"
     teacher_heading: bool = False
     seed: int = 0
@@ -258,6 +262,20 @@ def read_labels(out: Path, rounds: int | None = None) -> tuple[list[np.ndarray],
     return [d["obs"] for d in parts], [d["act"] for d in parts]
 
 
+def borrowed_labels(cfg: DistillConfig) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """The labels of ``cfg.data_from`` (none without it), checked against this run's observation width."""
+    if not cfg.data_from:
+        return [], []
+    src = Path(cfg.data_from)
+    if not list(src.glob("data/round_*.npz")):
+        raise UsageError(f"--data-from {src}: no data/round_<r>.npz there (labels stay on the machine that made them)")
+    obs, act = read_labels(src)
+    if obs[0].shape[1] != cfg.sim.obs.dim:
+        raise UsageError(f"--data-from {src}: its observations have {obs[0].shape[1]} values, this run's "
+                         f"{cfg.sim.obs.dim} (give the same --look-ahead, --history and phase input)")
+    return obs, act
+
+
 def start_from(mlp, path: Path, dst, hidden) -> None:
     """Load the student at ``path`` into ``mlp`` (observation ``dst``), its first layer's columns mapped."""
     from saytap_eval.sim.controllers.policy import load_weights, policy_obs
@@ -327,8 +345,14 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         first, wall_before = int(state["round"]) + 1, float(state["wall_s"])
         say(f"resumed {out} after round {first - 1}")
     rng = np.random.default_rng([cfg.seed, 3])
-    # the aggregated data set: earlier rounds read once (on resume), later ones kept from collection
-    obs_parts, act_parts = read_labels(out, first)
+    # the aggregated data set: borrowed and earlier rounds read once, later ones kept from collection
+    obs_parts, act_parts = borrowed_labels(cfg)
+    borrowed = int(sum(len(o) for o in obs_parts))
+    if borrowed:
+        say(f"{borrowed} labels from {cfg.data_from}")
+    own_obs, own_act = read_labels(out, first)
+    obs_parts += own_obs
+    act_parts += own_act
     start, rows = time.time(), []
     fields = None
     for r in range(first, len(cfg.betas)):
@@ -346,7 +370,7 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         t2 = time.time()
         wall = wall_before + time.time() - start
         meta = {"trainer": "distill (behaviour cloning + DAgger from the mpc reference)", "rounds": r + 1,
-                "labels": int(len(obs)), "teacher": "mpc (held for a control step, train/teacher.py)",
+                "labels": int(len(obs)), "labels_borrowed": borrowed, "teacher": "mpc (held for a control step, train/teacher.py)",
                 "wall_s": round(wall, 1), "machine": f"{platform.machine()}, {os.cpu_count()} cores",
                 "torch_threads": torch_threads, "hidden": list(cfg.hidden), "config": asdict(cfg.sim),
                 "distill": {k: v for k, v in plain_dict(cfg).items() if k != "sim"}}
