@@ -316,6 +316,7 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
     from saytap_eval.sim.controllers.policy import build_mlp, safe_torch_load
 
     cfg = cfg or default_config()
+    borrowed_obs, borrowed_act = borrowed_labels(cfg)  # refused before the folder is touched
     out.mkdir(parents=True, exist_ok=True)
     stored = out / CONFIG_FILE
     ckpt, progress = out / "checkpoint.pt", out / "progress.csv"
@@ -346,7 +347,7 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         say(f"resumed {out} after round {first - 1}")
     rng = np.random.default_rng([cfg.seed, 3])
     # the aggregated data set: borrowed and earlier rounds read once, later ones kept from collection
-    obs_parts, act_parts = borrowed_labels(cfg)
+    obs_parts, act_parts = borrowed_obs, borrowed_act
     borrowed = int(sum(len(o) for o in obs_parts))
     if borrowed:
         say(f"{borrowed} labels from {cfg.data_from}")

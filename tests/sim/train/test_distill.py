@@ -150,3 +150,19 @@ def test_drop_before_fall_0_keeps_every_label(robot_0_falls_at_step_10):
     assert got["dropped"] == 0 and len(got["obs"]) == 40
     with pytest.raises(ValueError, match="drop_before_fall"):
         tiny(drop_before_fall=-1)
+
+
+def test_data_from_joins_another_runs_labels_and_checks_their_width(tmp_path):
+    """``data_from``: the other run's labels are in the first fit's data set; they are not copied."""
+    D.distill(tmp_path / "a", tiny(betas=(1.0,)), **TINY)
+    theirs = len(np.load(tmp_path / "a" / "data" / "round_0.npz")["obs"])
+    rows = D.distill(tmp_path / "b", tiny(betas=(0.0,), drop_before_fall=0, data_from=str(tmp_path / "a"),
+                                          init_from=str(tmp_path / "a" / "policy.pt")), **TINY)
+    assert rows[0]["labels"] == theirs + 32  # drop_before_fall 0: all 32 of its own are kept
+    assert len(np.load(tmp_path / "b" / "data" / "round_0.npz")["obs"]) == 32
+    assert json.loads((tmp_path / "b" / "meta.json").read_text())["labels_borrowed"] == theirs
+    with pytest.raises(UsageError, match="111 values, this run's 153"):
+        D.distill(tmp_path / "c", tiny(data_from=str(tmp_path / "a"), sim=replace(tiny().sim, obs_history=1)), **TINY)
+    assert not (tmp_path / "c").exists()  # refused before the folder was made
+    with pytest.raises(UsageError, match="no data/round"):
+        D.distill(tmp_path / "d", tiny(data_from=str(tmp_path / "b" / "rounds")), **TINY)
