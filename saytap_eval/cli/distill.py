@@ -36,6 +36,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help=f"control steps of labels dropped before each fall (default {d.drop_before_fall}; 0 keeps all)")
     p.add_argument("--data-from", default=None, metavar="RUN",
                    help="another distill folder whose labels join this run's data set (same observation)")
+    p.add_argument("--teacher-friction", type=float, default=None, metavar="MU",
+                   help="the teacher's friction coefficient on every floor (default: 0.75 x the true one)")
     p.add_argument("--seed", type=int, default=d.seed)
     p.add_argument("--torch-threads", type=int, default=2)
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
@@ -82,6 +84,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
     number(args.drop_before_fall, "--drop-before-fall", 0, 10**4, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
+    if args.teacher_friction is not None:
+        number(args.teacher_friction, "--teacher-friction", 0, 2, lo_open=True)
     if args.init_from is not None and not Path(args.init_from).is_file():
         raise UsageError(f"--init-from: no such file: {args.init_from}")
     if args.data_from is not None and not Path(args.data_from).is_dir():
@@ -92,7 +96,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
     try:
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
-                      drop_before_fall=args.drop_before_fall, data_from=args.data_from)
+                      drop_before_fall=args.drop_before_fall, data_from=args.data_from,
+                      teacher_mu=args.teacher_friction)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,

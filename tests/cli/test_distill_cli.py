@@ -15,6 +15,7 @@ from saytap_eval.cli.main import main
     (["--drop-before-fall", "-1"], "--drop-before-fall"),
     (["--init-from", "no/such.pt"], "--init-from: no such file"),
     (["--data-from", "no/such/run"], "--data-from: no such folder"),
+    (["--teacher-friction", "0"], "--teacher-friction"),
 ])
 def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 2

@@ -69,6 +69,11 @@ class DistillConfig:
             a push; the student observes neither and could only learn the mean, so by default
             the teacher holds its position only on templates with velocity 0 (stands) and
             tracks the current heading.
+        teacher_mu: the friction coefficient of the teacher's force pyramid on every model (None:
+            ``friction_margin`` x the model's true friction, which the student cannot observe, so
+            it could only learn the labels' mean over the randomized frictions, 0.3-1.25). A value
+            at the low end makes the labels the same on every floor: what a robot that cannot
+            tell the floor should do.
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -86,6 +91,7 @@ class DistillConfig:
     data_from: str | None = None
     teacher_position: str = "standing"
     teacher_heading: bool = False
+    teacher_mu: float | None = None
     seed: int = 0
 
     def __post_init__(self):
@@ -93,6 +99,8 @@ class DistillConfig:
             raise ValueError(f"betas must be shares in [0, 1], got {self.betas!r}")
         if not 0 <= self.drop_before_fall <= 10**4:
             raise ValueError(f"drop_before_fall must be 0..10000 control steps, got {self.drop_before_fall!r}")
+        if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
+            raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
         if self.labels_per_round < self.workers * self.sim.num_envs:
             raise ValueError("labels_per_round is smaller than one step of every worker's robots")
 
@@ -104,7 +112,7 @@ def default_config() -> DistillConfig:
 # -- collection (one worker process) ------------------------------------------------------------
 def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict | None, hidden,
             teacher_position: str = "standing", teacher_heading: bool = False,
-            drop_before_fall: int = DROP_BEFORE_FALL) -> dict:
+            drop_before_fall: int = DROP_BEFORE_FALL, teacher_mu: float | None = None) -> dict:
     """Run one environment until ``labels`` states are labelled; the data and the rollout's stats."""
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
@@ -117,8 +125,10 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
     torch.set_num_threads(1)
     env = A1Env(replace(sim, seed=seed))
     from saytap_eval.sim.controllers.mpc.params import MPCParams
+    from saytap_eval.sim.controllers.mpc.srb import SRBParams
 
-    teacher = MPCTeacher(MPCParams(hold_position=teacher_position, hold_heading=teacher_heading), obs=sim.obs)
+    params = MPCParams(hold_position=teacher_position, hold_heading=teacher_heading, srb=SRBParams(mu=teacher_mu))
+    teacher = MPCTeacher(params, obs=sim.obs)
     teacher.bind(env)
     mlp = None
     if student is not None and beta < 1.0:
@@ -165,7 +175,7 @@ def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
     """One round's labels from ``cfg.workers`` processes (spawned: torch and fork do not mix)."""
     per = -(-cfg.labels_per_round // cfg.workers)
     jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden, cfg.teacher_position,
-             cfg.teacher_heading, cfg.drop_before_fall)
+             cfg.teacher_heading, cfg.drop_before_fall, cfg.teacher_mu)
             for w in range(cfg.workers)]
     if cfg.workers == 1:
         parts = [_collect_job(jobs[0])]
@@ -371,7 +381,8 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         t2 = time.time()
         wall = wall_before + time.time() - start
         meta = {"trainer": "distill (behaviour cloning + DAgger from the mpc reference)", "rounds": r + 1,
-                "labels": int(len(obs)), "labels_borrowed": borrowed, "teacher": "mpc (held for a control step, train/teacher.py)",
+                "labels": int(len(obs)), "labels_borrowed": borrowed,
+                "teacher": "mpc (held for a control step, train/teacher.py)",
                 "wall_s": round(wall, 1), "machine": f"{platform.machine()}, {os.cpu_count()} cores",
                 "torch_threads": torch_threads, "hidden": list(cfg.hidden), "config": asdict(cfg.sim),
                 "distill": {k: v for k, v in plain_dict(cfg).items() if k != "sim"}}

@@ -166,3 +166,19 @@ def test_data_from_joins_another_runs_labels_and_checks_their_width(tmp_path):
     assert not (tmp_path / "c").exists()  # refused before the folder was made
     with pytest.raises(UsageError, match="no data/round"):
         D.distill(tmp_path / "d", tiny(data_from=str(tmp_path / "b" / "rounds")), **TINY)
+
+
+def test_teacher_mu_is_the_teachers_friction_on_every_floor(monkeypatch):
+    """``teacher_mu`` replaces the true friction (randomized, unseen by the student) in every robot's MPC."""
+    from saytap_eval.sim.train.teacher import MPCTeacher
+
+    bound = []
+    bind = MPCTeacher.bind
+    monkeypatch.setattr(MPCTeacher, "bind", lambda self, env: (bound.append(self), bind(self, env))[1])
+    cfg = tiny()
+    for mu in (None, 0.3):
+        D.collect(replace(cfg.sim, num_envs=3), 0, 6, 1.0, None, cfg.hidden, teacher_mu=mu)
+    (true, fixed) = ({c.p.srb.mu for c in t._ctrl} for t in bound)
+    assert fixed == {0.3} and 0.3 not in true and len(true) > 1  # the bank's frictions differ by robot
+    with pytest.raises(ValueError, match="teacher_mu"):
+        tiny(teacher_mu=0.0)
