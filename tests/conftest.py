@@ -20,3 +20,16 @@ def no_network(monkeypatch):
     monkeypatch.setattr(socket.socket, "connect_ex", refuse)
     monkeypatch.setattr(socket, "create_connection", refuse)
     monkeypatch.setattr(socket, "getaddrinfo", refuse)
+
+
+@pytest.fixture
+def tiny_distill():
+    """A factory of tiny distillation settings (one worker, 4 robots, 32 labels a round, a small MLP):
+    they check the machinery, not a student's quality. Keywords override fields."""
+    from dataclasses import replace
+
+    from saytap_eval.sim.train.distill import DistillConfig, default_config
+
+    base = DistillConfig(sim=replace(default_config().sim, num_envs=4), betas=(1.0, 0.5), labels_per_round=32,
+                         workers=1, epochs=1, batch_size=16, hidden=(32, 16))
+    return lambda **kw: replace(base, **kw)

@@ -24,18 +24,17 @@ import os
 import platform
 import shutil
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import SimConfig
+from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
 from saytap_eval.sim.train.ppo import plain_dict
 
 CONFIG_FILE = "distill.json"
-DROP_BEFORE_FALL = 25
-"""Control steps (0.5 s) of a robot's data dropped before each of its falls (``DistillConfig.drop_before_fall``)."""
 
 
 def _student_sim() -> SimConfig:
@@ -109,89 +108,6 @@ def default_config() -> DistillConfig:
     return DistillConfig()
 
 
-# -- collection (one worker process) ------------------------------------------------------------
-def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict | None, hidden,
-            teacher_position: str = "standing", teacher_heading: bool = False,
-            drop_before_fall: int = DROP_BEFORE_FALL, teacher_mu: float | None = None) -> dict:
-    """Run one environment until ``labels`` states are labelled; the data and the rollout's stats."""
-    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-    import torch
-    from threadpoolctl import threadpool_limits
-
-    from saytap_eval.sim.controllers.policy import build_mlp, double_pass
-    from saytap_eval.sim.env import A1Env
-    from saytap_eval.sim.train.teacher import MPCTeacher
-
-    torch.set_num_threads(1)
-    env = A1Env(replace(sim, seed=seed))
-    from saytap_eval.sim.controllers.mpc.params import MPCParams
-    from saytap_eval.sim.controllers.mpc.srb import SRBParams
-
-    params = MPCParams(hold_position=teacher_position, hold_heading=teacher_heading, srb=SRBParams(mu=teacher_mu))
-    teacher = MPCTeacher(params, obs=sim.obs)
-    teacher.bind(env)
-    mlp = None
-    if student is not None and beta < 1.0:
-        mlp = build_mlp(in_dim=sim.obs.dim, hidden=tuple(hidden))
-        mlp.load_state_dict({k: torch.as_tensor(v) for k, v in student.items()})
-        mlp.eval()
-    rng = np.random.default_rng([seed, 7])
-    steps = -(-labels // env.N)
-    obs_buf = np.empty((steps * env.N, sim.obs.dim), np.float32)
-    act_buf = np.empty((steps * env.N, 12), np.float32)
-    keep = np.ones((steps, env.N), dtype=bool)
-    agree = falls = ends = 0
-    obs, _ = env.observe()
-    t0 = time.time()
-    with threadpool_limits(1, "blas"):
-        for s in range(steps):
-            label = teacher.act(obs)
-            act = label
-            if mlp is not None:
-                with torch.inference_mode():
-                    mine = double_pass(mlp, torch.as_tensor(obs), sim.obs.actor).numpy()
-                use_teacher = rng.random(env.N) < beta
-                act = np.where(use_teacher[:, None], label, mine)
-            obs_buf[s * env.N:(s + 1) * env.N] = obs
-            act_buf[s * env.N:(s + 1) * env.N] = label
-            obs, _, _, done, info = env.step(act)
-            agree += int((info["contact"] == info["desired"]).sum())
-            falls += int(info["fell"].sum())
-            ends += int(done.sum())
-            # the last drop_before_fall steps before a fall: taken as past saving, their labels of no use
-            keep[max(0, s - drop_before_fall + 1):s + 1, info["fell"]] = False  # 0: an empty slice
-    n = steps * env.N
-    kept = keep.reshape(-1)
-    return {"obs": obs_buf[kept], "act": act_buf[kept], "agreement": agree / (4 * n), "falls": falls,
-            "episodes": ends, "steps": n, "dropped": int(n - kept.sum()), "wall_s": time.time() - t0,
-            "teacher_failures": teacher.failures}
-
-
-def _collect_job(args):
-    return collect(*args)
-
-
-def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
-    """One round's labels from ``cfg.workers`` processes (spawned: torch and fork do not mix)."""
-    per = -(-cfg.labels_per_round // cfg.workers)
-    jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden, cfg.teacher_position,
-             cfg.teacher_heading, cfg.drop_before_fall, cfg.teacher_mu)
-            for w in range(cfg.workers)]
-    if cfg.workers == 1:
-        parts = [_collect_job(jobs[0])]
-    else:
-        import multiprocessing as mp
-
-        with mp.get_context("spawn").Pool(cfg.workers) as pool:
-            parts = pool.map(_collect_job, jobs)
-    steps = sum(p["steps"] for p in parts)
-    return {"obs": np.concatenate([p["obs"] for p in parts]), "act": np.concatenate([p["act"] for p in parts]),
-            "agreement": sum(p["agreement"] * p["steps"] for p in parts) / steps,
-            "falls": sum(p["falls"] for p in parts), "episodes": sum(p["episodes"] for p in parts), "steps": steps,
-            "collect_s": max(p["wall_s"] for p in parts), "teacher_failures": sum(p["teacher_failures"] for p in parts),
-            "dropped": sum(p["dropped"] for p in parts)}
-
-
 # -- fitting ------------------------------------------------------------------------------------
 def fit(mlp, optim, obs: np.ndarray, act: np.ndarray, cfg: DistillConfig, rng: np.random.Generator) -> float:
     """``cfg.epochs`` passes of Adam on the MSE between the double pass and the labels; the last epoch's loss."""
@@ -261,29 +177,6 @@ def _lock(out: Path) -> None:
         else:
             raise UsageError(f"{out} is in use by process {pid} (another distill); wait for it or stop it")
     lock.write_text(f"{os.getpid()}\n")
-
-
-def read_labels(out: Path, rounds: int | None = None) -> tuple[list[np.ndarray], list[np.ndarray]]:
-    """Observations and labels of a run's rounds 0 .. rounds-1 (all its ``data/round_<r>.npz``: None),
-    one array per round."""
-    if rounds is None:
-        rounds = len(list(Path(out).glob("data/round_*.npz")))
-    parts = [np.load(Path(out) / "data" / f"round_{j}.npz", allow_pickle=False) for j in range(rounds)]
-    return [d["obs"] for d in parts], [d["act"] for d in parts]
-
-
-def borrowed_labels(cfg: DistillConfig) -> tuple[list[np.ndarray], list[np.ndarray]]:
-    """The labels of ``cfg.data_from`` (none without it), checked against this run's observation width."""
-    if not cfg.data_from:
-        return [], []
-    src = Path(cfg.data_from)
-    if not list(src.glob("data/round_*.npz")):
-        raise UsageError(f"--data-from {src}: no data/round_<r>.npz there (labels stay on the machine that made them)")
-    obs, act = read_labels(src)
-    if obs[0].shape[1] != cfg.sim.obs.dim:
-        raise UsageError(f"--data-from {src}: its observations have {obs[0].shape[1]} values, this run's "
-                         f"{cfg.sim.obs.dim} (give the same --look-ahead, --history and phase input)")
-    return obs, act
 
 
 def start_from(mlp, path: Path, dst, hidden) -> None:

@@ -72,7 +72,7 @@ def default_config() -> FinetuneConfig:
 
 def load_labels(distill_dir: Path) -> tuple[np.ndarray, np.ndarray]:
     """The aggregated (observation, label) pairs of a distillation folder (``distill.read_labels``)."""
-    from saytap_eval.sim.train.distill import read_labels
+    from saytap_eval.sim.train.labels import read_labels
 
     obs, act = read_labels(distill_dir)
     if not obs:

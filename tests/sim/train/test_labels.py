@@ -1,0 +1,61 @@
+"""Teacher labels (issue 20): what a worker keeps around falls, and the teacher it builds."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+pytest.importorskip("mujoco")
+pytest.importorskip("proxsuite")
+
+from saytap_eval.sim.train import labels as L  # noqa: E402
+
+
+@pytest.fixture
+def robot_0_falls_at_step_10(monkeypatch):
+    """``A1Env.step`` reports robot 0 fallen at its 10th step and nobody else ever."""
+    from saytap_eval.sim.env import A1Env
+
+    step = A1Env.step
+
+    def falls_at_step_10(self, actions):
+        out = step(self, actions)
+        self._n = getattr(self, "_n", 0) + 1
+        out[4]["fell"] = np.zeros(self.N, bool)
+        if self._n == 10:
+            out[4]["fell"][0] = True
+        return out
+
+    monkeypatch.setattr(A1Env, "step", falls_at_step_10)
+
+
+def test_the_states_before_a_fall_are_dropped(robot_0_falls_at_step_10, tiny_distill):
+    """A robot that falls at once leaves no labels from its last DROP_BEFORE_FALL steps."""
+    cfg = tiny_distill()
+    got = L.collect(replace(cfg.sim, num_envs=2), 0, 40, 1.0, None, cfg.hidden)  # 20 steps of 2 robots
+    assert got["dropped"] == 10 and len(got["obs"]) == 30  # robot 0's steps 0..9 (fewer than 25 existed)
+
+
+def test_drop_before_fall_0_keeps_every_label(robot_0_falls_at_step_10, tiny_distill):
+    cfg = tiny_distill(drop_before_fall=0)
+    got = L.collect(replace(cfg.sim, num_envs=2), 0, 40, 1.0, None, cfg.hidden, drop_before_fall=cfg.drop_before_fall)
+    assert got["dropped"] == 0 and len(got["obs"]) == 40
+    with pytest.raises(ValueError, match="drop_before_fall"):
+        tiny_distill(drop_before_fall=-1)
+
+
+def test_teacher_mu_is_the_teachers_friction_on_every_floor(monkeypatch, tiny_distill):
+    """``teacher_mu`` replaces the true friction (randomized, unseen by the student) in every robot's MPC."""
+    from saytap_eval.sim.train.teacher import MPCTeacher
+
+    bound = []
+    bind = MPCTeacher.bind
+    monkeypatch.setattr(MPCTeacher, "bind", lambda self, env: (bound.append(self), bind(self, env))[1])
+    cfg = tiny_distill()
+    for mu in (None, 0.3):
+        L.collect(replace(cfg.sim, num_envs=3), 0, 6, 1.0, None, cfg.hidden, teacher_mu=mu)
+    (true, fixed) = ({c.p.srb.mu for c in t._ctrl} for t in bound)
+    assert fixed == {0.3} and 0.3 not in true and len(true) > 1  # the bank's frictions differ by robot
+    with pytest.raises(ValueError, match="teacher_mu"):
+        tiny_distill(teacher_mu=0.0)
