@@ -8,6 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from saytap_eval.errors import EXIT_OK, UsageError, number, require
+from saytap_eval.sim.a1 import SUBSTEPS
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
 
@@ -36,6 +37,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help=f"control steps of labels dropped before each fall (default {d.drop_before_fall}; 0 keeps all)")
     p.add_argument("--data-from", default=None, metavar="RUN",
                    help="another distill folder whose labels join this run's data set (same observation)")
+    p.add_argument("--max-latency", type=int, default=d.sim.randomization.max_latency_substeps, metavar="SUBSTEPS",
+                   help="randomized actuation latency up to this many 5 ms substeps (0-4; default "
+                   f"{d.sim.randomization.max_latency_substeps}); the teacher does not model latency")
     p.add_argument("--teacher-friction", type=float, default=None, metavar="MU",
                    help="the teacher's friction coefficient on every floor (default: 0.75 x the true one)")
     p.add_argument("--seed", type=int, default=d.seed)
@@ -82,6 +86,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     number(args.history, "--history", 0, MAX_HISTORY, integer=True)
     number(args.drop_before_fall, "--drop-before-fall", 0, 10**4, integer=True)
+    number(args.max_latency, "--max-latency", 0, SUBSTEPS, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
     if args.teacher_friction is not None:
@@ -92,7 +97,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
         raise UsageError(f"--data-from: no such folder: {args.data_from}")
     d = default_config()
     sim = replace(d.sim, num_envs=args.envs, look_ahead=args.look_ahead, phase_input=not args.no_phase_input,
-                  obs_history=args.history)
+                  obs_history=args.history,
+                  randomization=replace(d.sim.randomization, max_latency_substeps=args.max_latency))
     try:
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,

@@ -16,6 +16,7 @@ from saytap_eval.cli.main import main
     (["--init-from", "no/such.pt"], "--init-from: no such file"),
     (["--data-from", "no/such/run"], "--data-from: no such folder"),
     (["--teacher-friction", "0"], "--teacher-friction"),
+    (["--max-latency", "5"], "--max-latency"),
 ])
 def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 2
@@ -34,3 +35,18 @@ def test_finetune_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     assert main(["finetune", "--student", str(tmp_path / "none"), "--out", str(tmp_path / "f"), *argv]) == 2
     assert says in capsys.readouterr().err
     assert not (tmp_path / "f").exists()
+
+
+def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
+    """The run gets what was asked: the latency bound, the teacher's friction, the borrowed labels."""
+    from saytap_eval.cli import distill as cli
+
+    got = {}
+    monkeypatch.setattr(cli, "distill", lambda out, cfg, **kw: got.update(cfg=cfg))
+    (tmp_path / "other").mkdir()
+    argv = ["--max-latency", "1", "--teacher-friction", "0.3", "--data-from", str(tmp_path / "other"),
+            "--drop-before-fall", "0"]
+    assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 0
+    cfg = got["cfg"]
+    assert cfg.sim.randomization.max_latency_substeps == 1 and cfg.teacher_mu == 0.3
+    assert cfg.data_from == str(tmp_path / "other") and cfg.drop_before_fall == 0
