@@ -254,6 +254,10 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
     borrowed = int(sum(len(o) for o in obs_parts))
     if borrowed:
         say(f"{borrowed} labels from {cfg.data_from}")
+    before = json.loads((out / "meta.json").read_text()).get("labels_borrowed", 0) if resumed else borrowed
+    if before != borrowed:
+        raise UsageError(f"cannot resume {out}: it started with {before} labels from {cfg.data_from}, "
+                         f"which now holds {borrowed}")
     own_obs, own_act = read_labels(out, first)
     obs_parts += own_obs
     act_parts += own_act

@@ -4,6 +4,7 @@ A worker (:func:`collect`) runs one environment of robots that execute the teach
 probability ``beta`` and the student's otherwise; the teacher labels every visited state.
 :func:`collect_round` runs ``DistillConfig.workers`` of them; a round's labels are stored as
 ``data/round_<r>.npz`` in the run folder, which :func:`read_labels` reads back.
+
 mujoco and torch are imported inside the workers (spawned processes), not at import.
 """
 

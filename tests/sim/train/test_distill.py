@@ -5,6 +5,7 @@ student's quality (the card measures that).
 """
 
 import json
+import shutil
 from dataclasses import replace
 
 import numpy as np
@@ -117,11 +118,15 @@ def test_data_from_joins_another_runs_labels_and_checks_their_width(tmp_path, ti
     """``data_from``: the other run's labels are in the first fit's data set; they are not copied."""
     D.distill(tmp_path / "a", tiny_distill(betas=(1.0,)), **TINY)
     theirs = len(np.load(tmp_path / "a" / "data" / "round_0.npz")["obs"])
-    rows = D.distill(tmp_path / "b", tiny_distill(betas=(0.0,), drop_before_fall=0, data_from=str(tmp_path / "a"),
-                                          init_from=str(tmp_path / "a" / "policy.pt")), **TINY)
+    cfg_b = tiny_distill(betas=(0.0,), drop_before_fall=0, data_from=str(tmp_path / "a"),
+                         init_from=str(tmp_path / "a" / "policy.pt"))
+    rows = D.distill(tmp_path / "b", cfg_b, **TINY)
     assert rows[0]["labels"] == theirs + 32  # drop_before_fall 0: all 32 of its own are kept
     assert len(np.load(tmp_path / "b" / "data" / "round_0.npz")["obs"]) == 32
     assert json.loads((tmp_path / "b" / "meta.json").read_text())["labels_borrowed"] == theirs
+    shutil.copyfile(tmp_path / "a" / "data" / "round_0.npz", tmp_path / "a" / "data" / "round_1.npz")
+    with pytest.raises(UsageError, match=f"started with {theirs} labels from .*, which now holds {2 * theirs}"):
+        D.distill(tmp_path / "b", replace(cfg_b, betas=(0.0, 0.0)), resume=True, **TINY)
     with pytest.raises(UsageError, match="111 values, this run's 153"):
         wider = replace(tiny_distill().sim, obs_history=1)
         D.distill(tmp_path / "c", tiny_distill(data_from=str(tmp_path / "a"), sim=wider), **TINY)
