@@ -54,6 +54,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--student", required=True, help="a distill run folder (policy.pt and its data/round_*.npz)")
     q.add_argument("--out", default="runs/finetune", help="the run folder (a train run folder)")
     q.add_argument("--resume", action="store_true", help="continue OUT from its checkpoint")
+    q.add_argument("--labels-from", default=None, metavar="RUN",
+                   help="a distill run folder whose labels the cloning term uses (default: the student's own)")
     q.add_argument("--iterations", type=int, default=f.iterations)
     q.add_argument("--envs", type=int, default=f.num_envs)
     q.add_argument("--cloning-coef", type=float, default=f.cloning_coef, help="weight of the cloning MSE (0: plain PPO)")
@@ -125,11 +127,14 @@ def cmd_finetune(args: argparse.Namespace) -> int:
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
+    if args.labels_from is not None and not Path(args.labels_from).is_dir():
+        raise UsageError(f"--labels-from: no such folder {args.labels_from}")
     if not (Path(args.student) / "policy.pt").is_file():
         raise UsageError(f"--student: no policy.pt in {args.student}")
     cfg = replace(ft_default(), iterations=args.iterations, num_envs=args.envs, cloning_coef=args.cloning_coef,
                   critic_warmup=args.critic_warmup, init_std=args.init_std, learning_rate=args.learning_rate,
                   seed=args.seed)
     finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
-             say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes)
+             say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes,
+             labels_from=Path(args.labels_from) if args.labels_from else None)
     return EXIT_OK

@@ -29,6 +29,7 @@ def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     (["--init-std", "0"], "--init-std"),
     (["--cloning-coef", "-1"], "--cloning-coef"),
     ([], "--student: no policy.pt"),
+    (["--labels-from", "no/such/run"], "--labels-from: no such folder"),
 ])
 def test_finetune_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     pytest.importorskip("rsl_rl")

@@ -125,9 +125,10 @@ def _changes_section(meta: dict) -> str:
             lines.append(f"- {label} `{k}`: `{json.dumps(v)}` (paper configuration: `{json.dumps(base[k])}`)")
     start = meta.get("init_from") or {}
     if start.get("student"):
-        lines.append(f"- started from the distilled student `{start['student']}` ({start.get('labels', 0):,} teacher "
-                     "labels) and fine-tuned by PPO with a cloning term on those labels (`saytap_eval/sim/train/"
-                     f"finetune.py`): `{json.dumps(start.get('finetune', {}))}`")
+        whose = (f"the {start.get('labels', 0):,} teacher labels of `{start['labels_from']}`" if start.get("labels_from")
+                 else f"its {start.get('labels', 0):,} teacher labels")
+        lines.append(f"- started from the student `{start['student']}` and fine-tuned by PPO with a cloning term on "
+                     f"{whose} (`saytap_eval/sim/train/finetune.py`): `{json.dumps(start.get('finetune', {}))}`")
     if start.get("checkpoint"):
         lines.append(f"- started from `{start['checkpoint']}` (iteration {start.get('iterations')}, "
                      f"{start.get('env_steps', 0):,} environment steps of that run)")

@@ -13,6 +13,11 @@ Environment and rewards are the student's own (its ``meta["config"]``, the ``wid
 with dynamics randomization); PPO is ``config.PPOConfig`` with the fine-tune's learning rate,
 entropy and initial noise. The run folder is a ``train`` run folder (``checkpoint.pt``,
 ``progress.csv``, ``policy.pt``, ``meta.json``), resumable the same way.
+
+A fine-tuned student can be fine-tuned again (the PPO + DAgger alternation): its own folder holds
+no labels, so ``labels_from`` names a distillation run whose labels the cloning term uses instead,
+typically DAgger rounds started from that fine-tuned student (``distill --init-from``), whose
+labels are the teacher's answers on the states it visits.
 """
 
 from __future__ import annotations
@@ -76,7 +81,8 @@ def load_labels(distill_dir: Path) -> tuple[np.ndarray, np.ndarray]:
 
     obs, act = read_labels(distill_dir)
     if not obs:
-        raise UsageError(f"{distill_dir}: no data/round_*.npz (the distillation's labels) to keep a cloning term on")
+        raise UsageError(f"{distill_dir}: no data/round_*.npz (the distillation's labels) to keep a cloning term on; "
+                         "--labels-from names a distillation run whose labels to use")
     return np.concatenate(obs), np.concatenate(act)
 
 
@@ -128,10 +134,12 @@ class CloningTerm:
 
 def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume: bool = False,
              torch_threads: int = 2, say=print, max_minutes: float | None = None,
-             labels: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
-    """Fine-tune the student folder's ``policy.pt`` (a distillation run) with PPO + cloning into ``out``.
+             labels: tuple[np.ndarray, np.ndarray] | None = None, labels_from: Path | None = None) -> dict:
+    """Fine-tune the student folder's ``policy.pt`` (a distillation run, or a fine-tune of one) with
+    PPO + cloning into ``out``.
 
-    ``labels`` (observations, actions) replace the student folder's own data (tests pass a few).
+    The cloning labels are the student folder's own (``data/round_*.npz``), or ``labels_from``'s (a
+    distillation run folder); ``labels`` (observations, actions) replace both (tests pass a few).
     Returns PPO's last progress row.
     """
     import torch
@@ -143,21 +151,25 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
     student = Path(student)
     saved = safe_torch_load(student / "policy.pt", "a distilled student")
     meta = saved.get("meta") or {}
-    if not str(meta.get("trainer", "")).startswith("distill"):
-        raise UsageError(f"{student}/policy.pt is not a distilled student (its meta names no distill trainer)")
+    fine_tuned = bool((meta.get("init_from") or {}).get("student"))
+    if not (str(meta.get("trainer", "")).startswith("distill") or fine_tuned):
+        raise UsageError(f"{student}/policy.pt is not a distilled student or a fine-tune of one (its meta names no "
+                         "distill trainer and no student it started from)")
     if list(saved.get("hidden") or []) != list(HIDDEN):
         raise UsageError(f"{student}/policy.pt has layers {saved.get('hidden')}; PPO's actor has {list(HIDDEN)}")
     sim = sim_config_from(meta["config"])
     sim = replace(sim, num_envs=cfg.num_envs, seed=cfg.seed, nthread=min(2, torch_threads))
-    obs, act = labels if labels is not None else load_labels(student)
+    source = Path(labels_from) if labels_from is not None else student
+    obs, act = labels if labels is not None else load_labels(source)
     if obs.shape[1] != sim.obs.dim:
-        raise UsageError(f"{student}: its labels have {obs.shape[1]} inputs, the student {sim.obs.dim}")
+        raise UsageError(f"{source}: its labels have {obs.shape[1]} inputs, the student {sim.obs.dim}")
 
     def prepare(runner, done: int, resumed: bool):
         if not resumed:
             runner.alg.actor.mlp.load_state_dict({k: torch.as_tensor(v) for k, v in saved["mlp"].items()})
         CloningTerm(obs, act, cfg, done).attach(runner.alg)
-        return {"student": str(student), "labels": int(len(obs)), "finetune": asdict(cfg)}
+        got = {"student": str(student), "labels": int(len(obs)), "finetune": asdict(cfg)}
+        return got | ({"labels_from": str(source)} if labels_from is not None else {})
 
     say(f"fine-tuning {student} with PPO + cloning on {len(obs):,} labels: {cfg.iterations} iterations x "
         f"{cfg.num_envs} robots, critic warm-up {cfg.critic_warmup}")

@@ -198,6 +198,10 @@ def test_card_names_the_student_a_fine_tune_started_from(tmp_path):
     meta = {"iterations": 5, "init_from": {"student": "bench/students/dagger/training", "labels": 1234,
                                            "finetune": {"cloning_coef": 1.0}}}
     text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta=meta).read_text()
-    assert "started from the distilled student `bench/students/dagger/training` (1,234 teacher labels)" in text
+    assert ("started from the student `bench/students/dagger/training` and fine-tuned by PPO with a cloning term on "
+            "its 1,234 teacher labels") in text
     assert '"cloning_coef": 1.0' in text and "### Goals of issue 20" in text
     assert "fine-tuned by PPO with a cloning term (issue 20" in text and "PPO-trained" not in text
+    meta["init_from"]["labels_from"] = "bench/students/redo/training"
+    text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta=meta).read_text()
+    assert "cloning term on the 1,234 teacher labels of `bench/students/redo/training`" in text

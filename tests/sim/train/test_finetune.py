@@ -91,6 +91,25 @@ def test_a_student_that_is_not_distilled_or_has_no_labels_is_refused(tmp_path):
         F.FinetuneConfig(init_std=0)
 
 
+def test_a_fine_tuned_student_fine_tunes_again_on_another_runs_labels(tmp_path):
+    """PPO + DAgger alternation: the fine-tune's folder has no labels, ``labels_from`` gives them."""
+    _, labels = _student(tmp_path / "s")
+    F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1), torch_threads=1, say=lambda m: None,
+               labels=labels)
+    with pytest.raises(UsageError, match="--labels-from"):
+        F.finetune(tmp_path / "w2", tmp_path / "w", TINY, say=lambda m: None)
+    (tmp_path / "redo" / "data").mkdir(parents=True)
+    np.savez(tmp_path / "redo" / "data" / "round_0.npz", obs=labels[0][:40], act=labels[1][:40])
+    F.finetune(tmp_path / "w2", tmp_path / "w", replace(TINY, iterations=1), torch_threads=1, say=lambda m: None,
+               labels_from=tmp_path / "redo")
+    start = json.loads((tmp_path / "w2" / "meta.json").read_text())["init_from"]
+    assert start["student"] == str(tmp_path / "w") and start["labels"] == 40
+    assert start["labels_from"] == str(tmp_path / "redo")
+    np.savez(tmp_path / "redo" / "data" / "round_0.npz", obs=labels[0][:40, :9], act=labels[1][:40])
+    with pytest.raises(UsageError, match="9 inputs"):
+        F.finetune(tmp_path / "w3", tmp_path / "w", TINY, say=lambda m: None, labels_from=tmp_path / "redo")
+
+
 def test_sim_config_round_trips_through_meta_and_refuses_unknown_fields():
     from saytap_eval.sim.train.distill import default_config
 
