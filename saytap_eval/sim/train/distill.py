@@ -179,8 +179,12 @@ def _lock(out: Path) -> None:
     lock.write_text(f"{os.getpid()}\n")
 
 
-def start_from(mlp, path: Path, dst, hidden) -> None:
-    """Load the student at ``path`` into ``mlp`` (observation ``dst``), its first layer's columns mapped."""
+def start_from(mlp, path: Path, dst, hidden) -> str:
+    """Load the student at ``path`` into ``mlp`` (observation ``dst``), its first layer's columns mapped.
+
+    Returns what was adapted ("" when the observations match): inputs only the source sees are
+    dropped, inputs only this run sees start at zero weight.
+    """
     from saytap_eval.sim.controllers.policy import load_weights, policy_obs
     from saytap_eval.sim.obs import column_map
     from saytap_eval.sim.train.warm_start import remap_columns
@@ -192,6 +196,12 @@ def start_from(mlp, path: Path, dst, hidden) -> None:
     state = dict(blob["mlp"])
     state["0.weight"] = remap_columns(state["0.weight"], column_map(src, dst))
     mlp.load_state_dict(state)
+    if src == dst:
+        return ""
+    lost = [f for f in ("look_ahead", "obs_history") if getattr(src, f) > getattr(dst, f)]
+    lost += ["phase_input"] if src.phase_input and not dst.phase_input else []
+    return (f"; its observation, {src.describe()}, adapted to this run's, {dst.describe()}"
+            + (f" (DROPS what it saw of {', '.join(lost)}: give the same options to keep them)" if lost else ""))
 
 
 def extends(stored: dict, now: dict) -> bool:
@@ -240,8 +250,8 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
     first, wall_before = 0, 0.0
     resumed = bool(resume and ckpt.exists())
     if cfg.init_from and not resumed:
-        start_from(mlp, Path(cfg.init_from), cfg.sim.obs.actor, cfg.hidden)
-        say(f"started from {cfg.init_from}")
+        adapted = start_from(mlp, Path(cfg.init_from), cfg.sim.obs.actor, cfg.hidden)
+        say(f"started from {cfg.init_from}{adapted}")
     if resumed:
         state = safe_torch_load(ckpt, "a distillation checkpoint")
         mlp.load_state_dict(state["mlp"])

@@ -75,6 +75,28 @@ def test_bad_settings_are_value_errors(tiny_distill):
         tiny_distill(labels_per_round=1)
 
 
+def test_starting_from_a_student_that_sees_more_says_what_is_dropped(tmp_path, tiny_distill):
+    """A run whose options lack the source's history still starts (its shared columns), and says so."""
+    from dataclasses import asdict
+
+    import torch
+
+    from saytap_eval.sim.controllers.policy import build_mlp
+
+    cfg = tiny_distill()
+    hist = replace(cfg.sim, obs_history=2)
+    torch.save({"mlp": build_mlp(in_dim=hist.obs.dim, hidden=cfg.hidden).state_dict(), "hidden": list(cfg.hidden),
+                "meta": {"config": asdict(hist)}}, tmp_path / "hist.pt")
+    mlp = build_mlp(in_dim=cfg.sim.obs.dim, hidden=cfg.hidden)
+    said = D.start_from(mlp, tmp_path / "hist.pt", cfg.sim.obs.actor, cfg.hidden)
+    assert "DROPS what it saw of obs_history" in said
+    assert D.start_from(build_mlp(in_dim=hist.obs.dim, hidden=cfg.hidden), tmp_path / "hist.pt", hist.obs.actor,
+                        cfg.hidden) == ""
+    wider = D.start_from(build_mlp(in_dim=replace(hist, obs_history=3).obs.dim, hidden=cfg.hidden), tmp_path / "hist.pt",
+                         replace(hist, obs_history=3).obs.actor, cfg.hidden)
+    assert "adapted" in wider and "DROPS" not in wider
+
+
 def test_a_history_student_starts_from_a_plain_one_and_acts_as_it_did(tmp_path, monkeypatch, tiny_distill):
     """``init_from`` maps the columns the two observations share; the history starts at zero weight."""
     import torch
