@@ -61,6 +61,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--cloning-coef", type=float, default=f.cloning_coef, help="weight of the cloning MSE (0: plain PPO)")
     q.add_argument("--critic-warmup", type=int, default=f.critic_warmup, help="iterations in which only the critic learns")
     q.add_argument("--init-std", type=float, default=f.init_std, help="initial action noise")
+    q.add_argument("--termination", type=float, default=f.termination, metavar="W",
+                   help="fall penalty: W x dt on the step a robot falls (legged_gym's termination term; "
+                        "-100 costs a fall 2, about what the paper's clipped rewards already lose; default 0: none)")
     q.add_argument("--learning-rate", type=float, default=f.learning_rate)
     q.add_argument("--seed", type=int, default=f.seed)
     q.add_argument("--torch-threads", type=int, default=2)
@@ -124,6 +127,7 @@ def cmd_finetune(args: argparse.Namespace) -> int:
     number(args.critic_warmup, "--critic-warmup", 0, 10**7, integer=True)
     number(args.init_std, "--init-std", 0, 10, lo_open=True)
     number(args.learning_rate, "--learning-rate", 0, 1, lo_open=True)
+    number(args.termination, "--termination", -1000, 0)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
@@ -133,7 +137,7 @@ def cmd_finetune(args: argparse.Namespace) -> int:
         raise UsageError(f"--student: no policy.pt in {args.student}")
     cfg = replace(ft_default(), iterations=args.iterations, num_envs=args.envs, cloning_coef=args.cloning_coef,
                   critic_warmup=args.critic_warmup, init_std=args.init_std, learning_rate=args.learning_rate,
-                  seed=args.seed)
+                  termination=args.termination, seed=args.seed)
     finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
              say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes,
              labels_from=Path(args.labels_from) if args.labels_from else None)

@@ -108,6 +108,11 @@ class RewardScales:
 
     ``foot_clearance`` is not the paper's: an optional swing-foot height term for the ablations of
     issue 9 (``rewards.foot_clearance``), off (0) by default; the environment skips it while it is 0.
+
+    ``termination`` is not the paper's either: legged_gym's termination term, ``termination`` x dt on
+    the step a robot falls, added after the only-positive clip so that the clip cannot cancel it
+    (legged_gym's ``compute_reward``); off (0) by default. The paper's clipped rewards make a fall
+    cost only the rest of the episode's reward (about 2 at 0.02 a step and gamma 0.99); -100 doubles that.
     """
 
     lin_vel: float = 1.0
@@ -119,6 +124,7 @@ class RewardScales:
     collision: float = -1.0
     hip: float = -0.03
     foot_clearance: float = 0.0
+    termination: float = 0.0
 
 
 @dataclass(frozen=True)

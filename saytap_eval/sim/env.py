@@ -295,6 +295,7 @@ class A1Env:
         self.last_action = actions
         unstable = ~np.isfinite(self.state).all(axis=1) | (np.abs(qvel) > 1e3).any(axis=1)
         fell = (qpos[:, 2] < cfg.min_height) | unstable
+        reward = rewards.with_termination(reward, fell, DT, self._weights["termination"])
         timeout = self.episode_len >= cfg.episode_steps
         done = fell | timeout
         info = {"terms": t, "contact": self.contact.copy(), "desired": desired.copy(), "v_base": v_base,

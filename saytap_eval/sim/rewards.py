@@ -2,7 +2,8 @@
 
 Weights live in ``config.RewardScales`` (as printed, except w2: see there). As in legged_gym, each
 weighted term is multiplied by the control period dt = 0.02 s. ``foot_clearance`` is an optional
-ninth term (not the paper's; issue 9 ablations), computed only when its weight is not 0.
+ninth term (not the paper's; issue 9 ablations), computed only when its weight is not 0;
+``termination`` (legged_gym's, not the paper's either) is added after the clip.
 """
 
 from __future__ import annotations
@@ -60,7 +61,17 @@ def foot_clearance(foot_height: np.ndarray, desired: np.ndarray, target: float) 
 def total(t: dict[str, np.ndarray], dt: float, weights: dict[str, float], only_positive: bool) -> np.ndarray:
     """Weighted sum of the terms times dt, clipped at 0 when ``only_positive`` (legged_gym).
 
-    A term whose weight is 0 is switched off and need not be in ``t`` (the optional ``foot_clearance``).
+    A term whose weight is 0 is switched off and need not be in ``t`` (the optional ``foot_clearance``);
+    ``termination`` is not summed here (see ``with_termination``).
     """
-    r = sum(w * t[k] for k, w in weights.items() if w != 0) * dt
+    r = sum(w * t[k] for k, w in weights.items() if w != 0 and k != "termination") * dt
     return np.maximum(r, 0.0) if only_positive else r
+
+
+def with_termination(r: np.ndarray, fell: np.ndarray, dt: float, weight: float) -> np.ndarray:
+    """``r`` plus ``weight`` x dt on the robots that fell this step (legged_gym's termination term).
+
+    Added after ``total``'s only-positive clip, as legged_gym's ``compute_reward`` does, so that a
+    negative weight is a penalty the clip cannot cancel; timeouts are not falls and cost nothing.
+    """
+    return r + weight * dt * fell.astype(float) if weight else r

@@ -28,6 +28,7 @@ def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     (["--iterations", "0"], "--iterations"),
     (["--init-std", "0"], "--init-std"),
     (["--cloning-coef", "-1"], "--cloning-coef"),
+    (["--termination", "5"], "--termination"),  # a penalty: a reward for falling is refused
     ([], "--student: no policy.pt"),
     (["--labels-from", "no/such/run"], "--labels-from: no such folder"),
 ])

@@ -72,3 +72,16 @@ def test_standing_robot_reports_four_contacts_and_low_trunk_ends_episode():
     env.state[0, 3] = 0.1  # trunk z (state index 0 is time)
     _, _, _, done, info = env.step(np.zeros((2, 12)))
     assert done[0] and info["fell"][0] and not info["fell"][1]
+
+
+def test_fall_penalty_lands_on_the_robot_that_falls():
+    cfg = eval_config(num_envs=2)
+    plain, penalised = A1Env(cfg), A1Env(replace(cfg, rewards=replace(cfg.rewards, termination=-100.0)))
+    for env in (plain, penalised):
+        for _ in range(5):
+            env.step(np.zeros((2, 12)))
+        env.state[0, 3] = 0.1  # robot 0's trunk on the floor
+    _, _, r_plain, _, _ = plain.step(np.zeros((2, 12)))
+    _, _, r_pen, _, info = penalised.step(np.zeros((2, 12)))
+    assert info["fell"].tolist() == [True, False]
+    np.testing.assert_allclose(r_pen - r_plain, [-100.0 * 0.02, 0.0], atol=1e-6)

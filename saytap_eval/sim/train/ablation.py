@@ -59,6 +59,8 @@ PARSERS = {
 }
 # The paper's reward weights (App. B) as variants too: a reweighting is the cheapest ablation.
 MAX_REWARD_SCALE = 100.0
+MAX_TERMINATION = 1000.0  # legged_gym's termination weight: a penalty only, up to 20 a fall at dt 0.02
+PARSERS["termination"] = lambda k, v: _number(k, v, float, -MAX_TERMINATION, 0.0)
 for _name in RewardScales.__dataclass_fields__:
     PARSERS.setdefault(_name, lambda k, v: _number(k, v, float, -MAX_REWARD_SCALE, MAX_REWARD_SCALE))
 

@@ -46,6 +46,9 @@ class FinetuneConfig:
         cloning_coef: weight of the cloning MSE beside PPO's loss.
         cloning_batch: labelled states per cloning term.
         max_label: labels clipped to +-this, as the distillation clipped them.
+        termination: the environment's ``rewards.termination`` for the fine-tune (legged_gym's fall
+            penalty, ``config.RewardScales``; 0: none, as the paper's rewards). It replaces the
+            student's own, so a fine-tune of a fine-tune says its penalty again.
         seed: environment and batch sampling.
     """
 
@@ -58,6 +61,7 @@ class FinetuneConfig:
     cloning_coef: float = 1.0
     cloning_batch: int = 2048
     max_label: float = 12.0
+    termination: float = 0.0
     seed: int = 0
 
     def __post_init__(self):
@@ -65,6 +69,8 @@ class FinetuneConfig:
             raise ValueError("iterations, num_envs and cloning_batch must be positive")
         if self.init_std <= 0 or self.learning_rate <= 0 or self.cloning_coef < 0 or self.critic_warmup < 0:
             raise ValueError("init_std and learning_rate must be positive; cloning_coef and critic_warmup not negative")
+        if not -1000 <= self.termination <= 0:
+            raise ValueError(f"termination is a fall penalty in [-1000, 0], got {self.termination:g}")
 
     def ppo(self) -> PPOConfig:
         return replace(PPOConfig(), learning_rate=self.learning_rate, entropy_coef=self.entropy_coef,
@@ -158,7 +164,8 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
     if list(saved.get("hidden") or []) != list(HIDDEN):
         raise UsageError(f"{student}/policy.pt has layers {saved.get('hidden')}; PPO's actor has {list(HIDDEN)}")
     sim = sim_config_from(meta["config"])
-    sim = replace(sim, num_envs=cfg.num_envs, seed=cfg.seed, nthread=min(2, torch_threads))
+    sim = replace(sim, num_envs=cfg.num_envs, seed=cfg.seed, nthread=min(2, torch_threads),
+                  rewards=replace(sim.rewards, termination=cfg.termination))
     source = Path(labels_from) if labels_from is not None else student
     obs, act = labels if labels is not None else load_labels(source)
     if obs.shape[1] != sim.obs.dim:
@@ -172,6 +179,7 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
         return got | ({"labels_from": str(source)} if labels_from is not None else {})
 
     say(f"fine-tuning {student} with PPO + cloning on {len(obs):,} labels: {cfg.iterations} iterations x "
-        f"{cfg.num_envs} robots, critic warm-up {cfg.critic_warmup}")
+        f"{cfg.num_envs} robots, critic warm-up {cfg.critic_warmup}"
+        + (f", fall penalty {cfg.termination:g} x dt" if cfg.termination else ""))
     return train(Path(out), cfg.num_envs, cfg.iterations, resume=resume, torch_threads=torch_threads, sim=sim,
                  say=say, max_minutes=max_minutes, ppo=cfg.ppo(), prepare=prepare, checkpoint_every=10)

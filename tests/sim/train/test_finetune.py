@@ -50,6 +50,18 @@ def test_the_student_starts_as_the_actor_and_warm_up_leaves_it_alone(tmp_path):
     meta = json.loads((tmp_path / "w" / "meta.json").read_text())
     assert meta["init_from"]["student"] == str(tmp_path / "s") and meta["init_from"]["labels"] == 64
     assert meta["ppo"]["init_std"] == 0.3 and meta["config"]["look_ahead"] == 16
+    assert meta["config"]["rewards"]["termination"] == 0.0
+
+
+def test_a_fall_penalty_reaches_the_environment_and_the_record(tmp_path):
+    _, labels = _student(tmp_path / "s")
+    F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1, termination=-100.0), torch_threads=1,
+               say=lambda m: None, labels=labels)
+    meta = json.loads((tmp_path / "w" / "meta.json").read_text())
+    assert meta["config"]["rewards"]["termination"] == -100.0
+    assert meta["init_from"]["finetune"]["termination"] == -100.0
+    with pytest.raises(ValueError, match="fall penalty"):
+        replace(TINY, termination=1.0)
 
 
 def test_after_warm_up_the_actor_moves_and_the_cloning_term_is_measured(tmp_path, monkeypatch):
