@@ -19,6 +19,7 @@ ROOT = Path(__file__).resolve().parents[3]
                                   ["--clearance-height", "0"], ["--clearance-height", "0.5"],
                                   ["--reward", "contact"], ["--reward", "contac=-2"], ["--reward", "contact=x"],
                                   ["--reward", "contact=-1e9"], ["--reward", "foot_clearance=1"],
+                                  ["--reward", "termination=5"], ["--reward", "termination=-2000"],
                                   ["--reward", "hip=0", "--reward", "hip=1"], ["--paper-share", "0"],
                                   ["--paper-share", "1"], ["--paper-share", "0.4", "--distribution", "paper"]])
 def test_train_ablation_flags_are_checked_before_any_work(argv, capsys, tmp_path):
@@ -44,8 +45,9 @@ def test_train_flags_reach_the_environment_config(monkeypatch, tmp_path):
     assert (sim.look_ahead, sim.phase_input, sim.rewards.foot_clearance, sim.clearance_height) == (8, True, 0.5, 0.1)
     assert sim.privileged_critic
     assert main(["train", "--reward", "contact=-2", "--reward", "lin_vel=1.5", "--foot-clearance", "0.5",
-                 "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
-    assert seen["sim"].rewards == replace(RewardScales(), contact=-2.0, lin_vel=1.5, foot_clearance=0.5)
+                 "--reward", "termination=-100", "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
+    assert seen["sim"].rewards == replace(RewardScales(), contact=-2.0, lin_vel=1.5, foot_clearance=0.5,
+                                          termination=-100.0)
     assert main(["train", "--out", str(tmp_path / "t"), "--iterations", "1"]) == 0
     sim = seen["sim"]
     assert (sim.look_ahead, sim.phase_input, sim.rewards, sim.clearance_height) == (5, False, RewardScales(), 0.08)
