@@ -10,7 +10,7 @@ where its labels teach falling.
 
 Usage::
 
-    python bench/teacher_falls.py --steps 2400 [--max-latency 4] [--teacher-friction MU] [--seed 4242]
+    python bench/teacher_falls.py --steps 2400 [--max-latency 4] [--teacher-friction MU] [--latency-aware] [--seed 4242]
 """
 
 from __future__ import annotations
@@ -22,7 +22,8 @@ from dataclasses import replace
 import numpy as np
 
 
-def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None) -> list[dict]:
+def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None,
+             latency_aware: bool = False) -> list[dict]:
     """One row per finished episode: family, fell, and its robot's dynamics variant."""
     from saytap_eval.sim.controllers.mpc.params import MPCParams
     from saytap_eval.sim.controllers.mpc.srb import SRBParams
@@ -36,7 +37,7 @@ def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None) -
         sim = replace(sim, randomization=replace(sim.randomization, max_latency_substeps=max_latency))
     env = A1Env(sim)
     params = MPCParams(hold_position=d.teacher_position, hold_heading=d.teacher_heading, srb=SRBParams(mu=mu))
-    teacher = MPCTeacher(params, obs=sim.obs)
+    teacher = MPCTeacher(params, obs=sim.obs, latency_aware=latency_aware)
     teacher.bind(env)
     obs, _ = env.observe()
     rows = []
@@ -85,11 +86,13 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=4242)
     ap.add_argument("--max-latency", type=int, default=None, help="randomized latency bound (default: the config's 4)")
     ap.add_argument("--teacher-friction", type=float, default=None, help="the teacher's friction (default: 0.75 x true)")
+    ap.add_argument("--latency-aware", action="store_true",
+                    help="the teacher solves at the state its robot's latency leaves it in (sim/train/teacher.py)")
     a = ap.parse_args()
     import torch
 
     torch.set_num_threads(1)
-    rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction)
+    rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction, a.latency_aware)
     fell = sum(r["fell"] for r in rows)
     print(f"{len(rows)} episodes, {fell} falls ({fell / max(1, len(rows)):.2f}); seed {a.seed}, {a.steps} steps\n")
     for by in ("dynamics", "latency (substeps)", "thigh/calf damping", "friction", "family"):

@@ -192,6 +192,11 @@ class A1Env:
             return [self.rng] * len(idx)
         return [np.random.default_rng([self.cfg.seed, _template_seed(self.fixed[int(i)]), *stream]) for i in idx]
 
+    @property
+    def latency(self) -> np.ndarray:
+        """(N,) each robot's actuation latency in physics substeps (privileged: a teacher may read it)."""
+        return self._latency[self.model_idx]
+
     def reset(self, idx: np.ndarray) -> None:
         if len(idx) == 0:
             return

@@ -8,8 +8,14 @@ that gives them, ctrl = q + (tau + kv qdot) / kp; the environment then holds tha
 step's four physics steps, latency and pushes included. Its labels therefore live in the student's
 action space exactly, and a label for a state the student reached costs one MPC solve (DAgger).
 
-The teacher reads privileged state (the true base state, the model's mass, friction and damping);
-the student sees only its observation. Each robot's controller is rebuilt when the environment
+The environment randomizes actuation latency: the first L substeps of a step still hold the
+previous target, so a target set now acts on substeps L..L+3 from now. With ``latency_aware``
+the teacher predicts the state L substeps ahead (its own MuJoCo copy, stepped under the held
+target: delay compensation, as model-based controllers on hardware do) and solves there; without
+it (the default, as the labels were made until 2026-12-20) it solves at the current state.
+
+The teacher reads privileged state (the true base state, the model's mass, friction, damping and
+latency); the student sees only its observation. Each robot's controller is rebuilt when the environment
 assigns it a template (``A1Env.phase`` is 0 only right after an assignment).
 """
 
@@ -19,7 +25,7 @@ import numpy as np
 
 from saytap_eval.language.constants import MENAGERIE_TO_SAYTAP
 from saytap_eval.language.template import Template
-from saytap_eval.sim.a1 import CONTROL_DT, PHYSICS_DT
+from saytap_eval.sim.a1 import CONTROL_DT, PHYSICS_DT, SUBSTEPS
 from saytap_eval.sim.controllers.base import Policy
 from saytap_eval.sim.obs import PAPER, ObsOptions
 
@@ -38,15 +44,17 @@ class MPCTeacher(Policy):
     Args:
         params: ``MPCParams`` (None: the reference controller's defaults).
         obs: the observation options of the environment it is bound to (a student's).
+        latency_aware: solve at the state predicted L substeps ahead (L: the robot's latency).
     """
 
     name = "mpc-hold"
 
-    def __init__(self, params=None, obs: ObsOptions = PAPER):
+    def __init__(self, params=None, obs: ObsOptions = PAPER, latency_aware: bool = False):
         from saytap_eval.sim.controllers.mpc.params import MPCParams
 
         self.params = params or MPCParams()
         self.obs = obs
+        self.latency_aware = latency_aware
         self.env = None
         self.lead = 1.5
 
@@ -72,6 +80,7 @@ class MPCTeacher(Policy):
 
         env, mj = self.env, self._mj
         out = np.tile(env.default, (env.N, 1))
+        latency = env.latency if self.latency_aware else np.zeros(env.N, dtype=int)
         for i in range(env.N):
             m = env.models[i]
             d = self._data(m)
@@ -82,10 +91,16 @@ class MPCTeacher(Policy):
             if k == 0 or c is None or c.m is not m:
                 c = self._ctrl[i] = MPCController(m, env_template(env, i), self.params)
                 c.reset(d)
+            if latency[i]:  # the held target acts first: solve where it leaves the robot
+                d.ctrl[:] = env.prev_targets[i]
+                for _ in range(int(latency[i])):
+                    mj.mj_step(m, d)
+                mj.mj_forward(m, d)
+            step, sub = divmod(k * SUBSTEPS + int(latency[i]), SUBSTEPS)
             try:
                 touch = d.sensordata[0:4] > 1.0
-                c.solve_mpc(d, k)
-                tau = c.leg_torques(d, k, 0, touch)
+                c.solve_mpc(d, step)
+                tau = c.leg_torques(d, step, sub, touch)
             except Exception:  # noqa: BLE001  (a failed solve on a wild state: hold the default pose)
                 self.failures += 1
                 self._ctrl[i] = None

@@ -42,3 +42,24 @@ def test_the_teacher_is_rebuilt_for_each_template_and_deterministic():
     a = [r.contact_agreement for r in simulate(temps, MPCTeacher(), seconds=1.0, seed=3)]
     b = [r.contact_agreement for r in simulate(temps, MPCTeacher(), seconds=1.0, seed=3)]
     assert a == b
+
+
+def test_a_latency_aware_teacher_solves_ahead_and_only_where_there_is_latency():
+    env = A1Env(eval_config(num_envs=2))
+    for _ in range(3):
+        env.step(np.zeros((2, 12)))
+    env.prev_targets = env.default + 0.2  # a held target far from the pose: its effect shows
+    state = env.state.copy()
+
+    def fresh_targets(latency: int, aware: bool) -> np.ndarray:
+        env._latency = np.full_like(env._latency, latency)
+        t = MPCTeacher(latency_aware=aware)
+        t.bind(env)
+        return t.targets()
+
+    np.testing.assert_array_equal(fresh_targets(0, True), fresh_targets(0, False))  # nothing to predict
+    np.testing.assert_array_equal(fresh_targets(2, False), fresh_targets(0, False))  # unaware: latency unseen
+    ahead = fresh_targets(2, True)
+    assert env.latency.tolist() == [2, 2]
+    assert np.isfinite(ahead).all() and np.abs(ahead - fresh_targets(0, False)).max() > 1e-3
+    np.testing.assert_array_equal(env.state, state)  # it predicts on its own copy, never the environment's
