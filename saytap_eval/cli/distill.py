@@ -42,6 +42,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    f"{d.sim.randomization.max_latency_substeps}); the teacher does not model latency")
     p.add_argument("--teacher-friction", type=float, default=None, metavar="MU",
                    help="the teacher's friction coefficient on every floor (default: 0.75 x the true one)")
+    p.add_argument("--teacher-latency-aware", action="store_true",
+                   help="the teacher solves where its robot's actuation latency leaves it (delay compensation)")
     p.add_argument("--seed", type=int, default=d.seed)
     p.add_argument("--torch-threads", type=int, default=2)
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
@@ -108,7 +110,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
-                      teacher_mu=args.teacher_friction)
+                      teacher_mu=args.teacher_friction, teacher_latency_aware=args.teacher_latency_aware)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,

@@ -47,8 +47,8 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     monkeypatch.setattr(cli, "distill", lambda out, cfg, **kw: got.update(cfg=cfg))
     (tmp_path / "other").mkdir()
     argv = ["--max-latency", "1", "--teacher-friction", "0.3", "--data-from", str(tmp_path / "other"),
-            "--drop-before-fall", "0"]
+            "--drop-before-fall", "0", "--teacher-latency-aware"]
     assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 0
     cfg = got["cfg"]
-    assert cfg.sim.randomization.max_latency_substeps == 1 and cfg.teacher_mu == 0.3
+    assert cfg.sim.randomization.max_latency_substeps == 1 and cfg.teacher_mu == 0.3 and cfg.teacher_latency_aware
     assert cfg.data_from == str(tmp_path / "other") and cfg.drop_before_fall == 0

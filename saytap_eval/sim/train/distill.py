@@ -73,6 +73,9 @@ class DistillConfig:
             it could only learn the labels' mean over the randomized frictions, 0.3-1.25). A value
             at the low end makes the labels the same on every floor: what a robot that cannot
             tell the floor should do.
+        teacher_latency_aware: the teacher solves at the state its robot's actuation latency
+            leaves it in (``MPCTeacher(latency_aware=True)``: delay compensation; the student
+            cannot observe the latency, its history shows its effect). Off: the labels as before.
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -91,6 +94,7 @@ class DistillConfig:
     teacher_position: str = "standing"
     teacher_heading: bool = False
     teacher_mu: float | None = None
+    teacher_latency_aware: bool = False
     seed: int = 0
 
     def __post_init__(self):

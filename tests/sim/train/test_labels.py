@@ -59,3 +59,16 @@ def test_teacher_mu_is_the_teachers_friction_on_every_floor(monkeypatch, tiny_di
     assert fixed == {0.3} and 0.3 not in true and len(true) > 1  # the bank's frictions differ by robot
     with pytest.raises(ValueError, match="teacher_mu"):
         tiny_distill(teacher_mu=0.0)
+
+
+def test_the_latency_aware_teacher_reaches_the_collection(monkeypatch, tiny_distill):
+    from saytap_eval.sim.train.teacher import MPCTeacher
+
+    bound = []
+    bind = MPCTeacher.bind
+    monkeypatch.setattr(MPCTeacher, "bind", lambda self, env: (bound.append(self), bind(self, env))[1])
+    cfg = tiny_distill(teacher_latency_aware=True)
+    for aware in (False, cfg.teacher_latency_aware):
+        got = L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden, teacher_latency_aware=aware)
+        assert len(got["obs"]) == 4 and np.isfinite(got["act"]).all()
+    assert [t.latency_aware for t in bound] == [False, True]
