@@ -23,7 +23,7 @@ import numpy as np
 
 
 def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None,
-             latency_aware: bool = False) -> list[dict]:
+             latency_aware: bool = False, assumed_latency: int | None = None) -> list[dict]:
     """One row per finished episode: family, fell, and its robot's dynamics variant."""
     from saytap_eval.sim.controllers.mpc.params import MPCParams
     from saytap_eval.sim.controllers.mpc.srb import SRBParams
@@ -37,7 +37,8 @@ def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None,
         sim = replace(sim, randomization=replace(sim.randomization, max_latency_substeps=max_latency))
     env = A1Env(sim)
     params = MPCParams(hold_position=d.teacher_position, hold_heading=d.teacher_heading, srb=SRBParams(mu=mu))
-    teacher = MPCTeacher(params, obs=sim.obs, latency_aware=latency_aware)
+    teacher = MPCTeacher(params, obs=sim.obs, latency_aware=latency_aware,
+                          assumed_latency=assumed_latency)
     teacher.bind(env)
     obs, _ = env.observe()
     rows = []
@@ -88,11 +89,13 @@ def main() -> None:
     ap.add_argument("--teacher-friction", type=float, default=None, help="the teacher's friction (default: 0.75 x true)")
     ap.add_argument("--latency-aware", action="store_true",
                     help="the teacher solves at the state its robot's latency leaves it in (sim/train/teacher.py)")
+    ap.add_argument("--assumed-latency", type=int, default=None, metavar="L",
+                    help="with --latency-aware: predict L substeps ahead on every robot (not its own latency)")
     a = ap.parse_args()
     import torch
 
     torch.set_num_threads(1)
-    rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction, a.latency_aware)
+    rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction, a.latency_aware, a.assumed_latency)
     fell = sum(r["fell"] for r in rows)
     print(f"{len(rows)} episodes, {fell} falls ({fell / max(1, len(rows)):.2f}); seed {a.seed}, {a.steps} steps\n")
     for by in ("dynamics", "latency (substeps)", "thigh/calf damping", "friction", "family"):

@@ -44,6 +44,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="the teacher's friction coefficient on every floor (default: 0.75 x the true one)")
     p.add_argument("--teacher-latency-aware", action="store_true",
                    help="the teacher solves where its robot's actuation latency leaves it (delay compensation)")
+    p.add_argument("--teacher-assumed-latency", type=int, default=None, metavar="L",
+                   help="the delay-compensating teacher predicts L substeps ahead on every robot (implies "
+                        "--teacher-latency-aware; labels that do not depend on the robot's own latency)")
     p.add_argument("--seed", type=int, default=d.seed)
     p.add_argument("--torch-threads", type=int, default=2)
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
@@ -98,6 +101,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
     if args.teacher_friction is not None:
         number(args.teacher_friction, "--teacher-friction", 0, 2, lo_open=True)
+    if args.teacher_assumed_latency is not None:
+        number(args.teacher_assumed_latency, "--teacher-assumed-latency", 0, SUBSTEPS, integer=True)
     if args.init_from is not None and not Path(args.init_from).is_file():
         raise UsageError(f"--init-from: no such file: {args.init_from}")
     if args.data_from is not None and not Path(args.data_from).is_dir():
@@ -106,11 +111,13 @@ def cmd_distill(args: argparse.Namespace) -> int:
     sim = replace(d.sim, num_envs=args.envs, look_ahead=args.look_ahead, phase_input=not args.no_phase_input,
                   obs_history=args.history,
                   randomization=replace(d.sim.randomization, max_latency_substeps=args.max_latency))
+    aware = args.teacher_latency_aware or args.teacher_assumed_latency is not None  # an assumed latency implies it
     try:
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
-                      teacher_mu=args.teacher_friction, teacher_latency_aware=args.teacher_latency_aware)
+                      teacher_mu=args.teacher_friction, teacher_latency_aware=aware,
+                      teacher_assumed_latency=args.teacher_assumed_latency)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.errors import UsageError
+from saytap_eval.sim.a1 import SUBSTEPS
 from saytap_eval.sim.config import SimConfig
 from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
 from saytap_eval.sim.train.ppo import plain_dict
@@ -76,6 +77,8 @@ class DistillConfig:
         teacher_latency_aware: the teacher solves at the state its robot's actuation latency
             leaves it in (``MPCTeacher(latency_aware=True)``: delay compensation; the student
             cannot observe the latency, its history shows its effect). Off: the labels as before.
+        teacher_assumed_latency: with ``teacher_latency_aware``, the teacher predicts this many
+            substeps ahead on every robot instead of its own latency (labels independent of it).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -95,6 +98,7 @@ class DistillConfig:
     teacher_heading: bool = False
     teacher_mu: float | None = None
     teacher_latency_aware: bool = False
+    teacher_assumed_latency: int | None = None
     seed: int = 0
 
     def __post_init__(self):
@@ -104,6 +108,10 @@ class DistillConfig:
             raise ValueError(f"drop_before_fall must be 0..10000 control steps, got {self.drop_before_fall!r}")
         if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
+        if self.teacher_assumed_latency is not None and not (
+                self.teacher_latency_aware and 0 <= self.teacher_assumed_latency <= SUBSTEPS):
+            raise ValueError(f"teacher_assumed_latency needs teacher_latency_aware and 0..{SUBSTEPS} substeps, "
+                             f"got {self.teacher_assumed_latency!r}")
         if self.labels_per_round < self.workers * self.sim.num_envs:
             raise ValueError("labels_per_round is smaller than one step of every worker's robots")
 

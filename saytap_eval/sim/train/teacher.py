@@ -45,16 +45,23 @@ class MPCTeacher(Policy):
         params: ``MPCParams`` (None: the reference controller's defaults).
         obs: the observation options of the environment it is bound to (a student's).
         latency_aware: solve at the state predicted L substeps ahead (L: the robot's latency).
+        assumed_latency: with ``latency_aware``, predict this many substeps ahead on every robot
+            instead of its own latency: labels that do not depend on a latency the student cannot
+            observe (a controller tuned for the mean delay).
     """
 
     name = "mpc-hold"
 
-    def __init__(self, params=None, obs: ObsOptions = PAPER, latency_aware: bool = False):
+    def __init__(self, params=None, obs: ObsOptions = PAPER, latency_aware: bool = False,
+                 assumed_latency: int | None = None):
         from saytap_eval.sim.controllers.mpc.params import MPCParams
 
+        if assumed_latency is not None and not (latency_aware and 0 <= assumed_latency <= SUBSTEPS):
+            raise ValueError(f"assumed_latency needs latency_aware and 0..{SUBSTEPS} substeps, got {assumed_latency!r}")
         self.params = params or MPCParams()
         self.obs = obs
         self.latency_aware = latency_aware
+        self.assumed_latency = assumed_latency
         self.env = None
         self.lead = 1.5
 
@@ -80,7 +87,9 @@ class MPCTeacher(Policy):
 
         env, mj = self.env, self._mj
         out = np.tile(env.default, (env.N, 1))
-        latency = env.latency if self.latency_aware else np.zeros(env.N, dtype=int)
+        latency = np.zeros(env.N, dtype=int)
+        if self.latency_aware:
+            latency = env.latency if self.assumed_latency is None else np.full(env.N, self.assumed_latency)
         for i in range(env.N):
             m = env.models[i]
             d = self._data(m)

@@ -51,9 +51,9 @@ def test_a_latency_aware_teacher_solves_ahead_and_only_where_there_is_latency():
     env.prev_targets = env.default + 0.2  # a held target far from the pose: its effect shows
     state = env.state.copy()
 
-    def fresh_targets(latency: int, aware: bool) -> np.ndarray:
+    def fresh_targets(latency: int, aware: bool, assumed: int | None = None) -> np.ndarray:
         env._latency = np.full_like(env._latency, latency)
-        t = MPCTeacher(latency_aware=aware)
+        t = MPCTeacher(latency_aware=aware, assumed_latency=assumed)
         t.bind(env)
         return t.targets()
 
@@ -63,3 +63,8 @@ def test_a_latency_aware_teacher_solves_ahead_and_only_where_there_is_latency():
     assert env.latency.tolist() == [2, 2]
     assert np.isfinite(ahead).all() and np.abs(ahead - fresh_targets(0, False)).max() > 1e-3
     np.testing.assert_array_equal(env.state, state)  # it predicts on its own copy, never the environment's
+    # an assumed latency replaces each robot's own: the labels no longer depend on it
+    np.testing.assert_array_equal(fresh_targets(0, True, assumed=2), ahead)
+    np.testing.assert_array_equal(fresh_targets(3, True, assumed=0), fresh_targets(0, False))
+    with pytest.raises(ValueError, match="assumed_latency"):
+        MPCTeacher(assumed_latency=2)  # without latency_aware it would be ignored: refused
