@@ -25,20 +25,16 @@ import numpy as np
 def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None,
              latency_aware: bool = False, assumed_latency: int | None = None) -> list[dict]:
     """One row per finished episode: family, fell, and its robot's dynamics variant."""
-    from saytap_eval.sim.controllers.mpc.params import MPCParams
-    from saytap_eval.sim.controllers.mpc.srb import SRBParams
     from saytap_eval.sim.env import A1Env
     from saytap_eval.sim.train.distill import default_config
-    from saytap_eval.sim.train.teacher import MPCTeacher
+    from saytap_eval.sim.train.teacher import build_teacher
 
     d = default_config()
     sim = replace(d.sim, seed=seed)
     if max_latency is not None:
         sim = replace(sim, randomization=replace(sim.randomization, max_latency_substeps=max_latency))
     env = A1Env(sim)
-    params = MPCParams(hold_position=d.teacher_position, hold_heading=d.teacher_heading, srb=SRBParams(mu=mu))
-    teacher = MPCTeacher(params, obs=sim.obs, latency_aware=latency_aware,
-                          assumed_latency=assumed_latency)
+    teacher = build_teacher(sim.obs, d.teacher_position, d.teacher_heading, mu, latency_aware, assumed_latency)
     teacher.bind(env)
     obs, _ = env.observe()
     rows = []

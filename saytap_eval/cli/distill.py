@@ -9,6 +9,7 @@ from pathlib import Path
 
 from saytap_eval.errors import EXIT_OK, UsageError, number, require
 from saytap_eval.sim.a1 import SUBSTEPS
+from saytap_eval.sim.config import MAX_TERMINATION
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
 
@@ -136,7 +137,7 @@ def cmd_finetune(args: argparse.Namespace) -> int:
     number(args.critic_warmup, "--critic-warmup", 0, 10**7, integer=True)
     number(args.init_std, "--init-std", 0, 10, lo_open=True)
     number(args.learning_rate, "--learning-rate", 0, 1, lo_open=True)
-    number(args.termination, "--termination", -1000, 0)
+    number(args.termination, "--termination", -MAX_TERMINATION, 0)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)

@@ -127,6 +127,10 @@ class RewardScales:
     termination: float = 0.0
 
 
+MAX_TERMINATION = 1000.0
+"""The largest fall penalty (``RewardScales.termination`` >= -this): 20 a fall at dt 0.02."""
+
+
 @dataclass(frozen=True)
 class PPOConfig:
     """legged_gym's PPO settings (rsl_rl 5.x names), as SayTap trained with them (App. C)."""

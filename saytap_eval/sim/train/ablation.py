@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 
 import pandas as pd
 
-from saytap_eval.sim.config import RewardScales, SimConfig
+from saytap_eval.sim.config import MAX_TERMINATION, RewardScales, SimConfig
 from saytap_eval.sim.obs import MAX_LOOK_AHEAD
 
 BASELINE = "baseline"
@@ -59,7 +59,6 @@ PARSERS = {
 }
 # The paper's reward weights (App. B) as variants too: a reweighting is the cheapest ablation.
 MAX_REWARD_SCALE = 100.0
-MAX_TERMINATION = 1000.0  # legged_gym's termination weight: a penalty only, up to 20 a fall at dt 0.02
 PARSERS["termination"] = lambda k, v: _number(k, v, float, -MAX_TERMINATION, 0.0)
 for _name in RewardScales.__dataclass_fields__:
     PARSERS.setdefault(_name, lambda k, v: _number(k, v, float, -MAX_REWARD_SCALE, MAX_REWARD_SCALE))

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.errors import UsageError
-from saytap_eval.sim.config import PPOConfig, sim_config_from
+from saytap_eval.sim.config import MAX_TERMINATION, PPOConfig, sim_config_from
 
 
 @dataclass(frozen=True)
@@ -69,8 +69,8 @@ class FinetuneConfig:
             raise ValueError("iterations, num_envs and cloning_batch must be positive")
         if self.init_std <= 0 or self.learning_rate <= 0 or self.cloning_coef < 0 or self.critic_warmup < 0:
             raise ValueError("init_std and learning_rate must be positive; cloning_coef and critic_warmup not negative")
-        if not -1000 <= self.termination <= 0:
-            raise ValueError(f"termination is a fall penalty in [-1000, 0], got {self.termination:g}")
+        if not -MAX_TERMINATION <= self.termination <= 0:
+            raise ValueError(f"termination is a fall penalty in [-{MAX_TERMINATION:g}, 0], got {self.termination:g}")
 
     def ppo(self) -> PPOConfig:
         return replace(PPOConfig(), learning_rate=self.learning_rate, entropy_coef=self.entropy_coef,

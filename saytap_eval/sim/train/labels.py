@@ -40,16 +40,12 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
 
     from saytap_eval.sim.controllers.policy import build_mlp, double_pass
     from saytap_eval.sim.env import A1Env
-    from saytap_eval.sim.train.teacher import MPCTeacher
+    from saytap_eval.sim.train.teacher import build_teacher
 
     torch.set_num_threads(1)
     env = A1Env(replace(sim, seed=seed))
-    from saytap_eval.sim.controllers.mpc.params import MPCParams
-    from saytap_eval.sim.controllers.mpc.srb import SRBParams
-
-    params = MPCParams(hold_position=teacher_position, hold_heading=teacher_heading, srb=SRBParams(mu=teacher_mu))
-    teacher = MPCTeacher(params, obs=sim.obs, latency_aware=teacher_latency_aware,
-                         assumed_latency=teacher_assumed_latency)
+    teacher = build_teacher(sim.obs, teacher_position, teacher_heading, teacher_mu, teacher_latency_aware,
+                            teacher_assumed_latency)
     teacher.bind(env)
     mlp = None
     if student is not None and beta < 1.0:

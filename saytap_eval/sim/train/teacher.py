@@ -38,6 +38,16 @@ def env_template(env, i: int) -> Template:
     return Template(np.asarray(rows, dtype=np.uint8), float(env.cmd_vx[i]))
 
 
+def build_teacher(obs: ObsOptions, position: str = "standing", heading: bool = False, mu: float | None = None,
+                  latency_aware: bool = False, assumed_latency: int | None = None) -> MPCTeacher:
+    """The distillation's teacher from its settings (``DistillConfig.teacher_*``; see there)."""
+    from saytap_eval.sim.controllers.mpc.params import MPCParams
+    from saytap_eval.sim.controllers.mpc.srb import SRBParams
+
+    params = MPCParams(hold_position=position, hold_heading=heading, srb=SRBParams(mu=mu))
+    return MPCTeacher(params, obs=obs, latency_aware=latency_aware, assumed_latency=assumed_latency)
+
+
 class MPCTeacher(Policy):
     """Zero-order-hold MPC targets for the robots of one environment (bind it first).
 
