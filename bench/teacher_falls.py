@@ -10,7 +10,7 @@ where its labels teach falling.
 
 Usage::
 
-    python bench/teacher_falls.py --steps 2400 [--max-latency 4] [--teacher-friction MU] [--latency-aware] [--seed 4242]
+    python bench/teacher_falls.py --steps 2400 [--max-latency 4] [--teacher-friction MU] [--teacher-latency robot|L] [--seed 4242]
 """
 
 from __future__ import annotations
@@ -22,8 +22,7 @@ from dataclasses import replace
 import numpy as np
 
 
-def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None,
-             latency_aware: bool = False, assumed_latency: int | None = None) -> list[dict]:
+def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None, latency: int | str = 0) -> list[dict]:
     """One row per finished episode: family, fell, and its robot's dynamics variant."""
     from saytap_eval.sim.env import A1Env
     from saytap_eval.sim.train.distill import default_config
@@ -34,7 +33,7 @@ def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None,
     if max_latency is not None:
         sim = replace(sim, randomization=replace(sim.randomization, max_latency_substeps=max_latency))
     env = A1Env(sim)
-    teacher = build_teacher(sim.obs, d.teacher_position, d.teacher_heading, mu, latency_aware, assumed_latency)
+    teacher = build_teacher(sim.obs, d.teacher_position, d.teacher_heading, mu, latency)
     teacher.bind(env)
     obs, _ = env.observe()
     rows = []
@@ -83,15 +82,15 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=4242)
     ap.add_argument("--max-latency", type=int, default=None, help="randomized latency bound (default: the config's 4)")
     ap.add_argument("--teacher-friction", type=float, default=None, help="the teacher's friction (default: 0.75 x true)")
-    ap.add_argument("--latency-aware", action="store_true",
-                    help="the teacher solves at the state its robot's latency leaves it in (sim/train/teacher.py)")
-    ap.add_argument("--assumed-latency", type=int, default=None, metavar="L",
-                    help="with --latency-aware: predict L substeps ahead on every robot (not its own latency)")
+    ap.add_argument("--teacher-latency", default="0", metavar="robot|L",
+                    help="the teacher solves where this much latency leaves the robot: 'robot' (its own) or L "
+                         "substeps on every robot (sim/train/teacher.py; default 0: the current state)")
     a = ap.parse_args()
     import torch
 
     torch.set_num_threads(1)
-    rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction, a.latency_aware, a.assumed_latency)
+    latency = a.teacher_latency if a.teacher_latency == "robot" else int(a.teacher_latency)
+    rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction, latency)
     fell = sum(r["fell"] for r in rows)
     print(f"{len(rows)} episodes, {fell} falls ({fell / max(1, len(rows)):.2f}); seed {a.seed}, {a.steps} steps\n")
     for by in ("dynamics", "latency (substeps)", "thigh/calf damping", "friction", "family"):

@@ -12,6 +12,7 @@ from saytap_eval.sim.a1 import SUBSTEPS
 from saytap_eval.sim.config import MAX_TERMINATION
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
+from saytap_eval.sim.train.teacher import ROBOT
 
 
 def add_subcommand(sub: argparse._SubParsersAction) -> None:
@@ -40,14 +41,13 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="another distill folder whose labels join this run's data set (same observation)")
     p.add_argument("--max-latency", type=int, default=d.sim.randomization.max_latency_substeps, metavar="SUBSTEPS",
                    help="randomized actuation latency up to this many 5 ms substeps (0-4; default "
-                   f"{d.sim.randomization.max_latency_substeps}); the teacher does not model latency")
+                   f"{d.sim.randomization.max_latency_substeps}); the teacher models it only with --teacher-latency")
     p.add_argument("--teacher-friction", type=float, default=None, metavar="MU",
                    help="the teacher's friction coefficient on every floor (default: 0.75 x the true one)")
-    p.add_argument("--teacher-latency-aware", action="store_true",
-                   help="the teacher solves where its robot's actuation latency leaves it (delay compensation)")
-    p.add_argument("--teacher-assumed-latency", type=int, default=None, metavar="L",
-                   help="the delay-compensating teacher predicts L substeps ahead on every robot (implies "
-                        "--teacher-latency-aware; labels that do not depend on the robot's own latency)")
+    p.add_argument("--teacher-latency", default=str(d.teacher_latency), metavar="robot|L",
+                   help="delay compensation: the teacher solves where this much actuation latency leaves the "
+                        "robot: 'robot' (each robot's own), or L substeps on every robot (labels that do not "
+                        f"depend on the robot's own latency); default {d.teacher_latency}: the current state")
     p.add_argument("--seed", type=int, default=d.seed)
     p.add_argument("--torch-threads", type=int, default=2)
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
@@ -87,6 +87,18 @@ def parse_betas(text: str) -> tuple[float, ...]:
     return betas
 
 
+def parse_latency(text: str) -> int | str:
+    """``--teacher-latency``: ``robot`` or a whole number of substeps 0..SUBSTEPS."""
+    if text == ROBOT:
+        return ROBOT
+    try:
+        value = int(text)
+    except ValueError:
+        raise UsageError(f"--teacher-latency: {ROBOT!r} or a number of substeps 0-{SUBSTEPS}, got {text!r}") from None
+    number(value, "--teacher-latency", 0, SUBSTEPS, integer=True)
+    return value
+
+
 def cmd_distill(args: argparse.Namespace) -> int:
     require("torch", "train", "saytap-eval distill")
     number(args.labels_per_round, "--labels-per-round", 1, 10**8, integer=True)
@@ -102,8 +114,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
     if args.teacher_friction is not None:
         number(args.teacher_friction, "--teacher-friction", 0, 2, lo_open=True)
-    if args.teacher_assumed_latency is not None:
-        number(args.teacher_assumed_latency, "--teacher-assumed-latency", 0, SUBSTEPS, integer=True)
+    latency = parse_latency(args.teacher_latency)
     if args.init_from is not None and not Path(args.init_from).is_file():
         raise UsageError(f"--init-from: no such file: {args.init_from}")
     if args.data_from is not None and not Path(args.data_from).is_dir():
@@ -112,13 +123,11 @@ def cmd_distill(args: argparse.Namespace) -> int:
     sim = replace(d.sim, num_envs=args.envs, look_ahead=args.look_ahead, phase_input=not args.no_phase_input,
                   obs_history=args.history,
                   randomization=replace(d.sim.randomization, max_latency_substeps=args.max_latency))
-    aware = args.teacher_latency_aware or args.teacher_assumed_latency is not None  # an assumed latency implies it
     try:
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
-                      teacher_mu=args.teacher_friction, teacher_latency_aware=aware,
-                      teacher_assumed_latency=args.teacher_assumed_latency)
+                      teacher_mu=args.teacher_friction, teacher_latency=latency)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,

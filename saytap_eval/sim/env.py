@@ -87,6 +87,7 @@ class A1Env:
         self.obs_opts = cfg.obs
         self._noise = noise_vector(self.obs_opts)
         self._weights = asdict(cfg.rewards)
+        self._termination = self._weights.pop("termination")  # added after the clip (rewards.with_termination)
         # the optional clearance term needs foot heights, computed only while its weight is not 0
         self._feet = FootKinematics(self.model) if self._weights.get("foot_clearance") else None
         self._unstable = np.array([f in wide.UNSTABLE_FAMILIES for f in self.families])
@@ -300,7 +301,7 @@ class A1Env:
         self.last_action = actions
         unstable = ~np.isfinite(self.state).all(axis=1) | (np.abs(qvel) > 1e3).any(axis=1)
         fell = (qpos[:, 2] < cfg.min_height) | unstable
-        reward = rewards.with_termination(reward, fell, DT, self._weights["termination"])
+        reward = rewards.with_termination(reward, fell, DT, self._termination)
         timeout = self.episode_len >= cfg.episode_steps
         done = fell | timeout
         info = {"terms": t, "contact": self.contact.copy(), "desired": desired.copy(), "v_base": v_base,

@@ -62,9 +62,9 @@ def total(t: dict[str, np.ndarray], dt: float, weights: dict[str, float], only_p
     """Weighted sum of the terms times dt, clipped at 0 when ``only_positive`` (legged_gym).
 
     A term whose weight is 0 is switched off and need not be in ``t`` (the optional ``foot_clearance``);
-    ``termination`` is not summed here (see ``with_termination``).
+    ``weights`` holds the per-step terms only: ``termination`` goes to ``with_termination``.
     """
-    r = sum(w * t[k] for k, w in weights.items() if w != 0 and k != "termination") * dt
+    r = sum(w * t[k] for k, w in weights.items() if w != 0) * dt
     return np.maximum(r, 0.0) if only_positive else r
 
 

@@ -16,7 +16,8 @@ from saytap_eval.cli.main import main
     (["--init-from", "no/such.pt"], "--init-from: no such file"),
     (["--data-from", "no/such/run"], "--data-from: no such folder"),
     (["--teacher-friction", "0"], "--teacher-friction"),
-    (["--teacher-assumed-latency", "5"], "--teacher-assumed-latency"),
+    (["--teacher-latency", "5"], "--teacher-latency 5"),
+    (["--teacher-latency", "own"], "--teacher-latency: 'robot' or a number"),
     (["--max-latency", "5"], "--max-latency"),
 ])
 def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
@@ -48,11 +49,13 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     monkeypatch.setattr(cli, "distill", lambda out, cfg, **kw: got.update(cfg=cfg))
     (tmp_path / "other").mkdir()
     argv = ["--max-latency", "1", "--teacher-friction", "0.3", "--data-from", str(tmp_path / "other"),
-            "--drop-before-fall", "0", "--teacher-latency-aware"]
+            "--drop-before-fall", "0", "--teacher-latency", "robot"]
     assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 0
     cfg = got["cfg"]
-    assert cfg.sim.randomization.max_latency_substeps == 1 and cfg.teacher_mu == 0.3 and cfg.teacher_latency_aware
-    assert cfg.teacher_assumed_latency is None
-    assert main(["distill", "--out", str(tmp_path / "d"), "--teacher-assumed-latency", "2"]) == 0
-    assert got["cfg"].teacher_latency_aware and got["cfg"].teacher_assumed_latency == 2  # it implies the option
+    assert cfg.sim.randomization.max_latency_substeps == 1 and cfg.teacher_mu == 0.3
+    assert cfg.teacher_latency == "robot"
+    assert main(["distill", "--out", str(tmp_path / "d"), "--teacher-latency", "2"]) == 0
+    assert got["cfg"].teacher_latency == 2  # a number, not the text "2"
+    assert main(["distill", "--out", str(tmp_path / "d")]) == 0
+    assert got["cfg"].teacher_latency == 0  # the default: the current state
     assert cfg.data_from == str(tmp_path / "other") and cfg.drop_before_fall == 0

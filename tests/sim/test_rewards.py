@@ -76,10 +76,11 @@ def test_foot_clearance_is_off_by_default_and_a_zero_weight_needs_no_term():
 
 def test_termination_is_added_after_the_clip_and_only_on_falls():
     t = make(contact=np.zeros((2, 4), bool), collisions=np.array([5, 5]))
-    w = dict(asdict(RewardScales()), termination=-100.0)
-    clipped = rewards.total(t, 0.02, w, only_positive=True)  # the termination weight is not summed here
+    w = asdict(RewardScales())
+    assert w.pop("termination") == 0.0  # off by default; not a per-step term, so not given to total
+    clipped = rewards.total(t, 0.02, w, only_positive=True)
     assert (clipped == 0).all()
-    r = rewards.with_termination(clipped, np.array([True, False]), 0.02, w["termination"])
+    r = rewards.with_termination(clipped, np.array([True, False]), 0.02, -100.0)
     np.testing.assert_allclose(r, [-2.0, 0.0])  # -100 x dt: the clip cannot cancel it
     assert RewardScales().termination == 0.0
     same = rewards.with_termination(clipped, np.array([True, True]), 0.02, 0.0)

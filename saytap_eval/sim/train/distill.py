@@ -30,10 +30,10 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.errors import UsageError
-from saytap_eval.sim.a1 import SUBSTEPS
 from saytap_eval.sim.config import SimConfig
 from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
 from saytap_eval.sim.train.ppo import plain_dict
+from saytap_eval.sim.train.teacher import ROBOT, check_latency
 
 CONFIG_FILE = "distill.json"
 
@@ -74,11 +74,10 @@ class DistillConfig:
             it could only learn the labels' mean over the randomized frictions, 0.3-1.25). A value
             at the low end makes the labels the same on every floor: what a robot that cannot
             tell the floor should do.
-        teacher_latency_aware: the teacher solves at the state its robot's actuation latency
-            leaves it in (``MPCTeacher(latency_aware=True)``: delay compensation; the student
-            cannot observe the latency, its history shows its effect). Off: the labels as before.
-        teacher_assumed_latency: with ``teacher_latency_aware``, the teacher predicts this many
-            substeps ahead on every robot instead of its own latency (labels independent of it).
+        teacher_latency: the teacher solves at the state this many substeps of actuation latency
+            leave the robot in (``MPCTeacher(latency=...)``: delay compensation): ``"robot"``, each
+            robot's own latency (which the student cannot observe; its history shows the effect);
+            an integer, the same on every robot (labels independent of it); 0, the current state.
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -97,8 +96,7 @@ class DistillConfig:
     teacher_position: str = "standing"
     teacher_heading: bool = False
     teacher_mu: float | None = None
-    teacher_latency_aware: bool = False
-    teacher_assumed_latency: int | None = None
+    teacher_latency: int | str = 0
     seed: int = 0
 
     def __post_init__(self):
@@ -108,10 +106,7 @@ class DistillConfig:
             raise ValueError(f"drop_before_fall must be 0..10000 control steps, got {self.drop_before_fall!r}")
         if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
-        if self.teacher_assumed_latency is not None and not (
-                self.teacher_latency_aware and 0 <= self.teacher_assumed_latency <= SUBSTEPS):
-            raise ValueError(f"teacher_assumed_latency needs teacher_latency_aware and 0..{SUBSTEPS} substeps, "
-                             f"got {self.teacher_assumed_latency!r}")
+        check_latency(self.teacher_latency)
         if self.labels_per_round < self.workers * self.sim.num_envs:
             raise ValueError("labels_per_round is smaller than one step of every worker's robots")
 
@@ -216,11 +211,23 @@ def start_from(mlp, path: Path, dst, hidden) -> str:
             + (f" (DROPS what it saw of {', '.join(lost)}: give the same options to keep them)" if lost else ""))
 
 
+def upgrade(stored: dict) -> dict:
+    """A stored config in this version's fields: runs of 2026-12-20 kept the teacher's latency in two
+    fields, ``teacher_latency_aware`` (each robot's own) and ``teacher_assumed_latency`` (L on every robot)."""
+    if "teacher_latency_aware" not in stored and "teacher_assumed_latency" not in stored:
+        return stored
+    out = {k: v for k, v in stored.items() if k not in ("teacher_latency_aware", "teacher_assumed_latency")}
+    assumed = stored.get("teacher_assumed_latency")
+    out["teacher_latency"] = assumed if assumed is not None else (ROBOT if stored.get("teacher_latency_aware") else 0)
+    return out
+
+
 def extends(stored: dict, now: dict) -> bool:
     """Whether a run stored with ``stored`` settings may continue under ``now``: the same settings,
     except that ``now``'s betas may add rounds after the stored ones (more DAgger rounds). A field the
     stored run lacks is older than its option, so that run had the option's default."""
     defaults = plain_dict(DistillConfig())
+    stored = upgrade(stored)
     stored, now = ({**defaults, **c, "sim": {**defaults["sim"], **c.get("sim", {})}} for c in (stored, now))
     b0, b1 = list(stored.get("betas", [])), list(now.get("betas", []))
     same = {k: v for k, v in stored.items() if k != "betas"} == {k: v for k, v in now.items() if k != "betas"}

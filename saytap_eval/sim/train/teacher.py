@@ -9,10 +9,11 @@ step's four physics steps, latency and pushes included. Its labels therefore liv
 action space exactly, and a label for a state the student reached costs one MPC solve (DAgger).
 
 The environment randomizes actuation latency: the first L substeps of a step still hold the
-previous target, so a target set now acts on substeps L..L+3 from now. With ``latency_aware``
-the teacher predicts the state L substeps ahead (its own MuJoCo copy, stepped under the held
-target: delay compensation, as model-based controllers on hardware do) and solves there; without
-it (the default, as the labels were made until 2026-12-20) it solves at the current state.
+previous target, so a target set now acts on substeps L..L+3 from now. With ``latency`` the
+teacher predicts the state that many substeps ahead (its own MuJoCo copy, stepped under the held
+target: delay compensation, as model-based controllers on hardware do) and solves there: ``ROBOT``
+predicts each robot's own latency, an integer the same on every robot; 0 (the default, as the
+labels were made until 2026-12-20) solves at the current state.
 
 The teacher reads privileged state (the true base state, the model's mass, friction, damping and
 latency); the student sees only its observation. Each robot's controller is rebuilt when the environment
@@ -30,6 +31,15 @@ from saytap_eval.sim.controllers.base import Policy
 from saytap_eval.sim.obs import PAPER, ObsOptions
 
 TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)
+ROBOT = "robot"
+"""``latency`` value: the teacher predicts each robot's own actuation latency ahead."""
+
+
+def check_latency(latency) -> int | str:
+    """``latency`` if it is ``ROBOT`` or a whole number of substeps 0..SUBSTEPS, else ValueError."""
+    if latency == ROBOT or (isinstance(latency, int) and not isinstance(latency, bool) and 0 <= latency <= SUBSTEPS):
+        return latency
+    raise ValueError(f"the teacher's latency must be {ROBOT!r} or 0..{SUBSTEPS} substeps, got {latency!r}")
 
 
 def env_template(env, i: int) -> Template:
@@ -39,13 +49,13 @@ def env_template(env, i: int) -> Template:
 
 
 def build_teacher(obs: ObsOptions, position: str = "standing", heading: bool = False, mu: float | None = None,
-                  latency_aware: bool = False, assumed_latency: int | None = None) -> MPCTeacher:
+                  latency: int | str = 0) -> MPCTeacher:
     """The distillation's teacher from its settings (``DistillConfig.teacher_*``; see there)."""
     from saytap_eval.sim.controllers.mpc.params import MPCParams
     from saytap_eval.sim.controllers.mpc.srb import SRBParams
 
     params = MPCParams(hold_position=position, hold_heading=heading, srb=SRBParams(mu=mu))
-    return MPCTeacher(params, obs=obs, latency_aware=latency_aware, assumed_latency=assumed_latency)
+    return MPCTeacher(params, obs=obs, latency=latency)
 
 
 class MPCTeacher(Policy):
@@ -54,24 +64,19 @@ class MPCTeacher(Policy):
     Args:
         params: ``MPCParams`` (None: the reference controller's defaults).
         obs: the observation options of the environment it is bound to (a student's).
-        latency_aware: solve at the state predicted L substeps ahead (L: the robot's latency).
-        assumed_latency: with ``latency_aware``, predict this many substeps ahead on every robot
-            instead of its own latency: labels that do not depend on a latency the student cannot
-            observe (a controller tuned for the mean delay).
+        latency: solve at the state predicted this many substeps ahead: ``ROBOT``, each robot's
+            own latency; an integer, the same on every robot (labels that do not depend on a
+            latency the student cannot observe: a controller tuned for the mean delay); 0, none.
     """
 
     name = "mpc-hold"
 
-    def __init__(self, params=None, obs: ObsOptions = PAPER, latency_aware: bool = False,
-                 assumed_latency: int | None = None):
+    def __init__(self, params=None, obs: ObsOptions = PAPER, latency: int | str = 0):
         from saytap_eval.sim.controllers.mpc.params import MPCParams
 
-        if assumed_latency is not None and not (latency_aware and 0 <= assumed_latency <= SUBSTEPS):
-            raise ValueError(f"assumed_latency needs latency_aware and 0..{SUBSTEPS} substeps, got {assumed_latency!r}")
         self.params = params or MPCParams()
         self.obs = obs
-        self.latency_aware = latency_aware
-        self.assumed_latency = assumed_latency
+        self.latency = check_latency(latency)
         self.env = None
         self.lead = 1.5
 
@@ -97,9 +102,7 @@ class MPCTeacher(Policy):
 
         env, mj = self.env, self._mj
         out = np.tile(env.default, (env.N, 1))
-        latency = np.zeros(env.N, dtype=int)
-        if self.latency_aware:
-            latency = env.latency if self.assumed_latency is None else np.full(env.N, self.assumed_latency)
+        latency = env.latency if self.latency == ROBOT else np.full(env.N, self.latency, dtype=int)
         for i in range(env.N):
             m = env.models[i]
             d = self._data(m)

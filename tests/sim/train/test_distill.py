@@ -55,6 +55,20 @@ def test_resume_with_more_betas_adds_rounds(tmp_path, tiny_distill):
     assert not D.extends({"betas": [1.0, 0.5], "epochs": 8}, {"betas": [1.0], "epochs": 8})
 
 
+@pytest.mark.parametrize("old, latency", [
+    ({"teacher_latency_aware": False, "teacher_assumed_latency": None}, 0),
+    ({"teacher_latency_aware": True, "teacher_assumed_latency": None}, "robot"),
+    ({"teacher_latency_aware": True, "teacher_assumed_latency": 2}, 2),
+])
+def test_a_run_stored_with_the_two_latency_fields_resumes_under_the_one(old, latency):
+    """distill.json of 2026-12-20 (bench/students/dagger-keep-ppo-lat-d2) kept the teacher's latency in two fields."""
+    now = D.plain_dict(D.DistillConfig(teacher_latency=latency))
+    stored = {**{k: v for k, v in now.items() if k != "teacher_latency"}, **old}
+    assert D.upgrade(stored)["teacher_latency"] == latency and "teacher_latency_aware" not in D.upgrade(stored)
+    assert D.extends(stored, now)
+    assert not D.extends(stored, D.plain_dict(D.DistillConfig(teacher_latency=1)))
+
+
 def test_a_folder_in_use_or_with_other_settings_is_refused(tmp_path, tiny_distill):
     D.distill(tmp_path, tiny_distill(betas=(1.0,)), **TINY)
     with pytest.raises(UsageError, match="holds a distillation"):

@@ -67,8 +67,11 @@ def test_the_latency_aware_teacher_reaches_the_collection(monkeypatch, tiny_dist
     bound = []
     bind = MPCTeacher.bind
     monkeypatch.setattr(MPCTeacher, "bind", lambda self, env: (bound.append(self), bind(self, env))[1])
-    cfg = tiny_distill(teacher_latency_aware=True)
-    for aware in (False, cfg.teacher_latency_aware):
-        got = L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden, teacher_latency_aware=aware)
+    cfg = tiny_distill(teacher_latency="robot")
+    for latency in (0, cfg.teacher_latency, 2):
+        got = L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden, teacher_latency=latency)
         assert len(got["obs"]) == 4 and np.isfinite(got["act"]).all()
-    assert [t.latency_aware for t in bound] == [False, True]
+    assert [t.latency for t in bound] == [0, "robot", 2]
+    for bad in (5, -1, "mean", True):
+        with pytest.raises(ValueError, match="latency"):
+            tiny_distill(teacher_latency=bad)

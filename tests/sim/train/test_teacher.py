@@ -8,6 +8,7 @@ pytest.importorskip("proxsuite")
 
 from saytap_eval.language.template import Template  # noqa: E402
 from saytap_eval.sim.config import eval_config  # noqa: E402
+from saytap_eval.sim.dynamics import Dynamics  # noqa: E402
 from saytap_eval.sim.env import A1Env  # noqa: E402
 from saytap_eval.sim.patterns import build  # noqa: E402
 from saytap_eval.sim.rollout import simulate  # noqa: E402
@@ -45,26 +46,33 @@ def test_the_teacher_is_rebuilt_for_each_template_and_deterministic():
 
 
 def test_a_latency_aware_teacher_solves_ahead_and_only_where_there_is_latency():
-    env = A1Env(eval_config(num_envs=2))
-    for _ in range(3):
-        env.step(np.zeros((2, 12)))
-    env.prev_targets = env.default + 0.2  # a held target far from the pose: its effect shows
-    state = env.state.copy()
+    def robots(latency: int) -> A1Env:
+        """Two robots whose actuation latency is ``latency`` substeps, after three steps at rest."""
+        env = A1Env(eval_config(num_envs=2), dynamics=Dynamics(f"latency {latency}", latency_substeps=latency))
+        for _ in range(3):
+            env.step(np.zeros((2, 12)))  # the default pose throughout: the latency changes nothing yet
+        env.prev_targets = env.default + 0.2  # a held target far from the pose: its effect shows
+        return env
 
-    def fresh_targets(latency: int, aware: bool, assumed: int | None = None) -> np.ndarray:
-        env._latency = np.full_like(env._latency, latency)
-        t = MPCTeacher(latency_aware=aware, assumed_latency=assumed)
+    def fresh_targets(latency: int, teacher_latency) -> np.ndarray:
+        env = robots(latency)
+        t = MPCTeacher(latency=teacher_latency)
         t.bind(env)
-        return t.targets()
+        out = t.targets()
+        np.testing.assert_allclose(env.state, robots(latency).state, rtol=0, atol=1e-9)  # it predicts on its own copy
+        return out
 
-    np.testing.assert_array_equal(fresh_targets(0, True), fresh_targets(0, False))  # nothing to predict
-    np.testing.assert_array_equal(fresh_targets(2, False), fresh_targets(0, False))  # unaware: latency unseen
-    ahead = fresh_targets(2, True)
-    assert env.latency.tolist() == [2, 2]
-    assert np.isfinite(ahead).all() and np.abs(ahead - fresh_targets(0, False)).max() > 1e-3
-    np.testing.assert_array_equal(env.state, state)  # it predicts on its own copy, never the environment's
-    # an assumed latency replaces each robot's own: the labels no longer depend on it
-    np.testing.assert_array_equal(fresh_targets(0, True, assumed=2), ahead)
-    np.testing.assert_array_equal(fresh_targets(3, True, assumed=0), fresh_targets(0, False))
-    with pytest.raises(ValueError, match="assumed_latency"):
-        MPCTeacher(assumed_latency=2)  # without latency_aware it would be ignored: refused
+    same = dict(rtol=0, atol=1e-9)  # robots of two environments: their models and solves differ in rounding only
+    np.testing.assert_allclose(robots(2).state, robots(0).state, **same)
+    assert robots(2).latency.tolist() == [2, 2]
+    at_rest = fresh_targets(0, 0)
+    np.testing.assert_allclose(fresh_targets(0, "robot"), at_rest, **same)  # nothing to predict
+    np.testing.assert_allclose(fresh_targets(2, 0), at_rest, **same)  # latency 0: the robot's own is unseen
+    ahead = fresh_targets(2, "robot")
+    assert np.isfinite(ahead).all() and np.abs(ahead - at_rest).max() > 1e-3
+    # a fixed latency replaces each robot's own: the labels no longer depend on it
+    np.testing.assert_allclose(fresh_targets(0, 2), ahead, **same)
+    np.testing.assert_allclose(fresh_targets(3, 0), at_rest, **same)
+    for bad in (5, "own", None):
+        with pytest.raises(ValueError, match="latency"):
+            MPCTeacher(latency=bad)
