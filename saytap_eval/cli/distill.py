@@ -42,6 +42,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-latency", type=int, default=d.sim.randomization.max_latency_substeps, metavar="SUBSTEPS",
                    help="randomized actuation latency up to this many 5 ms substeps (0-4; default "
                    f"{d.sim.randomization.max_latency_substeps}); the teacher models it only with --teacher-latency")
+    p.add_argument("--family-boost", action="append", default=[], metavar="FAMILY=X",
+                   help="multiply this family's share of the drawn templates by X (repeatable; e.g. BOUND=3 "
+                        "for more bounds; the wide families: saytap_eval/sim/patterns.py)")
     p.add_argument("--teacher-friction", type=float, default=None, metavar="MU",
                    help="the teacher's friction coefficient on every floor (default: 0.75 x the true one)")
     p.add_argument("--teacher-latency", default=str(d.teacher_latency), metavar="robot|L",
@@ -87,6 +90,20 @@ def parse_betas(text: str) -> tuple[float, ...]:
     return betas
 
 
+def parse_boost(items: list[str]) -> tuple[tuple[str, float], ...]:
+    """``--family-boost FAMILY=X`` options as ``SimConfig.family_boost`` pairs (the names upper-cased)."""
+    out = []
+    for item in items:
+        family, eq, factor = item.partition("=")
+        try:
+            out.append((family.strip().upper(), float(factor)))
+        except ValueError:
+            eq = ""
+        if not eq or not family.strip():
+            raise UsageError(f"--family-boost: FAMILY=FACTOR, e.g. BOUND=3, got {item!r}")
+    return tuple(out)
+
+
 def parse_latency(text: str) -> int | str:
     """``--teacher-latency``: ``robot`` or a whole number of substeps 0..SUBSTEPS."""
     if text == ROBOT:
@@ -124,6 +141,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
                   obs_history=args.history,
                   randomization=replace(d.sim.randomization, max_latency_substeps=args.max_latency))
     try:
+        sim = replace(sim, family_boost=parse_boost(args.family_boost))
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,

@@ -48,6 +48,9 @@ class SimConfig:
             (the paper's own generator, App. A); None gives every family an equal share (1/10). Not the
             paper's (issue 9): the prompts' examples and the templates models write follow App. A's
             conventions (a pace's right pair at the end of the cycle, not half a cycle later).
+        family_boost: (family, factor) pairs that multiply those families' target shares (then
+            renormalized; ``patterns.family_weights``): more of the draws for the family a student
+            walks worst (issue 20's DAgger rounds). Not the paper's; empty (no boost) by default.
         rewards: the reward scales (App. B).
     """
 
@@ -80,6 +83,7 @@ class SimConfig:
     obs_history: int = 0
     clearance_height: float = 0.08
     paper_share: float | None = None
+    family_boost: tuple[tuple[str, float], ...] = ()
     randomization: Randomization = field(default_factory=Randomization)
     rewards: RewardScales = field(default_factory=lambda: RewardScales())
 
@@ -92,6 +96,9 @@ class SimConfig:
                 raise ValueError("paper_share applies to the wide distribution only")
             if not 0.0 < self.paper_share < 1.0:
                 raise ValueError(f"paper_share must be in (0, 1), got {self.paper_share!r}")
+        from saytap_eval.sim.patterns import family_weights
+
+        family_weights(self.distribution, self.paper_share, self.family_boost)  # ValueError on a bad boost
 
     @property
     def obs(self) -> ObsOptions:

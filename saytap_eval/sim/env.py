@@ -83,7 +83,7 @@ class A1Env:
         self._pool = rollout.Rollout(nthread=cfg.nthread)
         self._datas = [mujoco.MjData(self.model) for _ in range(max(1, cfg.nthread))]
         self.families = wide.families(cfg.distribution)
-        self._family_weights = wide.family_weights(cfg.distribution, cfg.paper_share)
+        self._family_weights = wide.family_weights(cfg.distribution, cfg.paper_share, cfg.family_boost)
         self.obs_opts = cfg.obs
         self._noise = noise_vector(self.obs_opts)
         self._weights = asdict(cfg.rewards)

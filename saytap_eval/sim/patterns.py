@@ -124,16 +124,29 @@ def families(distribution: str) -> tuple[str, ...]:
     return PAPER_FAMILIES if distribution == "paper" else WIDE_FAMILIES
 
 
-def family_weights(distribution: str, paper_share: float | None = None) -> np.ndarray:
-    """Target share of each family of ``families(distribution)``: equal, or ``PAPER`` at ``paper_share``."""
+MAX_BOOST = 20.0
+"""The largest factor ``family_weights`` multiplies a family's share by (``SimConfig.family_boost``)."""
+
+
+def family_weights(distribution: str, paper_share: float | None = None, boost=()) -> np.ndarray:
+    """Target share of each family of ``families(distribution)``: equal, or ``PAPER`` at ``paper_share``;
+    then each (family, factor) of ``boost`` multiplies its family's share, and the shares are renormalized."""
     fams = families(distribution)
     if paper_share is None:
-        return np.full(len(fams), 1.0 / len(fams))
-    if "PAPER" not in fams:
+        w = np.full(len(fams), 1.0 / len(fams))
+    elif "PAPER" not in fams:
         raise ValueError(f"paper_share applies to the wide distribution only, not {distribution!r}")
-    w = np.full(len(fams), (1.0 - paper_share) / (len(fams) - 1))
-    w[fams.index("PAPER")] = paper_share
-    return w
+    else:
+        w = np.full(len(fams), (1.0 - paper_share) / (len(fams) - 1))
+        w[fams.index("PAPER")] = paper_share
+    for family, factor in boost:
+        if family not in fams:
+            raise ValueError(f"family_boost: no family {family!r} in the {distribution} distribution; "
+                             f"choose from {', '.join(fams)}")
+        if not (isinstance(factor, (int, float)) and 0.0 < factor <= MAX_BOOST):
+            raise ValueError(f"family_boost: {family}'s factor must be in (0, {MAX_BOOST:g}], got {factor!r}")
+        w[fams.index(family)] *= factor
+    return w / w.sum()
 
 
 def draw(distribution: str, family: str, rng: np.random.Generator) -> Template:
