@@ -19,6 +19,9 @@ from saytap_eval.cli.main import main
     (["--teacher-latency", "5"], "--teacher-latency 5"),
     (["--teacher-latency", "own"], "--teacher-latency: 'robot' or a number"),
     (["--max-latency", "5"], "--max-latency"),
+    (["--family-boost", "BOUND"], "--family-boost: FAMILY=FACTOR"),
+    (["--family-boost", "HOP=2"], "no family 'HOP'"),
+    (["--family-boost", "BOUND=0"], "factor must be in"),
 ])
 def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 2
@@ -58,4 +61,7 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     assert got["cfg"].teacher_latency == 2  # a number, not the text "2"
     assert main(["distill", "--out", str(tmp_path / "d")]) == 0
     assert got["cfg"].teacher_latency == 0  # the default: the current state
+    assert got["cfg"].sim.family_boost == ()
+    assert main(["distill", "--out", str(tmp_path / "d"), "--family-boost", "bound=3", "--family-boost", "LIMP=2"]) == 0
+    assert got["cfg"].sim.family_boost == (("BOUND", 3.0), ("LIMP", 2.0))
     assert cfg.data_from == str(tmp_path / "other") and cfg.drop_before_fall == 0

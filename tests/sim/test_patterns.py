@@ -1,7 +1,8 @@
 """The training distributions (issue 9): ``wide`` is valid for every family and seed, balanced, and
 keeps the paper's generator reproducible."""
 
-from dataclasses import replace
+import json
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
@@ -99,3 +100,32 @@ def test_env_gives_the_paper_family_its_share():
     paper = counts[wide.WIDE_FAMILIES.index("PAPER")]
     others = np.delete(counts, wide.WIDE_FAMILIES.index("PAPER"))
     assert paper == 36 and list(others) == [6] * 9
+
+
+def test_family_boost_multiplies_a_share_and_names_the_families_on_a_typo():
+    base = wide.family_weights("wide", 0.4)
+    w = wide.family_weights("wide", 0.4, (("BOUND", 3.0),))
+    b = wide.WIDE_FAMILIES.index("BOUND")
+    assert np.isclose(w.sum(), 1.0) and np.isclose(w[b], 3 * base[b] / (1 + 2 * base[b]))
+    np.testing.assert_allclose(np.delete(w, b) / np.delete(base, b), 1 / (1 + 2 * base[b]))  # the others keep their ratios
+    from saytap_eval.sim.config import sim_config_from, wide_config
+
+    with pytest.raises(ValueError, match="no family 'BOUNDS'.*choose from BOUND, TROT"):
+        replace(wide_config(), family_boost=(("BOUNDS", 3.0),))
+    for bad in (0.0, -1.0, wide.MAX_BOOST + 1, float("nan")):
+        with pytest.raises(ValueError, match="factor must be in"):
+            replace(wide_config(), family_boost=(("BOUND", bad),))
+    cfg = replace(wide_config(), family_boost=(("BOUND", 3.0),))
+    assert sim_config_from(json.loads(json.dumps(asdict(cfg)))) == cfg  # a run's meta.json reads back
+
+
+def test_env_gives_a_boosted_family_its_share():
+    pytest.importorskip("mujoco")
+    from saytap_eval.sim.config import wide_config
+    from saytap_eval.sim.env import A1Env
+
+    # 12 robots, 10 families, BOUND x 3: BOUND takes 3 of them, every other family 1
+    env = A1Env(replace(wide_config(), num_envs=12, family_boost=(("BOUND", 3.0),)))
+    counts = np.bincount(env.gait, minlength=len(wide.WIDE_FAMILIES))
+    b = wide.WIDE_FAMILIES.index("BOUND")
+    assert counts[b] == 3 and set(np.delete(counts, b)) == {1}
