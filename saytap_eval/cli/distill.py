@@ -94,13 +94,14 @@ def parse_boost(items: list[str]) -> tuple[tuple[str, float], ...]:
     """``--family-boost FAMILY=X`` options as ``SimConfig.family_boost`` pairs (the names upper-cased)."""
     out = []
     for item in items:
-        family, eq, factor = item.partition("=")
+        family, _, factor = item.partition("=")
         try:
-            out.append((family.strip().upper(), float(factor)))
+            value = float(factor)  # "BOUND" alone leaves it empty
         except ValueError:
-            eq = ""
-        if not eq or not family.strip():
+            value = None
+        if value is None or not family.strip():
             raise UsageError(f"--family-boost: FAMILY=FACTOR, e.g. BOUND=3, got {item!r}")
+        out.append((family.strip().upper(), value))
     return tuple(out)
 
 

@@ -20,6 +20,7 @@ from saytap_eval.cli.main import main
     (["--teacher-latency", "own"], "--teacher-latency: 'robot' or a number"),
     (["--max-latency", "5"], "--max-latency"),
     (["--family-boost", "BOUND"], "--family-boost: FAMILY=FACTOR"),
+    (["--family-boost", "=3"], "--family-boost: FAMILY=FACTOR"),
     (["--family-boost", "HOP=2"], "no family 'HOP'"),
     (["--family-boost", "BOUND=0"], "factor must be in"),
 ])
