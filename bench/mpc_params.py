@@ -1,0 +1,116 @@
+"""What the reference MPC walks of one wide-suite family under other settings (issue 20's teacher).
+
+The students' worst family is BOUND, and the teacher itself falls on the slow ones (T 30, duty
+0.4: 9 of 10 nominal runs on its card). This runs the reference (``sim/controllers/mpc``) on the
+``wide`` suite's templates of one family (its cycle lengths, duties and velocities; the same initial
+states as the card's, seed by seed) once per setting, and prints per setting the falls and the runs
+meeting the goals (the card's rule: agreement >= 0.9, |vx error| <= 0.1 m/s, no fall), in all and
+per cycle length, with the falls as a ratio of the first setting's.
+
+A setting is ``NAME=FIELD=VALUE[,FIELD=VALUE...]`` over ``MPCParams`` (``srb.`` and ``swing.``
+prefixes reach its parts); ``NAME=`` alone is the defaults. Usage::
+
+    python bench/mpc_params.py --family BOUND --T 26,30 --set base= --set h24=srb.horizon=24 \\
+        --set nl60=narrow_long=0.6 [--seeds 2] [--dynamics nominal]
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import copy
+import time
+
+NAME_CHARS = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.+-")
+
+
+def parse_setting(text: str) -> tuple[str, dict]:
+    """``NAME=FIELD=VALUE,...`` as (name, {field: value}); ValueError on a malformed one."""
+    name, eq, rest = text.partition("=")
+    if not eq or not name or not set(name) <= NAME_CHARS:
+        raise ValueError(f"--set {text!r}: expected NAME=FIELD=VALUE[,FIELD=VALUE] (or NAME= for the defaults)")
+    fields = {}
+    for part in filter(None, rest.split(",")):
+        key, eq, value = part.partition("=")
+        if not eq or not key:
+            raise ValueError(f"--set {text!r}: {part!r} is not FIELD=VALUE")
+        try:
+            fields[key] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            raise ValueError(f"--set {text!r}: {value!r} is not a number, string, bool or tuple") from None
+    return name, fields
+
+
+def params_from(fields: dict):
+    """``MPCParams`` with ``fields`` set (``srb.x``, ``swing.x`` or a top-level name); ValueError on an unknown one."""
+    from saytap_eval.sim.controllers.mpc import MPCParams
+
+    p = copy.deepcopy(MPCParams())
+    for key, value in fields.items():
+        part, _, attr = key.rpartition(".")
+        target = {"": p, "srb": p.srb, "swing": p.swing}.get(part)
+        if target is None or not attr or not hasattr(target, attr):
+            raise ValueError(f"MPCParams has no field {key!r}")
+        setattr(target, attr, value)
+    return p
+
+
+def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, dynamics: str, params) -> list[dict]:
+    """One row per (case, seed): T, duty, velocity, fell, goals_met."""
+    from saytap_eval.sim.benchmark.run import GOAL_CONTACT, GOAL_VX
+    from saytap_eval.sim.benchmark.suites import cases
+    from saytap_eval.sim.controllers.mpc import MPCReference
+    from saytap_eval.sim.rollout import simulate
+
+    rows = []
+    for seed in range(seeds):
+        chosen = [c for c in cases("wide", seeds) if c.seed == seed and c.family == family
+                  and (not cycle_lengths or c.T in cycle_lengths)]
+        for c, r in zip(chosen, simulate([c.template for c in chosen], MPCReference(params), seconds, seed, dynamics)):
+            ok = (r.contact_agreement >= GOAL_CONTACT and r.vx_error is not None and r.vx_error <= GOAL_VX
+                  and not r.fell)
+            rows.append({"T": c.T, "duty": c.duty, "velocity": c.velocity, "fell": bool(r.fell), "goals_met": ok})
+    return rows
+
+
+def summary(name: str, rows: list[dict], first_falls: int | None, seconds_taken: float) -> str:
+    falls = sum(r["fell"] for r in rows)
+    met = sum(r["goals_met"] for r in rows)
+    by_t = ", ".join(f"T {t}: {sum(r['fell'] for r in rows if r['T'] == t)}"
+                     for t in sorted({r["T"] for r in rows}))
+    ratio = "-" if not first_falls else f"{falls / first_falls:.2f}"
+    return f"| {name} | {len(rows)} | {met} ({met / max(1, len(rows)):.0%}) | {falls} | {ratio} | {by_t} | {seconds_taken:.0f} |"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--family", default="BOUND", help="a wide-suite family (default BOUND)")
+    ap.add_argument("--T", default="", help="comma-separated cycle lengths of the suite to keep (default: all)")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=FIELD=VALUE", help="a setting (repeatable)")
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--dynamics", default="nominal", help="a dynamics preset (saytap-eval simulate --dynamics list)")
+    a = ap.parse_args()
+    try:
+        settings = [parse_setting(s) for s in (a.set or ["defaults="])]
+        built = [(name, params_from(fields), fields) for name, fields in settings]
+        lengths = [int(t) for t in a.T.split(",") if t.strip()]
+    except ValueError as exc:
+        ap.error(str(exc))
+    print(f"{a.family}, T {a.T or 'all'}, {a.seeds} seed(s) x {a.seconds:g} s, {a.dynamics}\n")
+    print("| setting | runs | goals met | falls | falls x first | falls by T | s |")
+    print("|---|---|---|---|---|---|---|")
+    first = None
+    for name, params, _fields in built:
+        t0 = time.perf_counter()
+        rows = measure(a.family, lengths, a.seeds, a.seconds, a.dynamics, params)
+        if not rows:
+            ap.error(f"no {a.family} case of the wide suite has T in {a.T}")
+        falls = sum(r["fell"] for r in rows)
+        print(summary(name, rows, first, time.perf_counter() - t0), flush=True)
+        first = falls if first is None else first
+    print("\n" + "\n".join(f"- {name}: {fields or 'the defaults'}" for name, _, fields in built))
+
+
+if __name__ == "__main__":
+    main()
