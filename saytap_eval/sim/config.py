@@ -51,6 +51,8 @@ class SimConfig:
         family_boost: (family, factor) pairs that multiply those families' target shares (then
             renormalized; ``patterns.family_weights``): more of the draws for the family a student
             walks worst (issue 20's DAgger rounds). Not the paper's; empty (no boost) by default.
+            Checked where it is used (``family_weights``: the environment, ``DistillConfig``), as
+            the family names live above this module.
         rewards: the reward scales (App. B).
     """
 
@@ -96,9 +98,6 @@ class SimConfig:
                 raise ValueError("paper_share applies to the wide distribution only")
             if not 0.0 < self.paper_share < 1.0:
                 raise ValueError(f"paper_share must be in (0, 1), got {self.paper_share!r}")
-        from saytap_eval.sim.patterns import family_weights
-
-        family_weights(self.distribution, self.paper_share, self.family_boost)  # ValueError on a bad boost
 
     @property
     def obs(self) -> ObsOptions:

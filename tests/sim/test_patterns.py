@@ -111,10 +111,10 @@ def test_family_boost_multiplies_a_share_and_names_the_families_on_a_typo():
     from saytap_eval.sim.config import sim_config_from, wide_config
 
     with pytest.raises(ValueError, match="no family 'BOUNDS'.*choose from BOUND, TROT"):
-        replace(wide_config(), family_boost=(("BOUNDS", 3.0),))
+        wide.family_weights("wide", None, (("BOUNDS", 3.0),))
     for bad in (0.0, -1.0, wide.MAX_BOOST + 1, float("nan")):
         with pytest.raises(ValueError, match="factor must be in"):
-            replace(wide_config(), family_boost=(("BOUND", bad),))
+            wide.family_weights("wide", None, (("BOUND", bad),))
     cfg = replace(wide_config(), family_boost=(("BOUND", 3.0),))
     assert sim_config_from(json.loads(json.dumps(asdict(cfg)))) == cfg  # a run's meta.json reads back
 
@@ -129,3 +129,5 @@ def test_env_gives_a_boosted_family_its_share():
     counts = np.bincount(env.gait, minlength=len(wide.WIDE_FAMILIES))
     b = wide.WIDE_FAMILIES.index("BOUND")
     assert counts[b] == 3 and set(np.delete(counts, b)) == {1}
+    with pytest.raises(ValueError, match="no family 'HOP'"):  # refused when the environment is built
+        A1Env(replace(wide_config(), num_envs=2, family_boost=(("HOP", 2.0),)))

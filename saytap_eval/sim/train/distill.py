@@ -31,6 +31,7 @@ import numpy as np
 
 from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import SimConfig
+from saytap_eval.sim.patterns import family_weights
 from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
 from saytap_eval.sim.train.ppo import plain_dict
 from saytap_eval.sim.train.teacher import ROBOT, check_latency
@@ -107,6 +108,7 @@ class DistillConfig:
         if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
         check_latency(self.teacher_latency)
+        family_weights(self.sim.distribution, self.sim.paper_share, self.sim.family_boost)  # a bad boost: ValueError
         if self.labels_per_round < self.workers * self.sim.num_envs:
             raise ValueError("labels_per_round is smaller than one step of every worker's robots")
 
