@@ -33,3 +33,17 @@ def tiny_distill():
     base = DistillConfig(sim=replace(default_config().sim, num_envs=4), betas=(1.0, 0.5), labels_per_round=32,
                          workers=1, epochs=1, batch_size=16, hidden=(32, 16))
     return lambda **kw: replace(base, **kw)
+
+
+@pytest.fixture
+def bench_script():
+    """Import a script of ``bench/`` by name (the scripts are run as files, not a package)."""
+    import importlib.util
+
+    def load(name: str):
+        spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parents[1] / "bench" / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        return mod
+
+    return load

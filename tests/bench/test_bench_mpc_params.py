@@ -1,22 +1,14 @@
 """bench/mpc_params.py: its settings parse into MPCParams, bad ones are refused, and a short run counts."""
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+
+@pytest.fixture
+def mod(bench_script):
+    return bench_script("mpc_params")
 
 
-def _mod():
-    spec = importlib.util.spec_from_file_location("mpc_params", ROOT / "bench" / "mpc_params.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_settings_parse_into_the_params_and_leave_the_defaults_alone():
-    mod = _mod()
+def test_settings_parse_into_the_params_and_leave_the_defaults_alone(mod):
     name, fields = mod.parse_setting("h24=srb.horizon=24,narrow_long=0.6,hold_heading=False")
     assert name == "h24" and fields == {"srb.horizon": 24, "narrow_long": 0.6, "hold_heading": False}
     p = mod.params_from(fields)
@@ -32,21 +24,20 @@ def test_settings_parse_into_the_params_and_leave_the_defaults_alone():
     ("h=srb.horizon", "is not FIELD=VALUE"),
     ("h=srb.horizon=tall", "is not a number"),
 ])
-def test_malformed_settings_are_refused(text, says):
+def test_malformed_settings_are_refused(mod, text, says):
     with pytest.raises(ValueError, match=says):
-        _mod().parse_setting(text)
+        mod.parse_setting(text)
 
 
-def test_an_unknown_field_is_refused():
+def test_an_unknown_field_is_refused(mod):
     for key in ("horizon", "srb.horizons", "qp.horizon"):
         with pytest.raises(ValueError, match=f"no field '{key}'"):
-            _mod().params_from({key: 1})
+            mod.params_from({key: 1})
 
 
-def test_a_short_run_counts_every_case_of_the_family():
+def test_a_short_run_counts_every_case_of_the_family(mod):
     pytest.importorskip("mujoco")
     pytest.importorskip("proxsuite")
-    mod = _mod()
     rows = mod.measure("PRONK", [20], 1, 0.2, "nominal", mod.params_from({}))
     assert [r["T"] for r in rows] == [20, 20, 20]  # the wide suite's pronks: three velocities
     assert all(isinstance(r["fell"], bool) and isinstance(r["goals_met"], bool) for r in rows)

@@ -1,20 +1,13 @@
 """bench/replay_controllers.py: its tally of realized answers and falls, on hand-made run folders."""
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
 from saytap_eval.runs.folder import TrialRecord, write_trials
 
-ROOT = Path(__file__).resolve().parents[2]
 
-
-def _mod():
-    spec = importlib.util.spec_from_file_location("replay_controllers", ROOT / "bench" / "replay_controllers.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+@pytest.fixture
+def mod(bench_script):
+    return bench_script("replay_controllers")
 
 
 def _trial(k, verdict, realized=None, fell=False, interface="ours", rows=("1111", "0011", "1100", "1111")):
@@ -23,8 +16,7 @@ def _trial(k, verdict, realized=None, fell=False, interface="ours", rows=("1111"
                              template=list(rows), velocity=0.5)
 
 
-def test_tally_counts_accepted_realized_and_falls_per_interface_and_format(tmp_path):
-    mod = _mod()
+def test_tally_counts_accepted_realized_and_falls_per_interface_and_format(mod, tmp_path):
     free, structured = tmp_path / "a", tmp_path / "a-structured"
     for f in (free, structured):
         f.mkdir()
@@ -46,8 +38,7 @@ def test_tally_counts_accepted_realized_and_falls_per_interface_and_format(tmp_p
     assert "| 0 (0) | 0 (0) | - |" in rows[("ours", "structured")]  # no ratio to a reference that realized none
 
 
-def test_paired_compares_distinct_templates_walked_by_both(tmp_path):
-    mod = _mod()
+def test_paired_compares_distinct_templates_walked_by_both(mod, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     for f in (a, b):
         f.mkdir()
@@ -63,16 +54,15 @@ def test_paired_compares_distinct_templates_walked_by_both(tmp_path):
     assert "| b | 3 | 1 | 1 | 0 | 1.000 |" in mod.paired_markdown("a", {"a": wa, "b": wb})
 
 
-def test_a_bad_policy_argument_is_a_usage_error(tmp_path, capsys):
+def test_a_bad_policy_argument_is_a_usage_error(mod, tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
-        _mod().main(["--out", str(tmp_path / "o"), "--policy", "x=/no/such.pt"])
+        mod.main(["--out", str(tmp_path / "o"), "--policy", "x=/no/such.pt"])
     assert exc.value.code == 2 and "NAME=POLICY_PT" in capsys.readouterr().err and not (tmp_path / "o").exists()
 
 
-def test_a_folder_of_another_controllers_run_is_refused_not_reused(tmp_path, capsys):
+def test_a_folder_of_another_controllers_run_is_refused_not_reused(mod, tmp_path, capsys):
     from saytap_eval.runs.folder import write_config
 
-    mod = _mod()
     weights = tmp_path / "w.pt"
     weights.write_bytes(b"")
     (tmp_path / "o" / "a").mkdir(parents=True)
@@ -87,9 +77,8 @@ def test_a_folder_of_another_controllers_run_is_refused_not_reused(tmp_path, cap
         mod.main(["--out", str(tmp_path / "o"), "--policy", f"x={weights}", "--policy", f"x={weights}"])
 
 
-def test_reference_walked_counts_the_controllers_walks_among_the_references(tmp_path):
+def test_reference_walked_counts_the_controllers_walks_among_the_references(mod, tmp_path):
     """Issue 20's replayed goal: of the accepted templates the reference walks, the share this controller walks."""
-    mod = _mod()
     f = tmp_path / "a"
     f.mkdir()
     t1, t2, t3 = ("1111",) * 4, ("0101",) * 4, ("1010",) * 4
@@ -107,8 +96,8 @@ def test_reference_walked_counts_the_controllers_walks_among_the_references(tmp_
     assert got == dict(trials=3, walked=2, distinct=2, distinct_walked=1)
 
 
-def test_named_policies_are_checked_pairs_in_order(tmp_path):
-    _mod()  # puts bench/ on the path, as running the script does
+def test_named_policies_are_checked_pairs_in_order(mod, tmp_path):
+    # the loaded script put bench/ on the path, as running it does
     from _args import named_policies
 
     a, b = tmp_path / "a.pt", tmp_path / "b.pt"
