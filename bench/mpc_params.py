@@ -19,15 +19,18 @@ from __future__ import annotations
 import argparse
 import ast
 import copy
+import sys
 import time
+from pathlib import Path
 
-NAME_CHARS = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.+-")
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _args import NAME  # noqa: E402  (the bench scripts' one rule for a name)
 
 
 def parse_setting(text: str) -> tuple[str, dict]:
     """``NAME=FIELD=VALUE,...`` as (name, {field: value}); ValueError on a malformed one."""
     name, eq, rest = text.partition("=")
-    if not eq or not name or not set(name) <= NAME_CHARS:
+    if not eq or not NAME.fullmatch(name):
         raise ValueError(f"--set {text!r}: expected NAME=FIELD=VALUE[,FIELD=VALUE] (or NAME= for the defaults)")
     fields = {}
     for part in filter(None, rest.split(",")):
@@ -56,20 +59,24 @@ def params_from(fields: dict):
 
 
 def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, dynamics: str, params) -> list[dict]:
-    """One row per (case, seed): T, duty, velocity, fell, goals_met."""
-    from saytap_eval.sim.benchmark.run import GOAL_CONTACT, GOAL_VX
+    """One row per (case, seed): T, duty, velocity, fell, goals_met (the card's rule, ``run.goals_met``)."""
+    import pandas as pd
+
+    from saytap_eval.sim.benchmark.run import goals_met
     from saytap_eval.sim.benchmark.suites import cases
     from saytap_eval.sim.controllers.mpc import MPCReference
     from saytap_eval.sim.rollout import simulate
 
+    wanted = [c for c in cases("wide", seeds) if c.family == family and (not cycle_lengths or c.T in cycle_lengths)]
     rows = []
-    for seed in range(seeds):
-        chosen = [c for c in cases("wide", seeds) if c.seed == seed and c.family == family
-                  and (not cycle_lengths or c.T in cycle_lengths)]
+    for seed in range(seeds):  # one batch per seed, as the card runs them
+        chosen = [c for c in wanted if c.seed == seed]
         for c, r in zip(chosen, simulate([c.template for c in chosen], MPCReference(params), seconds, seed, dynamics)):
-            ok = (r.contact_agreement >= GOAL_CONTACT and r.vx_error is not None and r.vx_error <= GOAL_VX
-                  and not r.fell)
-            rows.append({"T": c.T, "duty": c.duty, "velocity": c.velocity, "fell": bool(r.fell), "goals_met": ok})
+            rows.append({"T": c.T, "duty": c.duty, "velocity": c.velocity, "fell": bool(r.fell),
+                         "contact_agreement": r.contact_agreement, "vx_error": r.vx_error})
+    if rows:
+        met = goals_met(pd.DataFrame(rows))
+        rows = [{**r, "goals_met": bool(ok)} for r, ok in zip(rows, met)]
     return rows
 
 

@@ -86,10 +86,16 @@ def main() -> None:
                     help="the teacher solves where this much latency leaves the robot: 'robot' (its own) or L "
                          "substeps on every robot (sim/train/teacher.py; default 0: the current state)")
     a = ap.parse_args()
+    from saytap_eval.cli.distill import parse_latency
+    from saytap_eval.errors import UsageError
+
+    try:
+        latency = parse_latency(a.teacher_latency)  # distill's own reading of the option
+    except UsageError as exc:
+        ap.error(str(exc))
     import torch
 
     torch.set_num_threads(1)
-    latency = a.teacher_latency if a.teacher_latency == "robot" else int(a.teacher_latency)
     rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction, latency)
     fell = sum(r["fell"] for r in rows)
     print(f"{len(rows)} episodes, {fell} falls ({fell / max(1, len(rows)):.2f}); seed {a.seed}, {a.steps} steps\n")
