@@ -17,8 +17,6 @@ prefixes reach its parts); ``NAME=`` alone is the defaults. Usage::
 from __future__ import annotations
 
 import argparse
-import ast
-import copy
 import sys
 import time
 from pathlib import Path
@@ -29,33 +27,22 @@ from _args import NAME  # noqa: E402  (the bench scripts' one rule for a name)
 
 def parse_setting(text: str) -> tuple[str, dict]:
     """``NAME=FIELD=VALUE,...`` as (name, {field: value}); ValueError on a malformed one."""
+    from saytap_eval.sim.controllers.mpc.params import parse_fields
+
     name, eq, rest = text.partition("=")
     if not eq or not NAME.fullmatch(name):
         raise ValueError(f"--set {text!r}: expected NAME=FIELD=VALUE[,FIELD=VALUE] (or NAME= for the defaults)")
-    fields = {}
-    for part in filter(None, rest.split(",")):
-        key, eq, value = part.partition("=")
-        if not eq or not key:
-            raise ValueError(f"--set {text!r}: {part!r} is not FIELD=VALUE")
-        try:
-            fields[key] = ast.literal_eval(value)
-        except (ValueError, SyntaxError):
-            raise ValueError(f"--set {text!r}: {value!r} is not a number, string, bool or tuple") from None
-    return name, fields
+    try:
+        return name, parse_fields(filter(None, rest.split(",")))
+    except ValueError as exc:
+        raise ValueError(f"--set {text!r}: {exc}") from None
 
 
 def params_from(fields: dict):
-    """``MPCParams`` with ``fields`` set (``srb.x``, ``swing.x`` or a top-level name); ValueError on an unknown one."""
-    from saytap_eval.sim.controllers.mpc import MPCParams
+    """``MPCParams`` with ``fields`` set (``params.override``: ValueError on an unknown field)."""
+    from saytap_eval.sim.controllers.mpc.params import MPCParams, override
 
-    p = copy.deepcopy(MPCParams())
-    for key, value in fields.items():
-        part, _, attr = key.rpartition(".")
-        target = {"": p, "srb": p.srb, "swing": p.swing}.get(part)
-        if target is None or not attr or not hasattr(target, attr):
-            raise ValueError(f"MPCParams has no field {key!r}")
-        setattr(target, attr, value)
-    return p
+    return override(MPCParams(), fields)
 
 
 def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, dynamics: str, params) -> list[dict]:

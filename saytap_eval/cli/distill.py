@@ -51,6 +51,10 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="delay compensation: the teacher solves where this much actuation latency leaves the "
                         "robot: 'robot' (each robot's own), or L substeps on every robot (labels that do not "
                         f"depend on the robot's own latency); default {d.teacher_latency}: the current state")
+    p.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="set a field of the teacher's MPCParams (repeatable; e.g. narrow_long=0.95 or "
+                        "srb.horizon=24; saytap_eval/sim/controllers/mpc/params.py; bench/mpc_params.py "
+                        "measures one on the reference)")
     p.add_argument("--seed", type=int, default=d.seed)
     p.add_argument("--torch-threads", type=int, default=2)
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
@@ -117,6 +121,16 @@ def parse_latency(text: str) -> int | str:
     return value
 
 
+def parse_teacher_set(items: list[str]) -> tuple[tuple[str, object], ...]:
+    """``--teacher-set FIELD=VALUE`` options as ``DistillConfig.teacher_set`` pairs (checked there)."""
+    from saytap_eval.sim.controllers.mpc.params import parse_fields
+
+    try:
+        return tuple(parse_fields(items).items())
+    except ValueError as exc:
+        raise UsageError(f"--teacher-set: {exc} (e.g. narrow_long=0.95)") from None
+
+
 def cmd_distill(args: argparse.Namespace) -> int:
     require("torch", "train", "saytap-eval distill")
     number(args.labels_per_round, "--labels-per-round", 1, 10**8, integer=True)
@@ -146,7 +160,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
-                      teacher_mu=args.teacher_friction, teacher_latency=latency)
+                      teacher_mu=args.teacher_friction, teacher_latency=latency,
+                      teacher_set=parse_teacher_set(args.teacher_set))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,

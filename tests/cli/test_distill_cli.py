@@ -23,6 +23,10 @@ from saytap_eval.cli.main import main
     (["--family-boost", "=3"], "--family-boost: FAMILY=FACTOR"),
     (["--family-boost", "HOP=2"], "no family 'HOP'"),
     (["--family-boost", "BOUND=0"], "factor must be in"),
+    (["--teacher-set", "narrow_long"], "--teacher-set: 'narrow_long' is not FIELD=VALUE"),
+    (["--teacher-set", "narrow_long=wide"], "--teacher-set: 'narrow_long=wide': 'wide' is not a number"),
+    (["--teacher-set", "narow_long=0.9"], "no field 'narow_long' (fields: catch_offset"),
+    (["--teacher-set", "srb.horizon=2.5"], "'srb.horizon' takes a int, got 2.5"),
 ])
 def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 2

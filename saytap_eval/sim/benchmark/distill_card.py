@@ -56,6 +56,12 @@ def training_section(folder: Path, meta: dict) -> str:
              f"(beta) {d.get('betas')}; {d.get('labels_per_round', 0):,} labels a round from {d.get('workers')} "
              f"workers; {d.get('epochs')} epochs of Adam (lr {d.get('learning_rate')}, batch {d.get('batch_size')}) "
              "on the aggregated data after each round, MSE through the double pass"]
+    if d:
+        mu = d.get("teacher_mu")
+        sets = ", ".join(f"`{k}={v!r}`" for k, v in d.get("teacher_set") or []) or "none"
+        lines.append(f"- teacher: holds position `{d.get('teacher_position')}`, heading {d.get('teacher_heading')}; "
+                     f"friction {'friction_margin x the true one' if mu is None else mu}; latency compensation "
+                     f"{d.get('teacher_latency', 0)}; MPCParams changed from the reference's: {sets}")
     if d.get("init_from"):
         lines.append(f"- started from the student `{d['init_from']}` (the inputs both observations share keep "
                      "their weights, new ones start at zero); its labels are not in this run's data set")

@@ -34,7 +34,7 @@ from saytap_eval.sim.config import SimConfig
 from saytap_eval.sim.patterns import family_weights
 from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
 from saytap_eval.sim.train.ppo import plain_dict
-from saytap_eval.sim.train.teacher import ROBOT, check_latency
+from saytap_eval.sim.train.teacher import ROBOT, check_latency, teacher_params
 
 CONFIG_FILE = "distill.json"
 
@@ -79,6 +79,9 @@ class DistillConfig:
             leave the robot in (``MPCTeacher(latency=...)``: delay compensation): ``"robot"``, each
             robot's own latency (which the student cannot observe; its history shows the effect);
             an integer, the same on every robot (labels independent of it); 0, the current state.
+        teacher_set: (field, value) pairs set on the teacher's ``MPCParams`` after the settings
+            above (``params.override``: ``narrow_long``, ``srb.horizon``, ...): a teacher tuned
+            apart from the reference (``bench/mpc_params.py`` measures a setting on the reference).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -98,6 +101,7 @@ class DistillConfig:
     teacher_heading: bool = False
     teacher_mu: float | None = None
     teacher_latency: int | str = 0
+    teacher_set: tuple[tuple[str, object], ...] = ()
     seed: int = 0
 
     def __post_init__(self):
@@ -108,6 +112,10 @@ class DistillConfig:
         if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
         check_latency(self.teacher_latency)
+        try:  # an unknown field or a value of the wrong kind, before any work
+            teacher_params(self.teacher_position, self.teacher_heading, self.teacher_mu, self.teacher_set)
+        except ValueError as exc:
+            raise ValueError(f"teacher_set: {exc}") from None
         family_weights(self.sim.distribution, self.sim.paper_share, self.sim.family_boost)  # a bad boost: ValueError
         if self.labels_per_round < self.workers * self.sim.num_envs:
             raise ValueError("labels_per_round is smaller than one step of every worker's robots")

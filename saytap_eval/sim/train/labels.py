@@ -32,7 +32,7 @@ DROP_BEFORE_FALL = 25
 def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict | None, hidden,
             teacher_position: str = "standing", teacher_heading: bool = False,
             drop_before_fall: int = DROP_BEFORE_FALL, teacher_mu: float | None = None,
-            teacher_latency: int | str = 0) -> dict:
+            teacher_latency: int | str = 0, teacher_set=()) -> dict:
     """Run one environment until ``labels`` states are labelled; the data and the rollout's stats."""
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
@@ -44,7 +44,7 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
 
     torch.set_num_threads(1)
     env = A1Env(replace(sim, seed=seed))
-    teacher = build_teacher(sim.obs, teacher_position, teacher_heading, teacher_mu, teacher_latency)
+    teacher = build_teacher(sim.obs, teacher_position, teacher_heading, teacher_mu, teacher_latency, teacher_set)
     teacher.bind(env)
     mlp = None
     if student is not None and beta < 1.0:
@@ -91,7 +91,7 @@ def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
     """One round's labels from ``cfg.workers`` processes (spawned: torch and fork do not mix)."""
     per = -(-cfg.labels_per_round // cfg.workers)
     jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden, cfg.teacher_position,
-             cfg.teacher_heading, cfg.drop_before_fall, cfg.teacher_mu, cfg.teacher_latency)
+             cfg.teacher_heading, cfg.drop_before_fall, cfg.teacher_mu, cfg.teacher_latency, cfg.teacher_set)
             for w in range(cfg.workers)]
     if cfg.workers == 1:
         parts = [_collect_job(jobs[0])]

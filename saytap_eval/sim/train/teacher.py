@@ -48,14 +48,19 @@ def env_template(env, i: int) -> Template:
     return Template(np.asarray(rows, dtype=np.uint8), float(env.cmd_vx[i]))
 
 
-def build_teacher(obs: ObsOptions, position: str = "standing", heading: bool = False, mu: float | None = None,
-                  latency: int | str = 0) -> MPCTeacher:
-    """The distillation's teacher from its settings (``DistillConfig.teacher_*``; see there)."""
-    from saytap_eval.sim.controllers.mpc.params import MPCParams
+def teacher_params(position: str = "standing", heading: bool = False, mu: float | None = None, fields=()):
+    """The teacher's ``MPCParams`` from the distillation's settings (``DistillConfig.teacher_*``; see
+    there): ``fields``, (name, value) pairs of ``params.override``, are set last; ValueError on a bad one."""
+    from saytap_eval.sim.controllers.mpc.params import MPCParams, override
     from saytap_eval.sim.controllers.mpc.srb import SRBParams
 
-    params = MPCParams(hold_position=position, hold_heading=heading, srb=SRBParams(mu=mu))
-    return MPCTeacher(params, obs=obs, latency=latency)
+    return override(MPCParams(hold_position=position, hold_heading=heading, srb=SRBParams(mu=mu)), fields)
+
+
+def build_teacher(obs: ObsOptions, position: str = "standing", heading: bool = False, mu: float | None = None,
+                  latency: int | str = 0, fields=()) -> MPCTeacher:
+    """The distillation's teacher from its settings (``DistillConfig.teacher_*``; see there)."""
+    return MPCTeacher(teacher_params(position, heading, mu, fields), obs=obs, latency=latency)
 
 
 class MPCTeacher(Policy):

@@ -27,3 +27,13 @@ def test_a_warm_started_run_names_its_start(tmp_path):
     meta = {"rounds": 1, "labels": 10, "distill": {"betas": [0.0], "init_from": "a/policy.pt"}}
     assert "started from the student `a/policy.pt`" in training_section(tmp_path, meta)
     assert "started from" not in training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": {"betas": [1.0]}})
+
+
+def test_the_teachers_settings_are_on_the_card(tmp_path):
+    d = {"betas": [0.0], "teacher_position": "standing", "teacher_heading": False, "teacher_mu": None,
+         "teacher_latency": 0}
+    text = training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": d})
+    assert "MPCParams changed from the reference's: none" in text  # a run stored before teacher_set
+    text = training_section(tmp_path, {"rounds": 1, "labels": 10,
+                                       "distill": {**d, "teacher_mu": 0.3, "teacher_set": [["narrow_long", 0.95]]}})
+    assert "friction 0.3;" in text and "MPCParams changed from the reference's: `narrow_long=0.95`" in text

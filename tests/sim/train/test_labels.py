@@ -75,3 +75,20 @@ def test_the_latency_aware_teacher_reaches_the_collection(monkeypatch, tiny_dist
     for bad in (5, -1, "mean", True):
         with pytest.raises(ValueError, match="latency"):
             tiny_distill(teacher_latency=bad)
+
+
+def test_teacher_set_changes_the_teachers_params(monkeypatch, tiny_distill):
+    """``teacher_set`` reaches every robot's MPC; a field MPCParams lacks is refused at configuration."""
+    from saytap_eval.sim.train.teacher import MPCTeacher
+
+    bound = []
+    bind = MPCTeacher.bind
+    monkeypatch.setattr(MPCTeacher, "bind", lambda self, env: (bound.append(self), bind(self, env))[1])
+    cfg = tiny_distill(teacher_set=(("narrow_long", 0.95), ("srb.horizon", 12)))
+    L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden, teacher_set=cfg.teacher_set)
+    L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden)
+    (changed, plain) = ({(c.p.narrow_long, c.p.srb.horizon, c.p.hold_position) for c in t._ctrl} for t in bound)
+    assert changed == {(0.95, 12, "standing")} and plain == {(0.85, 16, "standing")}
+    for bad, says in (((("narow_long", 0.9),), "no field 'narow_long'"), ((("narrow_long", "x"),), "takes a float")):
+        with pytest.raises(ValueError, match=says):
+            tiny_distill(teacher_set=bad)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from saytap_eval.sim.a1 import SUBSTEPS
 from saytap_eval.sim.controllers.mpc import srb, swing
 
@@ -73,3 +75,61 @@ class MPCParams:
     friction_margin: float = 0.75
     hold_position: str = "always"
     hold_heading: bool = True
+
+
+def parse_fields(items) -> dict:
+    """``FIELD=VALUE`` strings (``srb.`` and ``swing.`` prefixes reach the parts) as {field: value}.
+
+    Values are Python literals (numbers, strings, booleans, tuples); ValueError names a malformed item.
+    """
+    import ast
+
+    fields = {}
+    for item in items:
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise ValueError(f"{item!r} is not FIELD=VALUE")
+        try:
+            fields[key.strip()] = ast.literal_eval(value.strip())
+        except (ValueError, SyntaxError):
+            raise ValueError(f"{item!r}: {value!r} is not a number, string, bool or tuple") from None
+    return fields
+
+
+def override(params: MPCParams, fields) -> MPCParams:
+    """A copy of ``params`` with ``fields`` ({name: value} or (name, value) pairs) set.
+
+    A name is a field of ``MPCParams`` or ``srb.<field>`` / ``swing.<field>``; ValueError on an
+    unknown name or a value of another kind than the field's (a number for a number, a bool for a
+    bool, a tuple for a tuple, numbers of the same shape for an array; ``srb.mu`` may be None or a
+    number).
+    """
+    import copy
+
+    out = copy.deepcopy(params)
+    for key, value in dict(fields).items():
+        part, _, attr = key.rpartition(".")
+        target = {"": out, "srb": out.srb, "swing": out.swing}.get(part)
+        if target is None or not attr or attr.startswith("_") or not hasattr(target, attr):
+            names = sorted(f for f in vars(out) if f not in ("srb", "swing"))
+            raise ValueError(f"MPCParams has no field {key!r} (fields: {', '.join(names)}; srb.*, swing.*)")
+        if not _same_kind(getattr(target, attr), value):
+            raise ValueError(f"MPCParams {key!r} takes a {type(getattr(target, attr)).__name__}, got {value!r}")
+        current = getattr(target, attr)
+        setattr(target, attr, np.asarray(value, dtype=float) if isinstance(current, np.ndarray)
+                else tuple(value) if isinstance(value, list) else value)
+    return out
+
+
+def _same_kind(current, value) -> bool:
+    if current is None or value is None:
+        return value is None or isinstance(value, (int, float)) and not isinstance(value, bool)
+    if isinstance(current, bool) or isinstance(value, bool):
+        return isinstance(current, bool) and isinstance(value, bool)
+    if isinstance(current, (int, float)):
+        return isinstance(value, (int, float)) and (isinstance(current, float) or isinstance(value, int))
+    if isinstance(current, np.ndarray):  # a weight vector (srb.q): numbers of the same shape
+        return np.shape(value) == current.shape and np.issubdtype(np.asarray(value).dtype, np.number)
+    if isinstance(current, (tuple, list)):
+        return isinstance(value, (tuple, list)) and len(value) == len(current)
+    return isinstance(value, type(current))

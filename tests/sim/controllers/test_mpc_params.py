@@ -1,0 +1,41 @@
+"""``MPCParams`` overrides by name (the teacher's ``--teacher-set``, ``bench/mpc_params.py``'s settings)."""
+
+import pytest
+
+from saytap_eval.sim.controllers.mpc.params import MPCParams, override, parse_fields
+
+
+def test_override_sets_fields_and_parts_on_a_copy():
+    base = MPCParams()
+    got = override(base, {"narrow_long": 0.95, "srb.horizon": 24, "srb.mu": 0.3, "narrow_ramp": [0.2, 0.6]})
+    assert (got.narrow_long, got.srb.horizon, got.srb.mu, got.narrow_ramp) == (0.95, 24, 0.3, (0.2, 0.6))
+    assert (base.narrow_long, base.srb.horizon, base.srb.mu) == (0.85, 16, None)  # the original is untouched
+    assert override(base, [("com_height", 1)]).com_height == 1  # an int where a float is
+    q = override(base, {"srb.q": [1.0] * 13})
+    assert q.srb.q.shape == (13,) and (q.srb.q == 1.0).all() and (base.srb.q != 1.0).any()
+    assert override(base, ()) is not base and override(base, ()).narrow_long == base.narrow_long
+
+
+@pytest.mark.parametrize("fields, says", [
+    ({"nope": 1}, "no field 'nope' (fields: catch_offset"),
+    ({"srb.nope": 1}, "no field 'srb.nope'"),
+    ({"legs.horizon": 1}, "no field 'legs.horizon'"),
+    ({"narrow_long": "x"}, "'narrow_long' takes a float, got 'x'"),
+    ({"srb.horizon": 2.5}, "takes a int, got 2.5"),
+    ({"model_mass": 1}, "takes a bool, got 1"),
+    ({"narrow_long": True}, "takes a float, got True"),
+    ({"narrow_ramp": (0.3,)}, "takes a tuple"),
+    ({"srb.q": (1.0, 2.0)}, "takes a ndarray"),
+])
+def test_override_refuses_unknown_fields_and_other_kinds(fields, says):
+    with pytest.raises(ValueError, match=says.replace("(", r"\(").replace(".", r"\.")):
+        override(MPCParams(), fields)
+
+
+def test_parse_fields_reads_literals_and_names_a_malformed_item():
+    assert parse_fields(["narrow_long=0.95", " srb.mu = None", "hold_position='never'", "narrow_ramp=(0.2, 0.6)"]) == {
+        "narrow_long": 0.95, "srb.mu": None, "hold_position": "never", "narrow_ramp": (0.2, 0.6)}
+    for bad, says in (("narrow_long", "is not FIELD=VALUE"), ("=1", "is not FIELD=VALUE"),
+                      ("narrow_long=wide", "'wide' is not a number")):
+        with pytest.raises(ValueError, match=says):
+            parse_fields([bad])
