@@ -10,7 +10,8 @@ where its labels teach falling.
 
 Usage::
 
-    python bench/teacher_falls.py --steps 2400 [--max-latency 4] [--teacher-friction MU] [--teacher-latency robot|L] [--seed 4242]
+    python bench/teacher_falls.py --steps 2400 [--max-latency 4] [--teacher-friction MU] [--teacher-latency robot|L]
+        [--teacher-set FIELD=VALUE] [--seed 4242]
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ from dataclasses import replace
 import numpy as np
 
 
-def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None, latency: int | str = 0) -> list[dict]:
+def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None, latency: int | str = 0,
+             fields=()) -> list[dict]:
     """One row per finished episode: family, fell, and its robot's dynamics variant."""
     from saytap_eval.sim.env import A1Env
     from saytap_eval.sim.train.distill import default_config
@@ -33,7 +35,7 @@ def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None, l
     if max_latency is not None:
         sim = replace(sim, randomization=replace(sim.randomization, max_latency_substeps=max_latency))
     env = A1Env(sim)
-    teacher = build_teacher(sim.obs, d.teacher_position, d.teacher_heading, mu, latency)
+    teacher = build_teacher(sim.obs, d.teacher_position, d.teacher_heading, mu, latency, fields)
     teacher.bind(env)
     obs, _ = env.observe()
     rows = []
@@ -85,18 +87,23 @@ def main() -> None:
     ap.add_argument("--teacher-latency", default="0", metavar="robot|L",
                     help="the teacher solves where this much latency leaves the robot: 'robot' (its own) or L "
                          "substeps on every robot (sim/train/teacher.py; default 0: the current state)")
+    ap.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="a field of the teacher's MPCParams, as distill's --teacher-set (repeatable)")
     a = ap.parse_args()
-    from saytap_eval.cli.distill import parse_latency
+    from saytap_eval.cli.distill import parse_latency, parse_teacher_set
     from saytap_eval.errors import UsageError
+    from saytap_eval.sim.train.teacher import teacher_params
 
-    try:
-        latency = parse_latency(a.teacher_latency)  # distill's own reading of the option
-    except UsageError as exc:
+    try:  # distill's own reading of the options
+        latency = parse_latency(a.teacher_latency)
+        fields = parse_teacher_set(a.teacher_set)
+        teacher_params(fields=fields)
+    except (UsageError, ValueError) as exc:
         ap.error(str(exc))
     import torch
 
     torch.set_num_threads(1)
-    rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction, latency)
+    rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction, latency, fields)
     fell = sum(r["fell"] for r in rows)
     print(f"{len(rows)} episodes, {fell} falls ({fell / max(1, len(rows)):.2f}); seed {a.seed}, {a.steps} steps\n")
     for by in ("dynamics", "latency (substeps)", "thigh/calf damping", "friction", "family"):
