@@ -10,6 +10,7 @@ from pathlib import Path
 from saytap_eval.errors import EXIT_OK, UsageError, number, require
 from saytap_eval.sim.a1 import SUBSTEPS
 from saytap_eval.sim.config import MAX_TERMINATION
+from saytap_eval.sim.controllers.mpc.params import HOLD_POSITIONS
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
 from saytap_eval.sim.train.teacher import ROBOT
@@ -51,6 +52,10 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="delay compensation: the teacher solves where this much actuation latency leaves the "
                         "robot: 'robot' (each robot's own), or L substeps on every robot (labels that do not "
                         f"depend on the robot's own latency); default {d.teacher_latency}: the current state")
+    p.add_argument("--teacher-position", choices=HOLD_POSITIONS, default=d.teacher_position,
+                   help="the teacher's position hold: 'always' (the reference's: the xy reference integrates the "
+                        "command, leashed to 0.1 m, so velocity errors are corrected), 'never' (velocity "
+                        f"tracking only), 'standing' (only templates with velocity 0); default {d.teacher_position}")
     p.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
                    help="set a field of the teacher's MPCParams (repeatable; e.g. narrow_long=0.95 or "
                         "srb.horizon=24; saytap_eval/sim/controllers/mpc/params.py; bench/mpc_params.py "
@@ -161,6 +166,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
                       teacher_mu=args.teacher_friction, teacher_latency=latency,
+                      teacher_position=args.teacher_position,
                       teacher_set=parse_teacher_set(args.teacher_set))
     except ValueError as exc:
         raise UsageError(str(exc)) from None

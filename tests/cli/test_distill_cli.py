@@ -27,10 +27,18 @@ from saytap_eval.cli.main import main
     (["--teacher-set", "narrow_long=wide"], "--teacher-set: 'narrow_long=wide': 'wide' is not a number"),
     (["--teacher-set", "narow_long=0.9"], "no field 'narow_long' (fields: catch_offset"),
     (["--teacher-set", "srb.horizon=2.5"], "'srb.horizon' takes a int, got 2.5"),
+    (["--teacher-set", "hold_position='alway'"], "'hold_position' is one of always, never, standing"),
 ])
 def test_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 2
     assert says in capsys.readouterr().err
+    assert not (tmp_path / "d").exists()
+
+
+def test_an_unknown_teacher_position_is_an_argparse_error(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["distill", "--out", str(tmp_path / "d"), "--teacher-position", "walk"])
+    assert exc.value.code == 2 and "invalid choice: 'walk'" in capsys.readouterr().err
     assert not (tmp_path / "d").exists()
 
 

@@ -9,6 +9,9 @@ import numpy as np
 from saytap_eval.sim.a1 import SUBSTEPS
 from saytap_eval.sim.controllers.mpc import srb, swing
 
+HOLD_POSITIONS = ("always", "never", "standing")
+"""``MPCParams.hold_position``'s values (see there)."""
+
 
 @dataclass
 class MPCParams:
@@ -118,6 +121,8 @@ def override(params: MPCParams, fields) -> MPCParams:
         current = getattr(target, attr)
         setattr(target, attr, np.asarray(value, dtype=float) if isinstance(current, np.ndarray)
                 else tuple(value) if isinstance(value, list) else value)
+    if out.hold_position not in HOLD_POSITIONS:  # any other word would act as "always"
+        raise ValueError(f"MPCParams 'hold_position' is one of {', '.join(HOLD_POSITIONS)}, got {out.hold_position!r}")
     return out
 
 
