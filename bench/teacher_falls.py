@@ -24,7 +24,7 @@ import numpy as np
 
 
 def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None, latency: int | str = 0,
-             fields=()) -> list[dict]:
+             fields=None) -> list[dict]:
     """One row per finished episode: family, fell, and its robot's dynamics variant."""
     from saytap_eval.sim.env import A1Env
     from saytap_eval.sim.train.distill import default_config
@@ -35,6 +35,7 @@ def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None, l
     if max_latency is not None:
         sim = replace(sim, randomization=replace(sim.randomization, max_latency_substeps=max_latency))
     env = A1Env(sim)
+    fields = d.teacher_set if fields is None else fields  # None: distill's default teacher
     teacher = build_teacher(sim.obs, d.teacher_position, d.teacher_heading, mu, latency, fields)
     teacher.bind(env)
     obs, _ = env.observe()
@@ -88,15 +89,16 @@ def main() -> None:
                     help="the teacher solves where this much latency leaves the robot: 'robot' (its own) or L "
                          "substeps on every robot (sim/train/teacher.py; default 0: the current state)")
     ap.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
-                    help="a field of the teacher's MPCParams, as distill's --teacher-set (repeatable)")
+                    help="a field of the teacher's MPCParams over distill's defaults, as distill's --teacher-set (repeatable)")
     a = ap.parse_args()
     from saytap_eval.cli.distill import parse_latency, parse_teacher_set
     from saytap_eval.errors import UsageError
+    from saytap_eval.sim.train.distill import default_config
     from saytap_eval.sim.train.teacher import teacher_params
 
     try:  # distill's own reading of the options
         latency = parse_latency(a.teacher_latency)
-        fields = parse_teacher_set(a.teacher_set)
+        fields = parse_teacher_set(a.teacher_set, default_config().teacher_set)
         teacher_params(fields=fields)
     except (UsageError, ValueError) as exc:
         ap.error(str(exc))

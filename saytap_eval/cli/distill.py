@@ -57,9 +57,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                         "command, leashed to 0.1 m, so velocity errors are corrected), 'never' (velocity "
                         f"tracking only), 'standing' (only templates with velocity 0); default {d.teacher_position}")
     p.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
-                   help="set a field of the teacher's MPCParams (repeatable; e.g. narrow_long=0.95 or "
-                        "srb.horizon=24; saytap_eval/sim/controllers/mpc/params.py; bench/mpc_params.py "
-                        "measures one on the reference)")
+                   help="set a field of the teacher's MPCParams (repeatable; e.g. srb.horizon=24; default "
+                        f"{', '.join(f'{k}={v}' for k, v in d.teacher_set)}, which narrow_long=0.85 undoes; "
+                        "saytap_eval/sim/controllers/mpc/params.py; bench/mpc_params.py measures one on the reference)")
     p.add_argument("--seed", type=int, default=d.seed)
     p.add_argument("--torch-threads", type=int, default=2)
     p.add_argument("--max-minutes", type=float, default=None, help="stop after the first round past this wall time")
@@ -126,12 +126,13 @@ def parse_latency(text: str) -> int | str:
     return value
 
 
-def parse_teacher_set(items: list[str]) -> tuple[tuple[str, object], ...]:
-    """``--teacher-set FIELD=VALUE`` options as ``DistillConfig.teacher_set`` pairs (checked there)."""
+def parse_teacher_set(items: list[str], defaults=()) -> tuple[tuple[str, object], ...]:
+    """``--teacher-set FIELD=VALUE`` options over ``defaults`` as ``DistillConfig.teacher_set`` pairs
+    (checked there): an option replaces a default field of the same name and keeps the others."""
     from saytap_eval.sim.controllers.mpc.params import parse_fields
 
     try:
-        return tuple(parse_fields(items).items())
+        return tuple({**dict(defaults), **parse_fields(items)}.items())
     except ValueError as exc:
         raise UsageError(f"--teacher-set: {exc} (e.g. narrow_long=0.95)") from None
 
@@ -167,7 +168,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
                       teacher_mu=args.teacher_friction, teacher_latency=latency,
                       teacher_position=args.teacher_position,
-                      teacher_set=parse_teacher_set(args.teacher_set))
+                      teacher_set=parse_teacher_set(args.teacher_set, d.teacher_set))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     distill(Path(args.out), cfg, resume=args.resume, torch_threads=args.torch_threads,

@@ -78,3 +78,13 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     assert main(["distill", "--out", str(tmp_path / "d"), "--family-boost", "bound=3", "--family-boost", "LIMP=2"]) == 0
     assert got["cfg"].sim.family_boost == (("BOUND", 3.0), ("LIMP", 2.0))
     assert cfg.data_from == str(tmp_path / "other") and cfg.drop_before_fall == 0
+
+
+def test_teacher_set_options_go_over_the_default_fields():
+    from saytap_eval.cli.distill import parse_teacher_set
+    from saytap_eval.sim.train.distill import default_config
+
+    d = default_config().teacher_set
+    assert dict(parse_teacher_set([], d)) == {"narrow_long": 0.95}
+    assert dict(parse_teacher_set(["srb.horizon=24"], d)) == {"narrow_long": 0.95, "srb.horizon": 24}
+    assert dict(parse_teacher_set(["narrow_long=0.85"], d)) == {"narrow_long": 0.85}  # the reference's teacher

@@ -37,6 +37,8 @@ from saytap_eval.sim.train.ppo import plain_dict
 from saytap_eval.sim.train.teacher import ROBOT, check_latency, teacher_params
 
 CONFIG_FILE = "distill.json"
+TEACHER_SET = (("narrow_long", 0.95),)
+"""``DistillConfig.teacher_set``'s default: the teacher's changes to the reference's ``MPCParams``."""
 
 
 def _student_sim() -> SimConfig:
@@ -82,6 +84,10 @@ class DistillConfig:
         teacher_set: (field, value) pairs set on the teacher's ``MPCParams`` after the settings
             above (``params.override``: ``narrow_long``, ``srb.horizon``, ...): a teacher tuned
             apart from the reference (``bench/mpc_params.py`` measures a setting on the reference).
+            By default ``narrow_long=0.95`` (chosen 2026-12-21: it halved the reference's falls on
+            the wide bounds, and its labels gave a student 5 points more of the wide suite than
+            the reference's 0.85 against an exact control; bench/RESULTS.md). Runs stored without
+            the field had none (``upgrade``).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -101,7 +107,7 @@ class DistillConfig:
     teacher_heading: bool = False
     teacher_mu: float | None = None
     teacher_latency: int | str = 0
-    teacher_set: tuple[tuple[str, object], ...] = ()
+    teacher_set: tuple[tuple[str, object], ...] = TEACHER_SET
     seed: int = 0
 
     def __post_init__(self):
@@ -222,23 +228,30 @@ def start_from(mlp, path: Path, dst, hidden) -> str:
 
 
 def upgrade(stored: dict) -> dict:
-    """A stored config in this version's fields: runs of 2026-12-20 kept the teacher's latency in two
-    fields, ``teacher_latency_aware`` (each robot's own) and ``teacher_assumed_latency`` (L on every robot)."""
-    if "teacher_latency_aware" not in stored and "teacher_assumed_latency" not in stored:
-        return stored
+    """A stored config in this version's fields. Runs of 2026-12-20 kept the teacher's latency in two
+    fields, ``teacher_latency_aware`` (each robot's own) and ``teacher_assumed_latency`` (L on every
+    robot); runs before 2026-12-21 have no ``teacher_set``: their teacher had the reference's params."""
     out = {k: v for k, v in stored.items() if k not in ("teacher_latency_aware", "teacher_assumed_latency")}
-    assumed = stored.get("teacher_assumed_latency")
-    out["teacher_latency"] = assumed if assumed is not None else (ROBOT if stored.get("teacher_latency_aware") else 0)
+    out.setdefault("teacher_set", [])
+    if "teacher_latency_aware" in stored or "teacher_assumed_latency" in stored:
+        assumed = stored.get("teacher_assumed_latency")
+        out["teacher_latency"] = (assumed if assumed is not None
+                                  else (ROBOT if stored.get("teacher_latency_aware") else 0))
     return out
 
 
 def extends(stored: dict, now: dict) -> bool:
     """Whether a run stored with ``stored`` settings may continue under ``now``: the same settings,
     except that ``now``'s betas may add rounds after the stored ones (more DAgger rounds). A field the
-    stored run lacks is older than its option, so that run had the option's default."""
+    stored run lacks is older than its option, so that run had the option's default (``upgrade``
+    says where not); ``teacher_set`` compares by the controller it builds."""
+    from saytap_eval.sim.controllers.mpc.params import changes
+
     defaults = plain_dict(DistillConfig())
     stored = upgrade(stored)
     stored, now = ({**defaults, **c, "sim": {**defaults["sim"], **c.get("sim", {})}} for c in (stored, now))
+    for c in (stored, now):  # the teacher's params as they differ from the reference's (narrow_long=0.85 is none)
+        c["teacher_set"] = changes(c.get("teacher_set") or [])
     b0, b1 = list(stored.get("betas", [])), list(now.get("betas", []))
     same = {k: v for k, v in stored.items() if k != "betas"} == {k: v for k, v in now.items() if k != "betas"}
     return same and b1[:len(b0)] == b0

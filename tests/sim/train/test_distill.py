@@ -51,8 +51,9 @@ def test_resume_with_more_betas_adds_rounds(tmp_path, tiny_distill):
     rows = D.distill(tmp_path, tiny_distill(betas=(1.0, 0.0, 0.0)), resume=True, **TINY)
     assert [r["round"] for r in rows] == [1, 2]
     assert json.loads((tmp_path / D.CONFIG_FILE).read_text())["betas"] == [1.0, 0.0, 0.0]
-    assert D.extends({"betas": [1.0], "epochs": 8}, {"betas": [1.0, 0.0], "epochs": 8})
-    assert not D.extends({"betas": [1.0, 0.5], "epochs": 8}, {"betas": [1.0], "epochs": 8})
+    run = {"betas": [1.0], "epochs": 8, "teacher_set": [["narrow_long", 0.95]]}
+    assert D.extends(run, {**run, "betas": [1.0, 0.0]})
+    assert not D.extends({**run, "betas": [1.0, 0.5]}, run)
 
 
 @pytest.mark.parametrize("old, latency", [
@@ -67,6 +68,19 @@ def test_a_run_stored_with_the_two_latency_fields_resumes_under_the_one(old, lat
     assert D.upgrade(stored)["teacher_latency"] == latency and "teacher_latency_aware" not in D.upgrade(stored)
     assert D.extends(stored, now)
     assert not D.extends(stored, D.plain_dict(D.DistillConfig(teacher_latency=1)))
+
+
+def test_a_run_stored_before_teacher_set_had_the_references_params():
+    """A distill.json without ``teacher_set`` (before 2026-12-21) resumes only under the reference's
+    params: the new default (narrow_long 0.95) is another teacher; narrow_long=0.85 is the same one."""
+    now = D.plain_dict(D.DistillConfig())
+    assert now["teacher_set"] == [["narrow_long", 0.95]]
+    stored = {k: v for k, v in now.items() if k != "teacher_set"}
+    assert D.upgrade(stored)["teacher_set"] == []
+    assert not D.extends(stored, now)
+    assert D.extends(stored, D.plain_dict(D.DistillConfig(teacher_set=(("narrow_long", 0.85),))))
+    assert D.extends(stored, D.plain_dict(D.DistillConfig(teacher_set=())))
+    assert not D.extends(now, D.plain_dict(D.DistillConfig(teacher_set=(("narrow_long", 0.95), ("srb.horizon", 24)))))
 
 
 def test_a_folder_in_use_or_with_other_settings_is_refused(tmp_path, tiny_distill):

@@ -138,3 +138,17 @@ def _same_kind(current, value) -> bool:
     if isinstance(current, (tuple, list)):
         return isinstance(value, (tuple, list)) and len(value) == len(current)
     return isinstance(value, type(current))
+
+
+def changes(fields) -> list[list]:
+    """The (name, value) pairs of ``fields`` that differ from ``MPCParams()``'s, sorted, as lists
+    (two settings with the same ``changes`` build the same controller)."""
+    base, got = MPCParams(), override(MPCParams(), fields)
+    out = []
+    for key in sorted(dict(fields)):
+        part, _, attr = key.rpartition(".")
+        was, now = (getattr({"": p, "srb": p.srb, "swing": p.swing}[part], attr) for p in (base, got))
+        if not np.array_equal(np.asarray(was, dtype=object), np.asarray(now, dtype=object)):
+            out.append([key, now.tolist() if isinstance(now, np.ndarray) else list(now) if isinstance(now, tuple)
+                        else now])
+    return out
