@@ -111,19 +111,25 @@ def override(params: MPCParams, fields) -> MPCParams:
 
     out = copy.deepcopy(params)
     for key, value in dict(fields).items():
-        part, _, attr = key.rpartition(".")
-        target = {"": out, "srb": out.srb, "swing": out.swing}.get(part)
-        if target is None or not attr or attr.startswith("_") or not hasattr(target, attr):
-            names = sorted(f for f in vars(out) if f not in ("srb", "swing"))
-            raise ValueError(f"MPCParams has no field {key!r} (fields: {', '.join(names)}; srb.*, swing.*)")
-        if not _same_kind(getattr(target, attr), value):
-            raise ValueError(f"MPCParams {key!r} takes a {type(getattr(target, attr)).__name__}, got {value!r}")
+        target, attr = _field(out, key)
         current = getattr(target, attr)
+        if not _same_kind(current, value):
+            raise ValueError(f"MPCParams {key!r} takes a {type(current).__name__}, got {value!r}")
         setattr(target, attr, np.asarray(value, dtype=float) if isinstance(current, np.ndarray)
                 else tuple(value) if isinstance(value, list) else value)
     if out.hold_position not in HOLD_POSITIONS:  # any other word would act as "always"
         raise ValueError(f"MPCParams 'hold_position' is one of {', '.join(HOLD_POSITIONS)}, got {out.hold_position!r}")
     return out
+
+
+def _field(params: MPCParams, key: str):
+    """(the object holding ``key``, its attribute name): ``srb.`` and ``swing.`` reach the parts."""
+    part, _, attr = key.rpartition(".")
+    target = {"": params, "srb": params.srb, "swing": params.swing}.get(part)
+    if target is None or not attr or attr.startswith("_") or not hasattr(target, attr):
+        names = sorted(f for f in vars(params) if f not in ("srb", "swing"))
+        raise ValueError(f"MPCParams has no field {key!r} (fields: {', '.join(names)}; srb.*, swing.*)")
+    return target, attr
 
 
 def _same_kind(current, value) -> bool:
@@ -146,8 +152,7 @@ def changes(fields) -> list[list]:
     base, got = MPCParams(), override(MPCParams(), fields)
     out = []
     for key in sorted(dict(fields)):
-        part, _, attr = key.rpartition(".")
-        was, now = (getattr({"": p, "srb": p.srb, "swing": p.swing}[part], attr) for p in (base, got))
+        was, now = (getattr(*_field(p, key)) for p in (base, got))
         if not np.array_equal(np.asarray(was, dtype=object), np.asarray(now, dtype=object)):
             out.append([key, now.tolist() if isinstance(now, np.ndarray) else list(now) if isinstance(now, tuple)
                         else now])
