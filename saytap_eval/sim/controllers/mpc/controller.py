@@ -45,7 +45,7 @@ class MPCController:
 
         self.m = model
         self.p = params or MPCParams()
-        self.sched = Schedule(template)
+        self.sched = Schedule(template, self.p.max_flight)
         self.solver = QPSolver()
         self.trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "trunk")
         self.sites = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{leg}_foot_site") for leg in LEGS]

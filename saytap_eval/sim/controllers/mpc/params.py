@@ -54,6 +54,11 @@ class MPCParams:
             three-legged stand needs it: without, the com left the support triangle in every
             run). A student cannot observe its position (issue 20), so it cannot copy a walk back
             while moving; the teacher (train/teacher.py) uses "standing".
+        max_flight: flight phases (no foot down) longer than this many control steps that land on
+            fewer than four feet are cut to it, all four feet down for the rest
+            (``schedule.limit_flights``); 0: none are. A bound asking for a longer jump than two
+            legs' force limits can catch is walked as a lower one instead of falling (measured on
+            the replayed answers' flight templates: docs/controllers.md).
         hold_heading: the heading reference is the starting yaw; False takes the current yaw at
             every solve (yaw rate damped only), for the same reason: the student sees no yaw.
     """
@@ -78,6 +83,7 @@ class MPCParams:
     friction_margin: float = 0.75
     hold_position: str = "always"
     hold_heading: bool = True
+    max_flight: int = 0
 
 
 def parse_fields(items) -> dict:

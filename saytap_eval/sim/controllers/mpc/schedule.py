@@ -14,15 +14,43 @@ from saytap_eval.language.constants import saytap_to_menagerie
 from saytap_eval.language.template import Template
 
 
+def limit_flights(pattern: np.ndarray, max_flight: int) -> np.ndarray:
+    """``pattern`` (4, T) with every flight phase (no foot down) that lands on fewer than four feet
+    cut to ``max_flight`` columns.
+
+    From the ``max_flight``-th column of such a flight on, all four feet are down: the jump is
+    lower and the landing is shared by four legs instead of the two of a bound's front pair (which
+    at 160 N each did not stop a 0.2 s flight's fall, pitched nose-down by the rear pair's push).
+    A pronk's flight (all four land together) is left as it is, as is a pattern that is all
+    flight; ``max_flight`` 0 changes nothing.
+    """
+    out = np.array(pattern, dtype=np.uint8)
+    T = out.shape[1]
+    flight = ~out.any(axis=0)
+    if max_flight <= 0 or not flight.any() or flight.all():
+        return out
+    for end in np.flatnonzero(flight & ~np.roll(flight, -1)):  # the last column of each flight
+        if out[:, (end + 1) % T].all():
+            continue
+        start = end
+        while flight[(start - 1) % T]:
+            start -= 1
+        for c in range(start + max_flight, end + 1):
+            out[:, c % T] = 1
+    return out
+
+
 class Schedule:
     """Per-leg preview of a cyclic 4 x T contact pattern.
 
     Args:
         template: the template (SayTap rows); converted to Menagerie order here, once.
+        max_flight: flight phases longer than this many columns are cut to it (``limit_flights``;
+            ``MPCParams.max_flight``); 0 follows the template as it is.
     """
 
-    def __init__(self, template: Template):
-        self.pattern = np.asarray(saytap_to_menagerie(template.pattern), dtype=np.uint8)  # (4, T)
+    def __init__(self, template: Template, max_flight: int = 0):
+        self.pattern = limit_flights(saytap_to_menagerie(template.pattern), max_flight)  # (4, T)
         self.T = int(self.pattern.shape[1])
         self.velocity = float(template.velocity)
         self.always_up = ~self.pattern.any(axis=1)
