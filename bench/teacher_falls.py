@@ -23,20 +23,20 @@ from dataclasses import replace
 import numpy as np
 
 
-def episodes(steps: int, seed: int, max_latency: int | None, mu: float | None, latency: int | str = 0,
-             fields=None) -> list[dict]:
-    """One row per finished episode: family, fell, and its robot's dynamics variant."""
+def episodes(steps: int, seed: int, max_latency: int | None, teacher=None) -> list[dict]:
+    """One row per finished episode: family, fell, and its robot's dynamics variant.
+
+    ``teacher``: ``TeacherSettings`` (None: distill's default teacher, ``default_config().teacher``).
+    """
     from saytap_eval.sim.env import A1Env
     from saytap_eval.sim.train.distill import default_config
-    from saytap_eval.sim.train.teacher import build_teacher
 
     d = default_config()
     sim = replace(d.sim, seed=seed)
     if max_latency is not None:
         sim = replace(sim, randomization=replace(sim.randomization, max_latency_substeps=max_latency))
     env = A1Env(sim)
-    fields = d.teacher_set if fields is None else fields  # None: distill's default teacher
-    teacher = build_teacher(sim.obs, d.teacher_position, d.teacher_heading, mu, latency, fields)
+    teacher = (teacher or d.teacher).build(sim.obs)
     teacher.bind(env)
     obs, _ = env.observe()
     rows = []
@@ -94,18 +94,18 @@ def main() -> None:
     from saytap_eval.cli.distill import parse_latency, parse_teacher_set
     from saytap_eval.errors import UsageError
     from saytap_eval.sim.train.distill import default_config
-    from saytap_eval.sim.train.teacher import teacher_params
 
     try:  # distill's own reading of the options
-        latency = parse_latency(a.teacher_latency)
-        fields = parse_teacher_set(a.teacher_set, default_config().teacher_set)
-        teacher_params(fields=fields)
+        d = default_config()
+        teacher = replace(d.teacher, mu=a.teacher_friction, latency=parse_latency(a.teacher_latency),
+                          fields=tuple(parse_teacher_set(a.teacher_set, d.teacher_set)))
+        teacher.params()
     except (UsageError, ValueError) as exc:
         ap.error(str(exc))
     import torch
 
     torch.set_num_threads(1)
-    rows = episodes(a.steps, a.seed, a.max_latency, a.teacher_friction, latency, fields)
+    rows = episodes(a.steps, a.seed, a.max_latency, teacher)
     fell = sum(r["fell"] for r in rows)
     print(f"{len(rows)} episodes, {fell} falls ({fell / max(1, len(rows)):.2f}); seed {a.seed}, {a.steps} steps\n")
     for by in ("dynamics", "latency (substeps)", "thigh/calf damping", "friction", "family"):

@@ -34,7 +34,7 @@ from saytap_eval.sim.config import SimConfig
 from saytap_eval.sim.patterns import family_weights
 from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
 from saytap_eval.sim.train.ppo import plain_dict
-from saytap_eval.sim.train.teacher import ROBOT, check_latency, teacher_params
+from saytap_eval.sim.train.teacher import ROBOT, TeacherSettings, check_latency
 
 CONFIG_FILE = "distill.json"
 TEACHER_SET = (("narrow_long", 0.95),)
@@ -119,12 +119,18 @@ class DistillConfig:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
         check_latency(self.teacher_latency)
         try:  # an unknown field or a value of the wrong kind, before any work
-            teacher_params(self.teacher_position, self.teacher_heading, self.teacher_mu, self.teacher_set)
+            self.teacher.params()
         except ValueError as exc:
             raise ValueError(f"teacher_set: {exc}") from None
         family_weights(self.sim.distribution, self.sim.paper_share, self.sim.family_boost)  # a bad boost: ValueError
         if self.labels_per_round < self.workers * self.sim.num_envs:
             raise ValueError("labels_per_round is smaller than one step of every worker's robots")
+
+    @property
+    def teacher(self) -> TeacherSettings:
+        """The ``teacher_*`` fields as one ``TeacherSettings`` (what the label workers get)."""
+        return TeacherSettings(self.teacher_position, self.teacher_heading, self.teacher_mu, self.teacher_latency,
+                               tuple(self.teacher_set))
 
 
 def default_config() -> DistillConfig:

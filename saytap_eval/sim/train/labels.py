@@ -20,6 +20,7 @@ import numpy as np
 
 from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import SimConfig
+from saytap_eval.sim.train.teacher import TeacherSettings
 
 if TYPE_CHECKING:
     from saytap_eval.sim.train.distill import DistillConfig
@@ -30,21 +31,21 @@ DROP_BEFORE_FALL = 25
 
 # -- collection (one worker process) ------------------------------------------------------------
 def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict | None, hidden,
-            teacher_position: str = "standing", teacher_heading: bool = False,
-            drop_before_fall: int = DROP_BEFORE_FALL, teacher_mu: float | None = None,
-            teacher_latency: int | str = 0, teacher_set=()) -> dict:
-    """Run one environment until ``labels`` states are labelled; the data and the rollout's stats."""
+            teacher: TeacherSettings | None = None, drop_before_fall: int = DROP_BEFORE_FALL) -> dict:
+    """Run one environment until ``labels`` states are labelled; the data and the rollout's stats.
+
+    ``teacher``: the teacher's settings (None: ``TeacherSettings()``, the reference's params held
+    position on stands only; ``DistillConfig.teacher`` is the distillation's).
+    """
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
     from threadpoolctl import threadpool_limits
 
     from saytap_eval.sim.controllers.policy import build_mlp, double_pass
     from saytap_eval.sim.env import A1Env
-    from saytap_eval.sim.train.teacher import build_teacher
-
     torch.set_num_threads(1)
     env = A1Env(replace(sim, seed=seed))
-    teacher = build_teacher(sim.obs, teacher_position, teacher_heading, teacher_mu, teacher_latency, teacher_set)
+    teacher = (teacher or TeacherSettings()).build(sim.obs)
     teacher.bind(env)
     mlp = None
     if student is not None and beta < 1.0:
@@ -90,9 +91,8 @@ def _collect_job(args):
 def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
     """One round's labels from ``cfg.workers`` processes (spawned: torch and fork do not mix)."""
     per = -(-cfg.labels_per_round // cfg.workers)
-    jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden, cfg.teacher_position,
-             cfg.teacher_heading, cfg.drop_before_fall, cfg.teacher_mu, cfg.teacher_latency, cfg.teacher_set)
-            for w in range(cfg.workers)]
+    jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden, cfg.teacher,
+             cfg.drop_before_fall) for w in range(cfg.workers)]
     if cfg.workers == 1:
         parts = [_collect_job(jobs[0])]
     else:

@@ -22,6 +22,8 @@ assigns it a template (``A1Env.phase`` is 0 only right after an assignment).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from saytap_eval.language.constants import MENAGERIE_TO_SAYTAP
@@ -48,19 +50,34 @@ def env_template(env, i: int) -> Template:
     return Template(np.asarray(rows, dtype=np.uint8), float(env.cmd_vx[i]))
 
 
-def teacher_params(position: str = "standing", heading: bool = False, mu: float | None = None, fields=()):
-    """The teacher's ``MPCParams`` from the distillation's settings (``DistillConfig.teacher_*``; see
-    there): ``fields``, (name, value) pairs of ``params.override``, are set last; ValueError on a bad one."""
-    from saytap_eval.sim.controllers.mpc.params import MPCParams, override
-    from saytap_eval.sim.controllers.mpc.srb import SRBParams
+@dataclass(frozen=True)
+class TeacherSettings:
+    """The distillation teacher's settings, one object from ``DistillConfig.teacher`` to the workers.
 
-    return override(MPCParams(hold_position=position, hold_heading=heading, srb=SRBParams(mu=mu)), fields)
+    Attributes:
+        position, heading: ``MPCParams.hold_position`` and ``hold_heading``.
+        mu: the friction coefficient of its force pyramid on every model (None: each model's own).
+        latency: ``MPCTeacher``'s ``latency`` (``check_latency``).
+        fields: (name, value) pairs of ``params.override``, set last.
+    """
 
+    position: str = "standing"
+    heading: bool = False
+    mu: float | None = None
+    latency: int | str = 0
+    fields: tuple = ()
 
-def build_teacher(obs: ObsOptions, position: str = "standing", heading: bool = False, mu: float | None = None,
-                  latency: int | str = 0, fields=()) -> MPCTeacher:
-    """The distillation's teacher from its settings (``DistillConfig.teacher_*``; see there)."""
-    return MPCTeacher(teacher_params(position, heading, mu, fields), obs=obs, latency=latency)
+    def params(self):
+        """The teacher's ``MPCParams``; ValueError on a bad field or value."""
+        from saytap_eval.sim.controllers.mpc.params import MPCParams, override
+        from saytap_eval.sim.controllers.mpc.srb import SRBParams
+
+        return override(MPCParams(hold_position=self.position, hold_heading=self.heading,
+                                  srb=SRBParams(mu=self.mu)), self.fields)
+
+    def build(self, obs: ObsOptions) -> MPCTeacher:
+        """The teacher for an environment with the observation options ``obs``."""
+        return MPCTeacher(self.params(), obs=obs, latency=self.latency)
 
 
 class MPCTeacher(Policy):

@@ -54,7 +54,7 @@ def test_teacher_mu_is_the_teachers_friction_on_every_floor(monkeypatch, tiny_di
     monkeypatch.setattr(MPCTeacher, "bind", lambda self, env: (bound.append(self), bind(self, env))[1])
     cfg = tiny_distill()
     for mu in (None, 0.3):
-        L.collect(replace(cfg.sim, num_envs=3), 0, 6, 1.0, None, cfg.hidden, teacher_mu=mu)
+        L.collect(replace(cfg.sim, num_envs=3), 0, 6, 1.0, None, cfg.hidden, replace(cfg.teacher, mu=mu))
     (true, fixed) = ({c.p.srb.mu for c in t._ctrl} for t in bound)
     assert fixed == {0.3} and 0.3 not in true and len(true) > 1  # the bank's frictions differ by robot
     with pytest.raises(ValueError, match="teacher_mu"):
@@ -69,7 +69,8 @@ def test_the_latency_aware_teacher_reaches_the_collection(monkeypatch, tiny_dist
     monkeypatch.setattr(MPCTeacher, "bind", lambda self, env: (bound.append(self), bind(self, env))[1])
     cfg = tiny_distill(teacher_latency="robot")
     for latency in (0, cfg.teacher_latency, 2):
-        got = L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden, teacher_latency=latency)
+        got = L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden,
+                        replace(cfg.teacher, latency=latency))
         assert len(got["obs"]) == 4 and np.isfinite(got["act"]).all()
     assert [t.latency for t in bound] == [0, "robot", 2]
     for bad in (5, -1, "mean", True):
@@ -78,14 +79,15 @@ def test_the_latency_aware_teacher_reaches_the_collection(monkeypatch, tiny_dist
 
 
 def test_teacher_set_changes_the_teachers_params(monkeypatch, tiny_distill):
-    """``teacher_set`` reaches every robot's MPC; a field MPCParams lacks is refused at configuration."""
+    """``teacher_set`` reaches every robot's MPC through ``DistillConfig.teacher`` (no settings: the
+    reference's params, position held on stands only); a field MPCParams lacks is refused at configuration."""
     from saytap_eval.sim.train.teacher import MPCTeacher
 
     bound = []
     bind = MPCTeacher.bind
     monkeypatch.setattr(MPCTeacher, "bind", lambda self, env: (bound.append(self), bind(self, env))[1])
     cfg = tiny_distill(teacher_set=(("narrow_long", 0.95), ("srb.horizon", 12)))
-    L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden, teacher_set=cfg.teacher_set)
+    L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden, cfg.teacher)
     L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden)
     (changed, plain) = ({(c.p.narrow_long, c.p.srb.horizon, c.p.hold_position) for c in t._ctrl} for t in bound)
     assert changed == {(0.95, 12, "standing")} and plain == {(0.85, 16, "standing")}
