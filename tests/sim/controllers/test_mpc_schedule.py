@@ -65,3 +65,15 @@ def test_the_long_bound_falls_without_the_cut_and_stands_with_it():
                   for m in (0, 8))
     assert plain.fell
     assert not cut.fell
+
+
+def test_no_benchmark_template_but_the_paper_bounds_is_cut_at_8():
+    """The wide suite's flights are short or land on four feet: ``max_flight = 8`` changes none of its
+    templates (their rollouts stay what the card measured); of the paper suite, its bounds."""
+    from saytap_eval.sim.benchmark.suites import cases
+
+    def cut(case):
+        return not (Schedule(case.template, 8).pattern == Schedule(case.template).pattern).all()
+
+    assert not any(cut(c) for c in cases("wide", 2))
+    assert {c.family for c in cases("paper", 2) if cut(c)} == {"BOUND"}  # 0.20-0.26 s flights

@@ -1,0 +1,102 @@
+"""What the reference MPC does with the flight phases models write (``MPCParams.max_flight``).
+
+The models' bounds in the replayed answers ask for flights of up to 0.28 s landing on the front pair,
+far longer than the wide suite's (at most 0.06 s). This collects, from one or more run folders
+(``saytap-eval run`` output, e.g. ``bench/replay_controllers.py``'s), every distinct checker-accepted
+template with a flight phase, walks each once per setting with the reference (the run's seconds,
+nominal, seed 0, as the experiment's reference walk), and prints per setting the falls (with the
+ratio to the first setting's) and the templates realized (the command's own checker accepts the
+realized pattern, paper Sec. 4.2), in all and by the template's longest flight (control steps).
+
+A setting is ``NAME=FIELD=VALUE[,FIELD=VALUE...]`` over ``MPCParams``, as in ``bench/mpc_params.py``.
+Usage::
+
+    python bench/mpc_flights.py /tmp/replay/v4 /tmp/replay/v4-structured \\
+        --set off= --set m4=max_flight=4 --set m8=max_flight=8
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from mpc_params import params_from, parse_setting  # noqa: E402  (the same settings)
+
+
+def flight_templates(folders: list[Path]) -> tuple[list[tuple[int, object]], float]:
+    """The distinct accepted (command, ``Template``) pairs with a flight phase in ``folders``, and the
+    runs' rollout seconds; ValueError on a folder that is not a run folder or runs of other lengths."""
+    from saytap_eval.language.template import Template
+    from saytap_eval.runs.folder import is_run_folder, read_config, read_trials
+    from saytap_eval.sim.controllers.mpc.schedule import Schedule
+
+    found: dict[tuple, tuple[int, object]] = {}
+    seconds = set()
+    for folder in folders:
+        if not is_run_folder(folder):
+            raise ValueError(f"{folder} is not a run folder (saytap-eval run --out)")
+        seconds.add(read_config(folder).get("identity", {}).get("sim_seconds"))
+        for r in read_trials(folder):
+            if r.verdict != "correct" or not r.sim or not r.template:
+                continue
+            t = Template.from_rows(list(r.template), r.velocity)
+            if Schedule(t).max_flight:
+                found.setdefault((tuple(r.template), float(r.velocity)), (r.command, t))
+    if len(seconds) != 1 or None in seconds:
+        raise ValueError(f"the run folders' rollouts last {sorted(map(str, seconds))} s: give runs of one length")
+    return list(found.values()), float(seconds.pop())
+
+
+def walk(items, params, seconds: float) -> list[dict]:
+    """One row per template: its longest flight, fell, realized (its command's checker on the realized pattern)."""
+    from saytap_eval.language.realized import realized_fields
+    from saytap_eval.sim.controllers.mpc import MPCReference
+    from saytap_eval.sim.controllers.mpc.schedule import Schedule
+    from saytap_eval.sim.rollout import simulate
+
+    results = simulate([t for _, t in items], MPCReference(params), seconds=seconds, seed=0, dynamics="nominal")
+    rows = []
+    for (command, t), r in zip(items, results):
+        real = realized_fields(command, r.realized, r.vx, t.T, r.fell, r.steps)
+        rows.append({"flight": Schedule(t).max_flight, "fell": bool(r.fell),
+                     "realized": real["realized_verdict"] == "correct"})
+    return rows
+
+
+def summary(name: str, rows: list[dict], first_falls: int | None, seconds_taken: float) -> str:
+    falls, real = sum(r["fell"] for r in rows), sum(r["realized"] for r in rows)
+    by = ", ".join(f"{f}: {sum(r['fell'] for r in rows if r['flight'] == f)}/{sum(r['flight'] == f for r in rows)}"
+                   for f in sorted({r["flight"] for r in rows}))
+    ratio = "-" if not first_falls else f"{falls / first_falls:.2f}"
+    return f"| {name} | {len(rows)} | {falls} | {ratio} | {real} | {by} | {seconds_taken:.0f} |"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs", nargs="+", type=Path, help="run folders whose accepted templates to walk")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=FIELD=VALUE", help="a setting (repeatable)")
+    a = ap.parse_args()
+    try:
+        built = [(name, params_from(fields), fields) for name, fields in (parse_setting(s) for s in (a.set or ["defaults="]))]
+        items, seconds = flight_templates(a.runs)
+    except ValueError as exc:
+        ap.error(str(exc))
+    if not items:
+        ap.error("no accepted template with a flight phase in those runs")
+    print(f"{len(items)} distinct accepted templates with a flight, {seconds:g} s each, nominal, seed 0\n")
+    print("| setting | templates | falls | falls x first | realized | falls by longest flight (steps) | s |")
+    print("|---|---|---|---|---|---|---|")
+    first = None
+    for name, params, _ in built:
+        t0 = time.perf_counter()
+        rows = walk(items, params, seconds)
+        print(summary(name, rows, first, time.perf_counter() - t0), flush=True)
+        first = sum(r["fell"] for r in rows) if first is None else first
+    print("\n" + "\n".join(f"- {name}: {fields or 'the defaults'}" for name, _, fields in built))
+
+
+if __name__ == "__main__":
+    main()
