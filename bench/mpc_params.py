@@ -1,11 +1,12 @@
-"""What the reference MPC walks of one wide-suite family under other settings (issue 20's teacher).
+"""What the reference MPC walks of one suite family under other settings (issue 20's teacher).
 
 The students' worst family is BOUND, and the teacher itself falls on the slow ones (T 30, duty
 0.4: 9 of 10 nominal runs on its card). This runs the reference (``sim/controllers/mpc``) on the
-``wide`` suite's templates of one family (its cycle lengths, duties and velocities; the same initial
-states as the card's, seed by seed) once per setting, and prints per setting the falls and the runs
-meeting the goals (the card's rule: agreement >= 0.9, |vx error| <= 0.1 m/s, no fall), in all and
-per cycle length, with the falls as a ratio of the first setting's.
+``wide`` suite's templates of one family (``--suite paper``: the paper suite's; their cycle
+lengths, duties and velocities; the same initial states as the card's, seed by seed) once per
+setting, and prints per setting the falls and the runs meeting the goals (the card's rule:
+agreement >= 0.9, |vx error| <= 0.1 m/s, no fall), in all and per cycle length, with the falls
+as a ratio of the first setting's.
 
 A setting is ``NAME=FIELD=VALUE[,FIELD=VALUE...]`` over ``MPCParams`` (``srb.`` and ``swing.``
 prefixes reach its parts); ``NAME=`` alone is the defaults. Usage::
@@ -45,7 +46,8 @@ def params_from(fields: dict):
     return override(MPCParams(), fields)
 
 
-def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, dynamics: str, params) -> list[dict]:
+def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, dynamics: str, params,
+            suite: str = "wide") -> list[dict]:
     """One row per (case, seed): T, duty, velocity, fell, goals_met (the card's rule, ``run.goals_met``)."""
     import pandas as pd
 
@@ -54,7 +56,7 @@ def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, d
     from saytap_eval.sim.controllers.mpc import MPCReference
     from saytap_eval.sim.rollout import simulate
 
-    wanted = [c for c in cases("wide", seeds) if c.family == family and (not cycle_lengths or c.T in cycle_lengths)]
+    wanted = [c for c in cases(suite, seeds) if c.family == family and (not cycle_lengths or c.T in cycle_lengths)]
     rows = []
     for seed in range(seeds):  # one batch per seed, as the card runs them
         chosen = [c for c in wanted if c.seed == seed]
@@ -78,7 +80,8 @@ def summary(name: str, rows: list[dict], first_falls: int | None, seconds_taken:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--family", default="BOUND", help="a wide-suite family (default BOUND)")
+    ap.add_argument("--family", default="BOUND", help="a family of the suite (default BOUND)")
+    ap.add_argument("--suite", default="wide", choices=("wide", "paper"), help="the card's suite to take it from")
     ap.add_argument("--T", default="", help="comma-separated cycle lengths of the suite to keep (default: all)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=FIELD=VALUE", help="a setting (repeatable)")
     ap.add_argument("--seeds", type=int, default=2)
@@ -91,15 +94,15 @@ def main() -> None:
         lengths = [int(t) for t in a.T.split(",") if t.strip()]
     except ValueError as exc:
         ap.error(str(exc))
-    print(f"{a.family}, T {a.T or 'all'}, {a.seeds} seed(s) x {a.seconds:g} s, {a.dynamics}\n")
+    print(f"{a.suite} {a.family}, T {a.T or 'all'}, {a.seeds} seed(s) x {a.seconds:g} s, {a.dynamics}\n")
     print("| setting | runs | goals met | falls | falls x first | falls by T | s |")
     print("|---|---|---|---|---|---|---|")
     first = None
     for name, params, _fields in built:
         t0 = time.perf_counter()
-        rows = measure(a.family, lengths, a.seeds, a.seconds, a.dynamics, params)
+        rows = measure(a.family, lengths, a.seeds, a.seconds, a.dynamics, params, a.suite)
         if not rows:
-            ap.error(f"no {a.family} case of the wide suite has T in {a.T}")
+            ap.error(f"no {a.family} case of the {a.suite} suite has T in {a.T or 'any'}")
         falls = sum(r["fell"] for r in rows)
         print(summary(name, rows, first, time.perf_counter() - t0), flush=True)
         first = falls if first is None else first

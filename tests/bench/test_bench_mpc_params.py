@@ -42,3 +42,13 @@ def test_a_short_run_counts_every_case_of_the_family(mod):
     assert [r["T"] for r in rows] == [20, 20, 20]  # the wide suite's pronks: three velocities
     assert all(isinstance(r["fell"], bool) and isinstance(r["goals_met"], bool) for r in rows)
     assert mod.summary("base", rows, None, 1.0).startswith("| base | 3 |")
+
+
+def test_the_paper_suite_gives_its_own_cases(mod):
+    pytest.importorskip("mujoco")
+    pytest.importorskip("proxsuite")
+    from saytap_eval.sim.benchmark.suites import cases
+
+    rows = mod.measure("BOUND", [], 1, 0.1, "nominal", mod.params_from({"max_flight": 8}), "paper")
+    want = [c for c in cases("paper", 1) if c.family == "BOUND"]
+    assert [(r["T"], r["velocity"]) for r in rows] == [(c.T, c.velocity) for c in want] and rows
