@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from mpc_params import params_from, parse_setting  # noqa: E402  (the same settings)
+from mpc_params import build_settings, legend  # noqa: E402  (the same settings)
 
 
 def flight_templates(folders: list[Path]) -> tuple[list[tuple[int, object]], float]:
@@ -80,7 +80,7 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], metavar="NAME=FIELD=VALUE", help="a setting (repeatable)")
     a = ap.parse_args()
     try:
-        built = [(name, params_from(fields), fields) for name, fields in (parse_setting(s) for s in (a.set or ["defaults="]))]
+        built = build_settings(a.set)
         items, seconds = flight_templates(a.runs)
     except ValueError as exc:
         ap.error(str(exc))
@@ -95,7 +95,7 @@ def main() -> None:
         rows = walk(items, params, seconds)
         print(summary(name, rows, first, time.perf_counter() - t0), flush=True)
         first = sum(r["fell"] for r in rows) if first is None else first
-    print("\n" + "\n".join(f"- {name}: {fields or 'the defaults'}" for name, _, fields in built))
+    print("\n" + legend(built))
 
 
 if __name__ == "__main__":

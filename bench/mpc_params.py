@@ -46,6 +46,17 @@ def params_from(fields: dict):
     return override(MPCParams(), fields)
 
 
+def build_settings(texts: list[str]) -> list[tuple[str, object, dict]]:
+    """``--set`` values as (name, ``MPCParams``, fields), the defaults alone when there are none;
+    ValueError on a malformed setting or an unknown field."""
+    return [(name, params_from(fields), fields) for name, fields in (parse_setting(t) for t in (texts or ["defaults="]))]
+
+
+def legend(built) -> str:
+    """One line per setting: its name and the fields it changes."""
+    return "\n".join(f"- {name}: {fields or 'the defaults'}" for name, _, fields in built)
+
+
 def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, dynamics: str, params,
             suite: str = "wide") -> list[dict]:
     """One row per (case, seed): T, duty, velocity, fell, goals_met (the card's rule, ``run.goals_met``)."""
@@ -89,8 +100,7 @@ def main() -> None:
     ap.add_argument("--dynamics", default="nominal", help="a dynamics preset (saytap-eval simulate --dynamics list)")
     a = ap.parse_args()
     try:
-        settings = [parse_setting(s) for s in (a.set or ["defaults="])]
-        built = [(name, params_from(fields), fields) for name, fields in settings]
+        built = build_settings(a.set)
         lengths = [int(t) for t in a.T.split(",") if t.strip()]
     except ValueError as exc:
         ap.error(str(exc))
@@ -106,7 +116,7 @@ def main() -> None:
         falls = sum(r["fell"] for r in rows)
         print(summary(name, rows, first, time.perf_counter() - t0), flush=True)
         first = falls if first is None else first
-    print("\n" + "\n".join(f"- {name}: {fields or 'the defaults'}" for name, _, fields in built))
+    print("\n" + legend(built))
 
 
 if __name__ == "__main__":
