@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from mpc_params import build_settings, legend  # noqa: E402  (the same settings)
+from mpc_params import build_settings, falls_ratio, legend  # noqa: E402  (the same settings)
 
 
 def flight_templates(folders: list[Path]) -> tuple[list[tuple[int, object]], float]:
@@ -70,8 +70,7 @@ def summary(name: str, rows: list[dict], first_falls: int | None, seconds_taken:
     falls, real = sum(r["fell"] for r in rows), sum(r["realized"] for r in rows)
     by = ", ".join(f"{f}: {sum(r['fell'] for r in rows if r['flight'] == f)}/{sum(r['flight'] == f for r in rows)}"
                    for f in sorted({r["flight"] for r in rows}))
-    ratio = "-" if not first_falls else f"{falls / first_falls:.2f}"
-    return f"| {name} | {len(rows)} | {falls} | {ratio} | {real} | {by} | {seconds_taken:.0f} |"
+    return f"| {name} | {len(rows)} | {falls} | {falls_ratio(falls, first_falls)} | {real} | {by} | {seconds_taken:.0f} |"
 
 
 def main() -> None:

@@ -52,6 +52,11 @@ def build_settings(texts: list[str]) -> list[tuple[str, object, dict]]:
     return [(name, params_from(fields), fields) for name, fields in (parse_setting(t) for t in (texts or ["defaults="]))]
 
 
+def falls_ratio(falls: int, first_falls: int | None) -> str:
+    """Falls as a ratio of the first setting's ("-" for the first, or when it had none)."""
+    return "-" if not first_falls else f"{falls / first_falls:.2f}"
+
+
 def legend(built) -> str:
     """One line per setting: its name and the fields it changes."""
     return "\n".join(f"- {name}: {fields or 'the defaults'}" for name, _, fields in built)
@@ -85,8 +90,8 @@ def summary(name: str, rows: list[dict], first_falls: int | None, seconds_taken:
     met = sum(r["goals_met"] for r in rows)
     by_t = ", ".join(f"T {t}: {sum(r['fell'] for r in rows if r['T'] == t)}"
                      for t in sorted({r["T"] for r in rows}))
-    ratio = "-" if not first_falls else f"{falls / first_falls:.2f}"
-    return f"| {name} | {len(rows)} | {met} ({met / max(1, len(rows)):.0%}) | {falls} | {ratio} | {by_t} | {seconds_taken:.0f} |"
+    return (f"| {name} | {len(rows)} | {met} ({met / max(1, len(rows)):.0%}) | {falls} | "
+            f"{falls_ratio(falls, first_falls)} | {by_t} | {seconds_taken:.0f} |")
 
 
 def main() -> None:
