@@ -12,7 +12,7 @@ A setting is ``NAME=FIELD=VALUE[,FIELD=VALUE...]`` over ``MPCParams``, as in ``b
 Usage::
 
     python bench/mpc_flights.py /tmp/replay/v4 /tmp/replay/v4-structured \\
-        --set off= --set m4=max_flight=4 --set m8=max_flight=8
+        --set off=max_flight=0 --set m4=max_flight=4 --set m8=max_flight=8
 """
 
 from __future__ import annotations

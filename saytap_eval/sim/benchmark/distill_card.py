@@ -49,6 +49,14 @@ def learning_curve(progress: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
+def teacher_changes(stored) -> list[list]:
+    """A stored ``teacher_set``'s changes from today's reference ``MPCParams``, read by its date
+    (``params.as_stored``: one stored before the flight cut had flights uncut)."""
+    from saytap_eval.sim.controllers.mpc.params import as_stored, changes
+
+    return changes(as_stored(stored))
+
+
 def training_section(folder: Path, meta: dict) -> str:
     d = meta.get("distill", {})
     lines = ["## Training",
@@ -58,7 +66,7 @@ def training_section(folder: Path, meta: dict) -> str:
              "on the aggregated data after each round, MSE through the double pass"]
     if d:
         mu = d.get("teacher_mu")
-        sets = ", ".join(f"`{k}={v!r}`" for k, v in d.get("teacher_set") or []) or "none"
+        sets = ", ".join(f"`{k}={v!r}`" for k, v in teacher_changes(d.get("teacher_set"))) or "none"
         lines.append(f"- teacher: holds position `{d.get('teacher_position')}`, heading {d.get('teacher_heading')}; "
                      f"friction {'friction_margin x the true one' if mu is None else mu}; latency compensation "
                      f"{d.get('teacher_latency', 0)}; MPCParams changed from the reference's: {sets}")

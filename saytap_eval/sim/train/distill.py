@@ -37,8 +37,9 @@ from saytap_eval.sim.train.ppo import plain_dict
 from saytap_eval.sim.train.teacher import ROBOT, TeacherSettings, check_latency
 
 CONFIG_FILE = "distill.json"
-TEACHER_SET = (("narrow_long", 0.95),)
-"""``DistillConfig.teacher_set``'s default: the teacher's changes to the reference's ``MPCParams``."""
+TEACHER_SET = (("narrow_long", 0.95), ("max_flight", 0))
+"""``DistillConfig.teacher_set``'s default: the teacher's changes to the reference's ``MPCParams``
+(measured for the teacher: bench/RESULTS.md; ``max_flight`` is always stated, see ``upgrade``)."""
 
 
 def _student_sim() -> SimConfig:
@@ -86,8 +87,11 @@ class DistillConfig:
             apart from the reference (``bench/mpc_params.py`` measures a setting on the reference).
             By default ``narrow_long=0.95`` (chosen 2026-12-21: it halved the reference's falls on
             the wide bounds, and its labels gave a student 5 points more of the wide suite than
-            the reference's 0.85 against an exact control; bench/RESULTS.md). Runs stored without
-            the field had none (``upgrade``).
+            the reference's 0.85 against an exact control; bench/RESULTS.md) and ``max_flight=0``
+            (flights as the template asks: the reference cuts them at 8 since 2026-12-21, a teacher
+            cutting them gave no better student; bench/RESULTS.md). The fields whose reference
+            default changed (``params.DEFAULTS_BEFORE``) are always stored, at the reference's
+            value when not given; ``upgrade`` reads a run stored before a change.
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -118,6 +122,10 @@ class DistillConfig:
         if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
         check_latency(self.teacher_latency)
+        from saytap_eval.sim.controllers.mpc.params import stating_defaults
+
+        # the fields whose reference default changed are always stated: a stored run keeps its meaning
+        object.__setattr__(self, "teacher_set", stating_defaults(self.teacher_set))
         try:  # an unknown field or a value of the wrong kind, before any work
             self.teacher.params()
         except ValueError as exc:
@@ -236,9 +244,13 @@ def start_from(mlp, path: Path, dst, hidden) -> str:
 def upgrade(stored: dict) -> dict:
     """A stored config in this version's fields. Runs of 2026-12-20 kept the teacher's latency in two
     fields, ``teacher_latency_aware`` (each robot's own) and ``teacher_assumed_latency`` (L on every
-    robot); runs before 2026-12-21 have no ``teacher_set``: their teacher had the reference's params."""
+    robot); runs before 2026-12-21 have no ``teacher_set``: their teacher had the reference's params;
+    a ``teacher_set`` without a field of ``params.DEFAULTS_BEFORE`` is older than that field's new
+    default and had the value before (``max_flight`` 0: flights uncut)."""
+    from saytap_eval.sim.controllers.mpc.params import as_stored
+
     out = {k: v for k, v in stored.items() if k not in ("teacher_latency_aware", "teacher_assumed_latency")}
-    out.setdefault("teacher_set", [])
+    out["teacher_set"] = as_stored(out.get("teacher_set"))
     if "teacher_latency_aware" in stored or "teacher_assumed_latency" in stored:
         assumed = stored.get("teacher_assumed_latency")
         out["teacher_latency"] = (assumed if assumed is not None

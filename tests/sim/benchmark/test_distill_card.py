@@ -33,7 +33,12 @@ def test_the_teachers_settings_are_on_the_card(tmp_path):
     d = {"betas": [0.0], "teacher_position": "standing", "teacher_heading": False, "teacher_mu": None,
          "teacher_latency": 0}
     text = training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": d})
-    assert "MPCParams changed from the reference's: none" in text  # a run stored before teacher_set
+    # a run stored before teacher_set had the reference's params of its day: flights uncut
+    assert "MPCParams changed from the reference's: `max_flight=0`" in text
     text = training_section(tmp_path, {"rounds": 1, "labels": 10,
                                        "distill": {**d, "teacher_mu": 0.3, "teacher_set": [["narrow_long", 0.95]]}})
-    assert "friction 0.3;" in text and "MPCParams changed from the reference's: `narrow_long=0.95`" in text
+    assert "friction 0.3;" in text
+    assert "MPCParams changed from the reference's: `max_flight=0`, `narrow_long=0.95`" in text
+    text = training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": {
+        **d, "teacher_set": [["narrow_long", 0.85], ["max_flight", 8]]}})
+    assert "MPCParams changed from the reference's: none" in text  # today's reference exactly

@@ -39,3 +39,16 @@ def test_parse_fields_reads_literals_and_names_a_malformed_item():
                       ("narrow_long=wide", "'wide' is not a number")):
         with pytest.raises(ValueError, match=says):
             parse_fields([bad])
+
+
+def test_a_changed_default_is_always_stated_and_read_back_by_date():
+    """``DEFAULTS_BEFORE``: a set of changes names every field whose default changed (at today's value
+    when not given); a stored set that lacks one was stored before the change and had the old value."""
+    from saytap_eval.sim.controllers.mpc.params import DEFAULTS_BEFORE, as_stored, changes, stating_defaults
+
+    assert dict(DEFAULTS_BEFORE) == {"max_flight": 0} and MPCParams().max_flight == 8
+    assert stating_defaults((("narrow_long", 0.95),)) == (("narrow_long", 0.95), ("max_flight", 8))
+    assert stating_defaults({"max_flight": 0}) == (("max_flight", 0),)
+    assert as_stored([["narrow_long", 0.95]]) == [["narrow_long", 0.95], ["max_flight", 0]]
+    assert as_stored(None) == [["max_flight", 0]] and as_stored([["max_flight", 8]]) == [["max_flight", 8]]
+    assert changes(stating_defaults(())) == [] and changes(as_stored([])) == [["max_flight", 0]]

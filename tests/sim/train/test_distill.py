@@ -51,7 +51,7 @@ def test_resume_with_more_betas_adds_rounds(tmp_path, tiny_distill):
     rows = D.distill(tmp_path, tiny_distill(betas=(1.0, 0.0, 0.0)), resume=True, **TINY)
     assert [r["round"] for r in rows] == [1, 2]
     assert json.loads((tmp_path / D.CONFIG_FILE).read_text())["betas"] == [1.0, 0.0, 0.0]
-    run = {"betas": [1.0], "epochs": 8, "teacher_set": [["narrow_long", 0.95]]}
+    run = {"betas": [1.0], "epochs": 8, "teacher_set": [["narrow_long", 0.95], ["max_flight", 0]]}
     assert D.extends(run, {**run, "betas": [1.0, 0.0]})
     assert not D.extends({**run, "betas": [1.0, 0.5]}, run)
 
@@ -72,15 +72,32 @@ def test_a_run_stored_with_the_two_latency_fields_resumes_under_the_one(old, lat
 
 def test_a_run_stored_before_teacher_set_had_the_references_params():
     """A distill.json without ``teacher_set`` (before 2026-12-21) resumes only under the reference's
-    params: the new default (narrow_long 0.95) is another teacher; narrow_long=0.85 is the same one."""
+    params of its day (narrow_long 0.85, flights uncut): the default (narrow_long 0.95) is another
+    teacher, and so is today's reference, which cuts flights at 8."""
     now = D.plain_dict(D.DistillConfig())
-    assert now["teacher_set"] == [["narrow_long", 0.95]]
+    assert now["teacher_set"] == [["narrow_long", 0.95], ["max_flight", 0]]
     stored = {k: v for k, v in now.items() if k != "teacher_set"}
-    assert D.upgrade(stored)["teacher_set"] == []
+    assert D.upgrade(stored)["teacher_set"] == [["max_flight", 0]]
     assert not D.extends(stored, now)
-    assert D.extends(stored, D.plain_dict(D.DistillConfig(teacher_set=(("narrow_long", 0.85),))))
-    assert D.extends(stored, D.plain_dict(D.DistillConfig(teacher_set=())))
+    assert D.extends(stored, D.plain_dict(D.DistillConfig(teacher_set=(("narrow_long", 0.85), ("max_flight", 0)))))
+    assert not D.extends(stored, D.plain_dict(D.DistillConfig(teacher_set=())))  # today's reference: flights cut
     assert not D.extends(now, D.plain_dict(D.DistillConfig(teacher_set=(("narrow_long", 0.95), ("srb.horizon", 24)))))
+
+
+def test_a_teacher_set_without_max_flight_is_older_than_the_references_flight_cut():
+    """A run stored between teacher_set (2026-12-21) and the reference's cut had flights uncut; a new
+    config always states ``max_flight``, at the reference's value when not given, so no later default
+    can change what a stored run means."""
+    from saytap_eval.sim.controllers.mpc.params import MPCParams
+
+    stored = {**D.plain_dict(D.DistillConfig()), "teacher_set": [["narrow_long", 0.95]]}
+    assert D.upgrade(stored)["teacher_set"] == [["narrow_long", 0.95], ["max_flight", 0]]
+    assert D.extends(stored, D.plain_dict(D.DistillConfig()))
+    cut = D.DistillConfig(teacher_set=(("narrow_long", 0.95),))
+    assert dict(cut.teacher_set)["max_flight"] == MPCParams().max_flight == cut.teacher.params().max_flight
+    assert not D.extends(stored, D.plain_dict(cut))
+    mf8 = {**stored, "teacher_set": [["narrow_long", 0.95], ["max_flight", 8]]}  # as dagger-keep-ppo-mf8 stored it
+    assert D.upgrade(mf8)["teacher_set"] == mf8["teacher_set"] and D.extends(mf8, D.plain_dict(cut))
 
 
 def test_a_folder_in_use_or_with_other_settings_is_refused(tmp_path, tiny_distill):

@@ -58,7 +58,8 @@ class MPCParams:
             fewer than four feet are cut to it, all four feet down for the rest
             (``schedule.limit_flights``); 0: none are. A bound asking for a longer jump than two
             legs' force limits can catch is walked as a lower one instead of falling (measured on
-            the replayed answers' flight templates: docs/controllers.md).
+            the replayed answers' flight templates: 27 falls of 30 with 0, 9 with 8; the wide
+            suite has no such flight; docs/controllers.md). 8 (0.16 s) since 2026-12-21.
         hold_heading: the heading reference is the starting yaw; False takes the current yaw at
             every solve (yaw rate damped only), for the same reason: the student sees no yaw.
     """
@@ -83,7 +84,27 @@ class MPCParams:
     friction_margin: float = 0.75
     hold_position: str = "always"
     hold_heading: bool = True
-    max_flight: int = 0
+    max_flight: int = 8
+
+
+DEFAULTS_BEFORE = (("max_flight", 0),)
+"""The ``MPCParams`` fields whose default changed, with their value before (2026-12-21: ``max_flight``
+0 -> 8). A stored set of changes (``DistillConfig.teacher_set``) always names them, so one that does
+not was stored before the change, when the field had the value here (``as_stored``)."""
+
+
+def stating_defaults(fields) -> tuple:
+    """(name, value) pairs with every ``DEFAULTS_BEFORE`` field named: at today's default where not given."""
+    pairs = tuple(tuple(kv) for kv in (fields.items() if isinstance(fields, dict) else fields))
+    given = {k for k, _ in pairs}
+    return pairs + tuple((k, getattr(MPCParams(), k)) for k, _ in DEFAULTS_BEFORE if k not in given)
+
+
+def as_stored(fields) -> list[list]:
+    """A stored (name, value) list read by its date: a ``DEFAULTS_BEFORE`` field it lacks at its value before."""
+    pairs = [list(kv) for kv in fields or []]
+    given = {k for k, _ in pairs}
+    return pairs + [[k, v] for k, v in DEFAULTS_BEFORE if k not in given]
 
 
 def parse_fields(items) -> dict:
