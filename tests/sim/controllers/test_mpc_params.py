@@ -52,3 +52,12 @@ def test_a_changed_default_is_always_stated_and_read_back_by_date():
     assert as_stored([["narrow_long", 0.95]]) == [["narrow_long", 0.95], ["max_flight", 0]]
     assert as_stored(None) == [["max_flight", 0]] and as_stored([["max_flight", 8]]) == [["max_flight", 8]]
     assert changes(stating_defaults(())) == [] and changes(as_stored([])) == [["max_flight", 0]]
+
+
+def test_an_unknown_hold_position_is_refused_however_the_params_are_made():
+    """Any word but the three would act as "always"; built directly or through ``override``, it is refused."""
+    with pytest.raises(ValueError, match="'hold_position' is one of always, never, standing, got 'stand'"):
+        MPCParams(hold_position="stand")
+    with pytest.raises(ValueError, match="got 'stand'"):
+        override(MPCParams(), {"hold_position": "stand"})
+    assert MPCParams(hold_position="standing").hold_position == "standing"

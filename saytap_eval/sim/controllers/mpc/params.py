@@ -86,6 +86,18 @@ class MPCParams:
     hold_heading: bool = True
     max_flight: int = 8
 
+    def __post_init__(self):
+        check(self)
+
+
+def check(params: MPCParams) -> MPCParams:
+    """``params`` if its word-valued fields hold one of their words, else ValueError (any other word
+    would act as one of them: an unknown ``hold_position`` as "always")."""
+    if params.hold_position not in HOLD_POSITIONS:
+        raise ValueError(f"MPCParams 'hold_position' is one of {', '.join(HOLD_POSITIONS)}, "
+                         f"got {params.hold_position!r}")
+    return params
+
 
 DEFAULTS_BEFORE = (("max_flight", 0),)
 """The ``MPCParams`` fields whose default changed, with their value before (2026-12-21: ``max_flight``
@@ -144,9 +156,7 @@ def override(params: MPCParams, fields) -> MPCParams:
             raise ValueError(f"MPCParams {key!r} takes a {type(current).__name__}, got {value!r}")
         setattr(target, attr, np.asarray(value, dtype=float) if isinstance(current, np.ndarray)
                 else tuple(value) if isinstance(value, list) else value)
-    if out.hold_position not in HOLD_POSITIONS:  # any other word would act as "always"
-        raise ValueError(f"MPCParams 'hold_position' is one of {', '.join(HOLD_POSITIONS)}, got {out.hold_position!r}")
-    return out
+    return check(out)  # setattr on the copy passes by __post_init__
 
 
 def _field(params: MPCParams, key: str):
