@@ -135,6 +135,23 @@ def test_same_seed_same_rollout():
     assert np.array_equal(a["realized"][1:], c["realized"])
 
 
+def test_repeat_rollouts_of_a_long_flight_bound_are_identical():
+    """ProxQP's solve is not bit-for-bit repeatable (last digits of the same QP differ between calls);
+    on this model-written bound (a 0.26 s flight landing on the front pair, cut at max_flight) the
+    unrounded forces gave three different rollouts in one process. Rounded to the solver's tolerance
+    (``QPSolver.decimals``), they are one."""
+    t = Template.from_rows(["1" * 9 + "0" * 17, "1" * 9 + "0" * 17, "0000" + "1" * 9 + "0" * 13,
+                            "0000" + "1" * 9 + "0" * 13], 0.0)
+    runs = [rollout([t], seconds=2.0, seed=0) for _ in range(3)]
+    for r in runs[1:]:
+        assert np.array_equal(runs[0]["vx"], r["vx"], equal_nan=True)
+        assert np.array_equal(runs[0]["pos"], r["pos"], equal_nan=True)
+    H, g = np.diag([2.0, 3.0]), np.array([-1.0, -1.0 / 3.0])
+    s = QPSolver()
+    x = s.solve(H, g, np.ones((1, 2)), np.array([-10.0]), np.array([10.0]), -np.ones(2), np.ones(2))
+    assert s.decimals == 4 and np.array_equal(x, np.round(x, 4)) and np.allclose(x, [0.5, 1.0 / 9.0], atol=1e-4)
+
+
 def test_mpc_is_a_controller_by_name():
     from saytap_eval.sim.controllers.names import REFERENCE, get_controller, names
 
