@@ -58,7 +58,7 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                         f"tracking only), 'standing' (only templates with velocity 0); default {d.teacher_position}")
     p.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
                    help="set a field of the teacher's MPCParams (repeatable; e.g. srb.horizon=24; default "
-                        f"{', '.join(f'{k}={v}' for k, v in d.teacher_set)}; the reference's are narrow_long=0.85, "
+                        f"{', '.join(f'{k}={v}' for k, v in d.teacher_set)}; the reference's are narrow_long=0.95, "
                         "max_flight=8; "
                         "saytap_eval/sim/controllers/mpc/params.py; bench/mpc_params.py measures one on the reference)")
     p.add_argument("--seed", type=int, default=d.seed)

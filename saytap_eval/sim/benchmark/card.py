@@ -196,8 +196,7 @@ REFERENCE_INTRO = (
     "friction and normal-force bounds; stance torques J^T f are recomputed at every physics step (5 ms); swing "
     "feet follow Raibert footholds over each leg's own swing time. A flight longer than 0.16 s that lands on fewer "
     "than four feet is cut there, all four feet down for the rest (`MPCParams.max_flight`, since 2026-12-21: the "
-    "wide suite has no such flight; the paper suite's bounds do, and its rows were rerun with it; the wide rows "
-    "are the earlier run's, on the same schedules). Unlike the learned controllers it reads the "
+    "wide suite has no such flight; the paper suite's bounds do). Unlike the learned controllers it reads the "
     "simulator's true base state and the model's friction, mass and joint damping: it is the closed loop's upper "
     "bound and feasibility oracle, not a robot's controller. No weights, no training.")
 

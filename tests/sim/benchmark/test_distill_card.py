@@ -34,11 +34,12 @@ def test_the_teachers_settings_are_on_the_card(tmp_path):
          "teacher_latency": 0}
     text = training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": d})
     # a run stored before teacher_set had the reference's params of its day: flights uncut
-    assert "MPCParams changed from the reference's: `max_flight=0`" in text
+    assert "MPCParams changed from the reference's: `max_flight=0`, `narrow_long=0.85`" in text
     text = training_section(tmp_path, {"rounds": 1, "labels": 10,
                                        "distill": {**d, "teacher_mu": 0.3, "teacher_set": [["narrow_long", 0.95]]}})
     assert "friction 0.3;" in text
-    assert "MPCParams changed from the reference's: `max_flight=0`, `narrow_long=0.95`" in text
+    changed = text.split("MPCParams changed from the reference's: ")[1].splitlines()[0]
+    assert changed == "`max_flight=0`"  # its narrow_long 0.95 is today's reference's
     text = training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": {
-        **d, "teacher_set": [["narrow_long", 0.85], ["max_flight", 8]]}})
+        **d, "teacher_set": [["narrow_long", 0.95], ["max_flight", 8]]}})
     assert "MPCParams changed from the reference's: none" in text  # today's reference exactly

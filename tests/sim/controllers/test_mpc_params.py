@@ -9,7 +9,7 @@ def test_override_sets_fields_and_parts_on_a_copy():
     base = MPCParams()
     got = override(base, {"narrow_long": 0.95, "srb.horizon": 24, "srb.mu": 0.3, "narrow_ramp": [0.2, 0.6]})
     assert (got.narrow_long, got.srb.horizon, got.srb.mu, got.narrow_ramp) == (0.95, 24, 0.3, (0.2, 0.6))
-    assert (base.narrow_long, base.srb.horizon, base.srb.mu) == (0.85, 16, None)  # the original is untouched
+    assert (base.narrow_long, base.srb.horizon, base.srb.mu) == (0.95, 16, None)  # the original is untouched
     assert override(base, [("com_height", 1)]).com_height == 1  # an int where a float is
     q = override(base, {"srb.q": [1.0] * 13})
     assert q.srb.q.shape == (13,) and (q.srb.q == 1.0).all() and (base.srb.q != 1.0).any()
@@ -46,12 +46,14 @@ def test_a_changed_default_is_always_stated_and_read_back_by_date():
     when not given); a stored set that lacks one was stored before the change and had the old value."""
     from saytap_eval.sim.controllers.mpc.params import DEFAULTS_BEFORE, as_stored, changes, stating_defaults
 
-    assert dict(DEFAULTS_BEFORE) == {"max_flight": 0} and MPCParams().max_flight == 8
-    assert stating_defaults((("narrow_long", 0.95),)) == (("narrow_long", 0.95), ("max_flight", 8))
-    assert stating_defaults({"max_flight": 0}) == (("max_flight", 0),)
+    assert dict(DEFAULTS_BEFORE) == {"max_flight": 0, "narrow_long": 0.85}
+    assert (MPCParams().max_flight, MPCParams().narrow_long) == (8, 0.95)
+    assert stating_defaults((("narrow_long", 0.9),)) == (("narrow_long", 0.9), ("max_flight", 8))
+    assert stating_defaults({"max_flight": 0}) == (("max_flight", 0), ("narrow_long", 0.95))
     assert as_stored([["narrow_long", 0.95]]) == [["narrow_long", 0.95], ["max_flight", 0]]
-    assert as_stored(None) == [["max_flight", 0]] and as_stored([["max_flight", 8]]) == [["max_flight", 8]]
-    assert changes(stating_defaults(())) == [] and changes(as_stored([])) == [["max_flight", 0]]
+    assert as_stored(None) == [["max_flight", 0], ["narrow_long", 0.85]]
+    assert as_stored([["max_flight", 8]]) == [["max_flight", 8], ["narrow_long", 0.85]]
+    assert changes(stating_defaults(())) == [] and changes(as_stored([])) == [["max_flight", 0], ["narrow_long", 0.85]]
 
 
 def test_an_unknown_hold_position_is_refused_however_the_params_are_made():

@@ -73,11 +73,11 @@ def test_a_run_stored_with_the_two_latency_fields_resumes_under_the_one(old, lat
 def test_a_run_stored_before_teacher_set_had_the_references_params():
     """A distill.json without ``teacher_set`` (before 2026-12-21) resumes only under the reference's
     params of its day (narrow_long 0.85, flights uncut): the default (narrow_long 0.95) is another
-    teacher, and so is today's reference, which cuts flights at 8."""
+    teacher, and so is today's reference (narrow_long 0.95, flights cut at 8)."""
     now = D.plain_dict(D.DistillConfig())
     assert now["teacher_set"] == [["narrow_long", 0.95], ["max_flight", 0]]
     stored = {k: v for k, v in now.items() if k != "teacher_set"}
-    assert D.upgrade(stored)["teacher_set"] == [["max_flight", 0]]
+    assert D.upgrade(stored)["teacher_set"] == [["max_flight", 0], ["narrow_long", 0.85]]
     assert not D.extends(stored, now)
     assert D.extends(stored, D.plain_dict(D.DistillConfig(teacher_set=(("narrow_long", 0.85), ("max_flight", 0)))))
     assert not D.extends(stored, D.plain_dict(D.DistillConfig(teacher_set=())))  # today's reference: flights cut

@@ -90,7 +90,7 @@ def test_teacher_set_changes_the_teachers_params(monkeypatch, tiny_distill):
     L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden, cfg.teacher)
     L.collect(replace(cfg.sim, num_envs=2), 0, 4, 1.0, None, cfg.hidden)
     (changed, plain) = ({(c.p.narrow_long, c.p.srb.horizon, c.p.hold_position) for c in t._ctrl} for t in bound)
-    assert changed == {(0.95, 12, "standing")} and plain == {(0.85, 16, "standing")}
+    assert changed == {(0.95, 12, "standing")} and plain == {(0.95, 16, "standing")}
     for bad, says in (((("narow_long", 0.9),), "no field 'narow_long'"), ((("narrow_long", "x"),), "takes a float")):
         with pytest.raises(ValueError, match=says):
             tiny_distill(teacher_set=bad)

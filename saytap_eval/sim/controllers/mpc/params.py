@@ -30,6 +30,7 @@ class MPCParams:
         narrow_long, narrow_ramp: ``narrow`` grows linearly to ``narrow_long`` as the cycle's
             duration goes from narrow_ramp[0] to narrow_ramp[1] s: a long single-pair stance lets
             the com fall away from the pair's line for longer, so the feet must stand nearer to it.
+            0.95 since 2026-12-21 (0.85 before: half the falls on the wide bounds; bench/RESULTS.md).
         startup_s: a leg up the whole cycle stays down this long at the start while the com moves
             over the other three feet (lifting it at once leaves the com on the support polygon's
             edge, from where no admissible force moves it inward); costs about 20 cells of 2000.
@@ -72,7 +73,7 @@ class MPCParams:
     support_shift: float = 1.0
     mpc_every: int = SUBSTEPS
     narrow: float = 0.5
-    narrow_long: float = 0.85
+    narrow_long: float = 0.95
     narrow_ramp: tuple = (0.3, 0.5)
     startup_s: float = 0.4
     flight_raise: float = 0.03
@@ -99,9 +100,9 @@ def check(params: MPCParams) -> MPCParams:
     return params
 
 
-DEFAULTS_BEFORE = (("max_flight", 0),)
+DEFAULTS_BEFORE = (("max_flight", 0), ("narrow_long", 0.85))
 """The ``MPCParams`` fields whose default changed, with their value before (2026-12-21: ``max_flight``
-0 -> 8). A stored set of changes (``DistillConfig.teacher_set``) always names them, so one that does
+0 -> 8, ``narrow_long`` 0.85 -> 0.95). A stored set of changes (``DistillConfig.teacher_set``) always names them, so one that does
 not was stored before the change, when the field had the value here (``as_stored``)."""
 
 
