@@ -51,7 +51,7 @@ def learning_curve(progress: pd.DataFrame, path: Path) -> None:
 
 def teacher_changes(stored) -> list[list]:
     """A stored ``teacher_set``'s changes from today's reference ``MPCParams``, read by its date
-    (``params.as_stored``: one stored before the flight cut had flights uncut)."""
+    (``params.as_stored``: a field whose default changed since had its old value)."""
     from saytap_eval.sim.controllers.mpc.params import as_stored, changes
 
     return changes(as_stored(stored))

@@ -39,7 +39,8 @@ from saytap_eval.sim.train.teacher import ROBOT, TeacherSettings, check_latency
 CONFIG_FILE = "distill.json"
 TEACHER_SET = (("narrow_long", 0.95), ("max_flight", 0))
 """``DistillConfig.teacher_set``'s default: the teacher's changes to the reference's ``MPCParams``
-(measured for the teacher: bench/RESULTS.md; ``max_flight`` is always stated, see ``upgrade``)."""
+(measured for the teacher: bench/RESULTS.md; the fields of ``params.DEFAULTS_BEFORE`` are always
+stated, see ``upgrade``)."""
 
 
 def _student_sim() -> SimConfig:
@@ -246,7 +247,7 @@ def upgrade(stored: dict) -> dict:
     fields, ``teacher_latency_aware`` (each robot's own) and ``teacher_assumed_latency`` (L on every
     robot); runs before 2026-12-21 have no ``teacher_set``: their teacher had the reference's params;
     a ``teacher_set`` without a field of ``params.DEFAULTS_BEFORE`` is older than that field's new
-    default and had the value before (``max_flight`` 0: flights uncut)."""
+    default and had the value before (``max_flight`` 0, flights uncut; ``narrow_long`` 0.85)."""
     from saytap_eval.sim.controllers.mpc.params import as_stored
 
     out = {k: v for k, v in stored.items() if k not in ("teacher_latency_aware", "teacher_assumed_latency")}

@@ -102,8 +102,9 @@ def check(params: MPCParams) -> MPCParams:
 
 DEFAULTS_BEFORE = (("max_flight", 0), ("narrow_long", 0.85))
 """The ``MPCParams`` fields whose default changed, with their value before (2026-12-21: ``max_flight``
-0 -> 8, ``narrow_long`` 0.85 -> 0.95). A stored set of changes (``DistillConfig.teacher_set``) always names them, so one that does
-not was stored before the change, when the field had the value here (``as_stored``)."""
+0 -> 8, ``narrow_long`` 0.85 -> 0.95). A stored set of changes (``DistillConfig.teacher_set``)
+always names them, so one that does not was stored before the change, when the field had the
+value here (``as_stored``)."""
 
 
 def stating_defaults(fields) -> tuple:
