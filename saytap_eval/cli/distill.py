@@ -40,6 +40,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help=f"control steps of labels dropped before each fall (default {d.drop_before_fall}; 0 keeps all)")
     p.add_argument("--data-from", default=None, metavar="RUN",
                    help="another distill folder whose labels join this run's data set (same observation)")
+    p.add_argument("--episode-steps", type=int, default=d.sim.episode_steps, metavar="STEPS",
+                   help=f"control steps before a robot gets a new template and starts again from standing "
+                        f"(default {d.sim.episode_steps}: 8 s; fewer give more starts per label budget)")
     p.add_argument("--max-latency", type=int, default=d.sim.randomization.max_latency_substeps, metavar="SUBSTEPS",
                    help="randomized actuation latency up to this many 5 ms substeps (0-4; default "
                    f"{d.sim.randomization.max_latency_substeps}); the teacher models it only with --teacher-latency")
@@ -149,6 +152,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
     number(args.history, "--history", 0, MAX_HISTORY, integer=True)
     number(args.drop_before_fall, "--drop-before-fall", 0, 10**4, integer=True)
     number(args.max_latency, "--max-latency", 0, SUBSTEPS, integer=True)
+    number(args.episode_steps, "--episode-steps", 10, 10**5, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
     if args.teacher_friction is not None:
@@ -160,7 +164,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
         raise UsageError(f"--data-from: no such folder: {args.data_from}")
     d = default_config()
     sim = replace(d.sim, num_envs=args.envs, look_ahead=args.look_ahead, phase_input=not args.no_phase_input,
-                  obs_history=args.history,
+                  obs_history=args.history, episode_steps=args.episode_steps,
                   randomization=replace(d.sim.randomization, max_latency_substeps=args.max_latency))
     try:
         sim = replace(sim, family_boost=parse_boost(args.family_boost))

@@ -19,6 +19,7 @@ from saytap_eval.cli.main import main
     (["--teacher-latency", "5"], "--teacher-latency 5"),
     (["--teacher-latency", "own"], "--teacher-latency: 'robot' or a number"),
     (["--max-latency", "5"], "--max-latency"),
+    (["--episode-steps", "5"], "--episode-steps"),
     (["--family-boost", "BOUND"], "--family-boost: FAMILY=FACTOR"),
     (["--family-boost", "=3"], "--family-boost: FAMILY=FACTOR"),
     (["--family-boost", "HOP=2"], "no family 'HOP'"),
@@ -74,7 +75,9 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     assert got["cfg"].teacher_latency == 2  # a number, not the text "2"
     assert main(["distill", "--out", str(tmp_path / "d")]) == 0
     assert got["cfg"].teacher_latency == 0  # the default: the current state
-    assert got["cfg"].sim.family_boost == ()
+    assert got["cfg"].sim.family_boost == () and got["cfg"].sim.episode_steps == 400
+    assert main(["distill", "--out", str(tmp_path / "d"), "--episode-steps", "100"]) == 0
+    assert got["cfg"].sim.episode_steps == 100
     assert main(["distill", "--out", str(tmp_path / "d"), "--family-boost", "bound=3", "--family-boost", "LIMP=2"]) == 0
     assert got["cfg"].sim.family_boost == (("BOUND", 3.0), ("LIMP", 2.0))
     assert cfg.data_from == str(tmp_path / "other") and cfg.drop_before_fall == 0
