@@ -26,14 +26,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from mpc_params import build_settings, falls_ratio, legend  # noqa: E402  (the same settings)
 
 
-def flight_templates(folders: list[Path]) -> tuple[list[tuple[int, object]], float]:
-    """The distinct accepted (command, ``Template``) pairs with a flight phase in ``folders``, and the
-    runs' rollout seconds; ValueError on a folder that is not a run folder or runs of other lengths."""
+def flight_templates(folders: list[Path]) -> tuple[list[tuple[int, object, int]], float]:
+    """The distinct accepted (command, ``Template``, longest flight in control steps) with a flight
+    phase in ``folders``, and the runs' rollout seconds; ValueError on a folder that is not a run
+    folder or runs of other lengths."""
     from saytap_eval.language.template import Template
     from saytap_eval.runs.folder import is_run_folder, read_config, read_trials
     from saytap_eval.sim.controllers.mpc.schedule import Schedule
 
-    found: dict[tuple, tuple[int, object]] = {}
+    found: dict[tuple, tuple[int, object, int] | None] = {}  # None: no flight
     seconds = set()
     for folder in folders:
         if not is_run_folder(folder):
@@ -42,26 +43,27 @@ def flight_templates(folders: list[Path]) -> tuple[list[tuple[int, object]], flo
         for r in read_trials(folder):
             if r.verdict != "correct" or not r.sim or not r.template:
                 continue
-            t = Template.from_rows(list(r.template), r.velocity)
-            if Schedule(t).max_flight:
-                found.setdefault((tuple(r.template), float(r.velocity)), (r.command, t))
+            key = (tuple(r.template), float(r.velocity))
+            if key not in found:  # models repeat themselves: each distinct template is scheduled once
+                t = Template.from_rows(list(r.template), r.velocity)
+                flight = Schedule(t).max_flight
+                found[key] = (r.command, t, flight) if flight else None
     if len(seconds) != 1 or None in seconds:
         raise ValueError(f"the run folders' rollouts last {sorted(map(str, seconds))} s: give runs of one length")
-    return list(found.values()), float(seconds.pop())
+    return [v for v in found.values() if v], float(seconds.pop())
 
 
 def walk(items, params, seconds: float) -> list[dict]:
     """One row per template: its longest flight, fell, realized (its command's checker on the realized pattern)."""
     from saytap_eval.language.realized import realized_fields
     from saytap_eval.sim.controllers.mpc import MPCReference
-    from saytap_eval.sim.controllers.mpc.schedule import Schedule
     from saytap_eval.sim.rollout import simulate
 
-    results = simulate([t for _, t in items], MPCReference(params), seconds=seconds, seed=0, dynamics="nominal")
+    results = simulate([t for _, t, _ in items], MPCReference(params), seconds=seconds, seed=0, dynamics="nominal")
     rows = []
-    for (command, t), r in zip(items, results):
+    for (command, t, flight), r in zip(items, results):
         real = realized_fields(command, r.realized, r.vx, t.T, r.fell, r.steps)
-        rows.append({"flight": Schedule(t).max_flight, "fell": bool(r.fell),
+        rows.append({"flight": flight, "fell": bool(r.fell),
                      "realized": real["realized_verdict"] == "correct"})
     return rows
 

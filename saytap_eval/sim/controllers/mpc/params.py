@@ -110,8 +110,8 @@ value here (``as_stored``)."""
 def stating_defaults(fields) -> tuple:
     """(name, value) pairs with every ``DEFAULTS_BEFORE`` field named: at today's default where not given."""
     pairs = tuple(tuple(kv) for kv in (fields.items() if isinstance(fields, dict) else fields))
-    given = {k for k, _ in pairs}
-    return pairs + tuple((k, getattr(MPCParams(), k)) for k, _ in DEFAULTS_BEFORE if k not in given)
+    given, now = {k for k, _ in pairs}, MPCParams()
+    return pairs + tuple((k, getattr(now, k)) for k, _ in DEFAULTS_BEFORE if k not in given)
 
 
 def as_stored(fields) -> list[list]:
