@@ -77,4 +77,6 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
     meta = policy.describe()
     for r in out_records:
         r["controller"] = {k: meta.get(k) for k in ("policy", "path", "iterations", "env_steps")}
+        if meta.get("settings_id"):  # the reference as the run's controller: which settings
+            r["controller"]["settings_id"] = meta["settings_id"]
     return out_records

@@ -257,7 +257,10 @@ def _finish(cfg: RunConfig, out: Path, records: list[dict], output: OutputOption
                                     seed=cfg.sim_seed, say=say)
         if output.clips:  # after the physics, before the report: re-simulates only the chosen trials
             add_clips(records, out, cfg.sim_seconds, controller, dynamics=cfg.sim_dynamics, seed=cfg.sim_seed, say=say)
-    summary = write_outputs(out, records, provenance)
+    # every setting of a controller that has them (the MPC), by the id its records carry
+    described = [c.describe() for c in (controller, reference) if c is not None] if cfg.simulate else []
+    settings = {d["settings_id"]: d["settings"] for d in described if d.get("settings_id")}
+    summary = write_outputs(out, records, provenance, controller_settings=settings)
     say(format_table(summary))
     if any(e.get("reference") for e in summary.get("interfaces", {}).values()):
         say(format_reference(summary))

@@ -254,7 +254,9 @@ def _provenance(run: RunData) -> list[tuple[str, object]]:
     prov = cfg.get("provider", {})
     versions = sorted({r.get("prompt_version") for r in run.records if r.get("prompt_version")})
     ctrl = next((r.get("controller") for r in run.records if r.get("controller")), None)
-    ref = next((r["reference"].get("controller") for r in run.records if r.get("reference")), None)
+    ref = next((r["reference"] for r in run.records if r.get("reference")), None)
+    ref = f"{ref.get('controller')} (settings {ref['settings_id']})" if ref and ref.get("settings_id") else (
+        ref or {}).get("controller")
     rows: list[tuple[str, object]] = [
         ("model", prov.get("model") or ident.get("model")), ("provider", prov.get("provider")),
         ("sampling", "replayed from recordings" if prov.get("provider") == "replay" else "sampled live"),

@@ -14,12 +14,19 @@ from saytap_eval.runs.summary import per_command, scores_frame, summarize
 TOLERANCE = 1e-9
 
 
-def write_outputs(out: Path, records: list[dict], provenance: dict) -> dict:
+def write_outputs(out: Path, records: list[dict], provenance: dict, controller_settings: dict | None = None) -> dict:
+    """Write the run's summary and tables (and its records, after a closed loop); the summary.
+
+    ``controller_settings``: {settings_id: settings} of the controllers whose records name their
+    settings by id (the reference MPC's ``settings_id``), kept as the summary's ``controller_settings``.
+    """
     order = {name: i for i, name in enumerate(interface_names())}
     records = sorted(records, key=lambda r: (order.get(r["interface"], 99), r["command"], r["trial"]))
     df = scores_frame(records)
     write_tables(out, df, per_command(df))
     summary = dict(summarize(df), provenance=provenance)
+    if controller_settings:
+        summary["controller_settings"] = controller_settings
     if any(r.get("sim") for r in records):
         write_trials(out, records)  # the closed-loop results, nested in each trial record
     write_summary(out, summary)

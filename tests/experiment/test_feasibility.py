@@ -83,3 +83,41 @@ def test_a_run_summary_has_the_reference_block_and_its_table():
     ref = summary["interfaces"]["ours"]["reference"]
     assert ref["labels"][CONTROLLER_FAILED] == 1 and ref["basic"]["realized_accuracy"] == 0.5
     assert "ours" in format_reference(summary) and "ctl fail" in format_reference(summary)
+
+
+class SetReference(FakeReference):
+    """The perfect fake with settings, as the MPC describes itself."""
+
+    def describe(self):
+        return {"policy": self.name, "settings_id": "0123456789ab", "settings": {"max_flight": 8}}
+
+
+def test_each_walked_record_names_the_references_settings():
+    pytest.importorskip("mujoco")
+    recs = [record(0, "correct", "incorrect"), record(1, "incorrect", "incorrect")]
+    named = add_reference(recs, 3.0, SetReference(True), say=lambda *a: None)
+    assert named[0]["reference"]["settings_id"] == "0123456789ab" and "reference" not in named[1]
+    plain = add_reference(recs, 3.0, FakeReference(True), say=lambda *a: None)
+    assert plain[0]["reference"]["settings_id"] is None  # a reference without settings says so
+
+
+def test_a_run_records_the_mpc_settings_its_reference_columns_were_walked_with(tmp_path):
+    """End to end with the real MPC (one command, 1 s): the records carry the settings' id and the
+    summary the settings behind it, so two runs' reference columns can be told apart later."""
+    pytest.importorskip("mujoco")
+    pytest.importorskip("proxsuite")
+    from saytap_eval.cli.main import main
+    from saytap_eval.report.page import write_report
+    from saytap_eval.runs.folder import read_summary, read_trials
+    from saytap_eval.sim.controllers.mpc.reference import MPCReference
+
+    out = tmp_path / "run"
+    assert main(["run", "--interface", "ours", "--commands", "10", "--sim-seconds", "1", "--quiet", "--no-report",
+                 "--out", str(out)]) == 0
+    walked = [r.to_dict() for r in read_trials(out) if r.to_dict().get("reference")]
+    assert walked, "no accepted trial of command 10 was walked by the reference"
+    want = MPCReference().describe()
+    assert {r["reference"]["settings_id"] for r in walked} == {want["settings_id"]}
+    assert read_summary(out)["controller_settings"] == {want["settings_id"]: want["settings"]}
+    page = write_report([out], tmp_path / "report")
+    assert f"mpc (settings {want['settings_id']})" in page.read_text()

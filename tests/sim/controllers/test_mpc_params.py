@@ -1,5 +1,7 @@
 """``MPCParams`` overrides by name (the teacher's ``--teacher-set``, ``bench/mpc_params.py``'s settings)."""
 
+import json
+
 import pytest
 
 from saytap_eval.sim.controllers.mpc.params import MPCParams, override, parse_fields
@@ -63,3 +65,15 @@ def test_an_unknown_hold_position_is_refused_however_the_params_are_made():
     with pytest.raises(ValueError, match="got 'stand'"):
         override(MPCParams(), {"hold_position": "stand"})
     assert MPCParams(hold_position="standing").hold_position == "standing"
+
+
+def test_settings_name_every_field_and_build_the_same_controller_again():
+    from saytap_eval.sim.controllers.mpc.params import settings, settings_id
+
+    p = override(MPCParams(), {"max_flight": 0, "srb.mu": 0.3, "swing.raised": (0.0, 0.0, -0.1)})
+    values = settings(p)
+    assert json.loads(json.dumps(values)) == values  # JSON as it is (arrays and tuples as lists)
+    assert values["max_flight"] == 0 and values["srb.mu"] == 0.3 and values["swing.raised"] == [0.0, 0.0, -0.1]
+    assert settings(override(MPCParams(), values)) == values  # the names override takes
+    assert settings_id(values) == settings_id(dict(reversed(values.items())))  # order does not count
+    assert settings_id(values) != settings_id(settings(MPCParams())) and len(settings_id(values)) == 12

@@ -121,6 +121,31 @@ def as_stored(fields) -> list[list]:
     return pairs + [[k, v] for k, v in DEFAULTS_BEFORE if k not in given]
 
 
+def settings(params: MPCParams) -> dict:
+    """Every field of ``params`` as {name: JSON value}, sorted; the parts' as ``srb.<field>`` and
+    ``swing.<field>``, the names ``override`` takes (so ``override(MPCParams(), settings(p))``
+    builds ``p`` again). A run folder stores it (``MPCReference.describe``): what a reference column
+    was walked with, whatever the defaults are when it is read."""
+    def plain(v):
+        return v.tolist() if isinstance(v, np.ndarray) else list(v) if isinstance(v, tuple) else v
+
+    out = {}
+    for name, value in vars(params).items():
+        if name in ("srb", "swing"):
+            out.update({f"{name}.{k}": plain(v) for k, v in vars(value).items()})
+        else:
+            out[name] = plain(value)
+    return dict(sorted(out.items()))
+
+
+def settings_id(values: dict) -> str:
+    """The first 12 hex digits of the sha256 of ``settings`` (canonical JSON): equal ids, equal controllers."""
+    import hashlib
+    import json
+
+    return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:12]
+
+
 def parse_fields(items) -> dict:
     """``FIELD=VALUE`` strings (``srb.`` and ``swing.`` prefixes reach the parts) as {field: value}.
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 
 from saytap_eval.sim.controllers.base import ReferenceController
-from saytap_eval.sim.controllers.mpc.params import MPCParams
+from saytap_eval.sim.controllers.mpc.params import MPCParams, settings, settings_id
 from saytap_eval.sim.controllers.mpc.rollout import rollout
 
 
@@ -32,5 +32,9 @@ class MPCReference(ReferenceController):
         return raw
 
     def describe(self) -> dict:
+        """Its name and kind, and every setting it walks with (``params.settings``) with their id:
+        a run folder records them, since a default may change between two runs."""
+        values = settings(self.params)
         return {"policy": self.name, "path": None, "iterations": None, "env_steps": None,
-                "kind": "reference (convex MPC, true base state)"}
+                "kind": "reference (convex MPC, true base state)", "settings_id": settings_id(values),
+                "settings": values}
