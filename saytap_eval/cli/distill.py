@@ -55,6 +55,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="delay compensation: the teacher solves where this much actuation latency leaves the "
                         "robot: 'robot' (each robot's own), or L substeps on every robot (labels that do not "
                         f"depend on the robot's own latency); default {d.teacher_latency}: the current state")
+    p.add_argument("--teacher-fit", action="store_true",
+                   help="fit each step's target to the four the reference sets over it, predicted on the "
+                        "teacher's copy of the robot (default: the target for the step's first substep)")
     p.add_argument("--teacher-position", choices=HOLD_POSITIONS, default=d.teacher_position,
                    help="the teacher's position hold: 'always' (the reference's: the xy reference integrates the "
                         "command, leashed to 0.1 m, so velocity errors are corrected), 'never' (velocity "
@@ -172,7 +175,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
                       epochs=args.epochs, workers=args.workers, seed=args.seed, init_from=args.init_from,
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
                       teacher_mu=args.teacher_friction, teacher_latency=latency,
-                      teacher_position=args.teacher_position,
+                      teacher_position=args.teacher_position, teacher_fit=args.teacher_fit,
                       teacher_set=parse_teacher_set(args.teacher_set, d.teacher_set))
     except ValueError as exc:
         raise UsageError(str(exc)) from None

@@ -67,9 +67,11 @@ def training_section(folder: Path, meta: dict) -> str:
     if d:
         mu = d.get("teacher_mu")
         sets = ", ".join(f"`{k}={v!r}`" for k, v in teacher_changes(d.get("teacher_set"))) or "none"
+        targets = "fitted to the reference's four per step" if d.get("teacher_fit") else "for the step's first substep"
         lines.append(f"- teacher: holds position `{d.get('teacher_position')}`, heading {d.get('teacher_heading')}; "
                      f"friction {'friction_margin x the true one' if mu is None else mu}; latency compensation "
-                     f"{d.get('teacher_latency', 0)}; MPCParams changed from the reference's: {sets}")
+                     f"{d.get('teacher_latency', 0)}; targets {targets}; "
+                     f"MPCParams changed from the reference's: {sets}")
     if d.get("init_from"):
         lines.append(f"- started from the student `{d['init_from']}` (the inputs both observations share keep "
                      "their weights, new ones start at zero); its labels are not in this run's data set")

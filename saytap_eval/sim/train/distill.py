@@ -93,6 +93,9 @@ class DistillConfig:
             cutting them gave no better student; bench/RESULTS.md). The fields whose reference
             default changed (``params.DEFAULTS_BEFORE``) are always stored, at the reference's
             value when not given; ``upgrade`` reads a run stored before a change.
+        teacher_fit: the teacher's target for a step is fitted to the four the reference sets
+            over it (``MPCTeacher(fit=True)``: on the wide suite's long bounds its falls 11 -> 3 of
+            30); False, the target for the step's first substep (the labels until 2026-12-21).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -113,6 +116,7 @@ class DistillConfig:
     teacher_mu: float | None = None
     teacher_latency: int | str = 0
     teacher_set: tuple[tuple[str, object], ...] = TEACHER_SET
+    teacher_fit: bool = False
     seed: int = 0
 
     def __post_init__(self):
@@ -139,7 +143,7 @@ class DistillConfig:
     def teacher(self) -> TeacherSettings:
         """The ``teacher_*`` fields as one ``TeacherSettings`` (what the label workers get)."""
         return TeacherSettings(self.teacher_position, self.teacher_heading, self.teacher_mu, self.teacher_latency,
-                               tuple(self.teacher_set))
+                               tuple(self.teacher_set), self.teacher_fit)
 
 
 def default_config() -> DistillConfig:
@@ -247,11 +251,13 @@ def upgrade(stored: dict) -> dict:
     fields, ``teacher_latency_aware`` (each robot's own) and ``teacher_assumed_latency`` (L on every
     robot); runs before 2026-12-21 have no ``teacher_set``: their teacher had the reference's params;
     a ``teacher_set`` without a field of ``params.DEFAULTS_BEFORE`` is older than that field's new
-    default and had the value before (``max_flight`` 0, flights uncut; ``narrow_long`` 0.85)."""
+    default and had the value before (``max_flight`` 0, flights uncut; ``narrow_long`` 0.85); runs
+    before ``teacher_fit`` (2026-12-21) held the first substep's target (False)."""
     from saytap_eval.sim.controllers.mpc.params import as_stored
 
     out = {k: v for k, v in stored.items() if k not in ("teacher_latency_aware", "teacher_assumed_latency")}
     out["teacher_set"] = as_stored(out.get("teacher_set"))
+    out.setdefault("teacher_fit", False)
     if "teacher_latency_aware" in stored or "teacher_assumed_latency" in stored:
         assumed = stored.get("teacher_assumed_latency")
         out["teacher_latency"] = (assumed if assumed is not None

@@ -7,6 +7,8 @@ at the start of each control step it computes the MPC's joint torques for the cu
 that gives them, ctrl = q + (tau + kv qdot) / kp; the environment then holds that target for the
 step's four physics steps, latency and pushes included. Its labels therefore live in the student's
 action space exactly, and a label for a state the student reached costs one MPC solve (DAgger).
+With ``fit`` the target is instead fitted to the four targets the reference itself would set over
+the step (it sets one per physics step), predicted on the teacher's copy of the robot.
 
 The environment randomizes actuation latency: the first L substeps of a step still hold the
 previous target, so a target set now acts on substeps L..L+3 from now. With ``latency`` the
@@ -59,6 +61,7 @@ class TeacherSettings:
         mu: the friction coefficient of its force pyramid on every model (None: each model's own).
         latency: ``MPCTeacher``'s ``latency`` (``check_latency``).
         fields: (name, value) pairs of ``params.override``, set last.
+        fit: ``MPCTeacher``'s ``fit`` (the step's target fitted to the reference's four).
     """
 
     position: str = "standing"
@@ -66,6 +69,7 @@ class TeacherSettings:
     mu: float | None = None
     latency: int | str = 0
     fields: tuple = ()
+    fit: bool = False
 
     def params(self):
         """The teacher's ``MPCParams``; ValueError on a bad field or value."""
@@ -77,7 +81,7 @@ class TeacherSettings:
 
     def build(self, obs: ObsOptions) -> MPCTeacher:
         """The teacher for an environment with the observation options ``obs``."""
-        return MPCTeacher(self.params(), obs=obs, latency=self.latency)
+        return MPCTeacher(self.params(), obs=obs, latency=self.latency, fit=self.fit)
 
 
 class MPCTeacher(Policy):
@@ -89,14 +93,21 @@ class MPCTeacher(Policy):
         latency: solve at the state predicted this many substeps ahead: ``ROBOT``, each robot's
             own latency; an integer, the same on every robot (labels that do not depend on a
             latency the student cannot observe: a controller tuned for the mean delay); 0, none.
+        fit: the target is fitted to the step (``_fitted``): the reference runs the step's four
+            substeps on the teacher's copy, setting a servo target at each as it does when it
+            walks, and the label is their mean. False: the target for substep 0's torques aimed at
+            the step's mean position (q + 1.5 dt qdot), the labels until 2026-12-21. Measured on
+            the wide suite's 30 bounds of T 26-30 (nominal, 10 s): 3 falls against 11, agreement
+            0.90 against 0.64 (the reference, which sets its target every substep: 2 falls).
     """
 
     name = "mpc-hold"
 
-    def __init__(self, params=None, obs: ObsOptions = PAPER, latency: int | str = 0):
+    def __init__(self, params=None, obs: ObsOptions = PAPER, latency: int | str = 0, fit: bool = False):
         from saytap_eval.sim.controllers.mpc.params import MPCParams
 
         self.params = params or MPCParams()
+        self.fit = fit
         self.obs = obs
         self.latency = check_latency(latency)
         self.env = None
@@ -140,10 +151,14 @@ class MPCTeacher(Policy):
                 for _ in range(int(latency[i])):
                     mj.mj_step(m, d)
                 mj.mj_forward(m, d)
-            step, sub = divmod(k * SUBSTEPS + int(latency[i]), SUBSTEPS)
+            first = k * SUBSTEPS + int(latency[i])
+            step, sub = divmod(first, SUBSTEPS)
             try:
                 touch = d.sensordata[0:4] > 1.0
                 c.solve_mpc(d, step)
+                if self.fit:
+                    out[i] = self._fitted(c, m, d, first)
+                    continue
                 tau = c.leg_torques(d, step, sub, touch)
             except Exception:  # noqa: BLE001  (a failed solve on a wild state: hold the default pose)
                 self.failures += 1
@@ -155,6 +170,28 @@ class MPCTeacher(Policy):
             # aim at their mean position, q + 1.5 dt qd, so the step's mean torque is the MPC's
             out[i] = q + self.lead * PHYSICS_DT * qd + (tau + c.kv * qd) / c.kp
         return out
+
+    def _fitted(self, c, m, d, first: int) -> np.ndarray:
+        """The one target nearest, in least squares, to the reference's own four (``fit``).
+
+        The reference (``MPCController.step``) sets a new servo target at every physics step; run it
+        so on the teacher's copy for the substeps the label will act on, and return the mean of its
+        targets: the held target whose torque kp (u - q_j) - kv qd_j is nearest to the reference's
+        at the four states it passes (equal gains on every substep).
+        """
+        mj = self._mj
+        targets = np.empty((SUBSTEPS, 12))
+        for j in range(SUBSTEPS):
+            step, sub = divmod(first + j, SUBSTEPS)
+            touch = d.sensordata[0:4] > 1.0
+            mj.mj_step1(m, d)
+            tau = c.leg_torques(d, step, sub, touch)
+            q, qd = d.qpos[7:19], d.qvel[6:18]
+            targets[j] = q + (tau + c.kv * qd) / c.kp
+            d.ctrl[:] = targets[j]
+            mj.mj_step2(m, d)
+            c.t += PHYSICS_DT
+        return targets.mean(axis=0)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """The actions whose targets are the MPC's (``obs`` is unused: the teacher reads the state)."""

@@ -43,3 +43,6 @@ def test_the_teachers_settings_are_on_the_card(tmp_path):
     text = training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": {
         **d, "teacher_set": [["narrow_long", 0.95], ["max_flight", 8]]}})
     assert "MPCParams changed from the reference's: none" in text  # today's reference exactly
+    assert "targets for the step's first substep" in text  # stored before teacher_fit: the held target
+    text = training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": {**d, "teacher_fit": True}})
+    assert "targets fitted to the reference's four per step" in text

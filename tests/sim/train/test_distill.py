@@ -84,6 +84,13 @@ def test_a_run_stored_before_teacher_set_had_the_references_params():
     assert not D.extends(now, D.plain_dict(D.DistillConfig(teacher_set=(("narrow_long", 0.95), ("srb.horizon", 24)))))
 
 
+def test_a_run_stored_before_teacher_fit_held_the_first_substeps_target():
+    now = D.plain_dict(D.DistillConfig())
+    stored = {k: v for k, v in now.items() if k != "teacher_fit"}
+    assert D.upgrade(stored)["teacher_fit"] is False and D.extends(stored, now)
+    assert not D.extends(stored, D.plain_dict(D.DistillConfig(teacher_fit=True)))
+
+
 def test_a_teacher_set_without_max_flight_is_older_than_the_references_flight_cut():
     """A run stored between teacher_set (2026-12-21) and the reference's cut had flights uncut; a new
     config always states ``max_flight``, at the reference's value when not given, so no later default

@@ -76,3 +76,34 @@ def test_a_latency_aware_teacher_solves_ahead_and_only_where_there_is_latency():
     for bad in (5, "own", None):
         with pytest.raises(ValueError, match="latency"):
             MPCTeacher(latency=bad)
+
+
+def test_a_fitted_target_is_the_mean_of_the_four_the_reference_sets_over_the_step(monkeypatch):
+    """``fit``: from the same state, the reference's own step (``MPCController.step``, a servo target
+    per physics step) sets four targets; the fitted label is their mean, and it leaves the robot as it was."""
+    import mujoco
+
+    from saytap_eval.sim.controllers.mpc.controller import MPCController
+
+    env = A1Env(eval_config(num_envs=1), fixed_templates=[build("BOUND", 26, 0.5, velocity=0.5)])
+    held = MPCTeacher()
+    held.bind(env)
+    obs, _ = env.observe()
+    for _ in range(12):  # into the bound: a state where the torques change within a step
+        obs, *_ = env.step(held.act(obs))
+    before = env.state.copy()
+    fit = MPCTeacher(fit=True)
+    fit.bind(env)
+    label = fit.targets()[0]
+    np.testing.assert_array_equal(env.state, before)  # it steps its own copy
+    m, d = env.models[0], mujoco.MjData(env.models[0])
+    mujoco.mj_setState(m, d, env.state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    ref = MPCController(m, env_template(env, 0), fit.params)
+    ref.reset(d)
+    seen, step2 = [], mujoco.mj_step2
+    monkeypatch.setattr(mujoco, "mj_step2", lambda m_, d_: (seen.append(d_.ctrl.copy()), step2(m_, d_)))
+    ref.step(d, int(env.phase[0]))
+    assert len(seen) == 4
+    np.testing.assert_allclose(label, np.mean(seen, axis=0), rtol=0, atol=1e-6)
+    assert np.ptp(np.array(seen), axis=0).max() > 1e-3  # the reference's four differ: a fit, not a copy
+    assert fit.failures == 0
