@@ -105,9 +105,11 @@ def main() -> None:
     except (UsageError, ValueError) as exc:
         ap.error(str(exc))
     import torch
+    from threadpoolctl import threadpool_limits
 
     torch.set_num_threads(1)
-    rows = episodes(a.steps, a.seed, a.max_latency, teacher)
+    with threadpool_limits(1, "blas"):  # the QP's matrices are small: more BLAS threads only fight (mpc/rollout.py)
+        rows = episodes(a.steps, a.seed, a.max_latency, teacher)
     fell = sum(r["fell"] for r in rows)
     print(f"{len(rows)} episodes, {fell} falls ({fell / max(1, len(rows)):.2f}); seed {a.seed}, {a.steps} steps\n")
     for by in ("dynamics", "latency (substeps)", "thigh/calf damping", "friction", "family"):

@@ -105,9 +105,11 @@ def main() -> None:
     except (UsageError, ValueError) as exc:
         ap.error(str(exc))
     import torch
+    from threadpoolctl import threadpool_limits
 
     torch.set_num_threads(1)
-    frames = {"teacher": teacher_rows(teacher, a.family, a.min_T, a.dynamics, a.seed)}
+    with threadpool_limits(1, "blas"):  # the QP's matrices are small: more BLAS threads only fight (mpc/rollout.py)
+        frames = {"teacher": teacher_rows(teacher, a.family, a.min_T, a.dynamics, a.seed)}
     try:
         frames.update({n: stored_rows(p, frames["teacher"], a.dynamics, a.seed) for n, p in others.items()})
     except ValueError as exc:
