@@ -10,7 +10,7 @@ case it falls on is one whose labels teach falling.
 Usage::
 
     python bench/teacher_suite.py [--teacher-fit] [--teacher-set FIELD=VALUE] [--family BOUND] [--min-T 26]
-        [--dynamics nominal] [--seed 0] [--compare NAME=BENCHMARK_CSV]
+        [--dynamics nominal] [--seed 0] [--compare NAME=BENCHMARK_CSV] [--csv PATH]
 """
 
 from __future__ import annotations
@@ -85,6 +85,7 @@ def main() -> None:
     ap.add_argument("--min-T", type=int, default=0, help="only cases of at least this cycle length")
     ap.add_argument("--dynamics", default="nominal")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--csv", default=None, metavar="PATH", help="also write the teacher's rows (one per run) here")
     ap.add_argument("--compare", action="append", default=[], metavar="NAME=BENCHMARK_CSV",
                     help="a card's benchmark.csv whose rows for the same cases are shown beside (repeatable)")
     a = ap.parse_args()
@@ -110,6 +111,8 @@ def main() -> None:
     torch.set_num_threads(1)
     with threadpool_limits(1, "blas"):  # the QP's matrices are small: more BLAS threads only fight (mpc/rollout.py)
         frames = {"teacher": teacher_rows(teacher, a.family, a.min_T, a.dynamics, a.seed)}
+    if a.csv:
+        frames["teacher"].to_csv(a.csv, index=False)
     try:
         frames.update({n: stored_rows(p, frames["teacher"], a.dynamics, a.seed) for n, p in others.items()})
     except ValueError as exc:
