@@ -11,7 +11,7 @@ where its labels teach falling.
 Usage::
 
     python bench/teacher_falls.py --steps 2400 [--max-latency 4] [--teacher-friction MU] [--teacher-latency robot|L]
-        [--teacher-set FIELD=VALUE] [--teacher-fit] [--seed 4242]
+        [--teacher-set FIELD=VALUE] [--no-teacher-fit] [--seed 4242]
 """
 
 from __future__ import annotations
@@ -88,8 +88,8 @@ def main() -> None:
     ap.add_argument("--teacher-latency", default="0", metavar="robot|L",
                     help="the teacher solves where this much latency leaves the robot: 'robot' (its own) or L "
                          "substeps on every robot (sim/train/teacher.py; default 0: the current state)")
-    ap.add_argument("--teacher-fit", action="store_true",
-                    help="the step's target fitted to the reference's four, as distill's --teacher-fit")
+    ap.add_argument("--teacher-fit", action=argparse.BooleanOptionalAction, default=None,
+                    help="as distill's --teacher-fit / --no-teacher-fit (default: distill's)")
     ap.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
                     help="a field of the teacher's MPCParams over distill's defaults, as distill's --teacher-set (repeatable)")
     a = ap.parse_args()
@@ -100,7 +100,8 @@ def main() -> None:
     try:  # distill's own reading of the options
         d = default_config()
         teacher = replace(d.teacher, mu=a.teacher_friction, latency=parse_latency(a.teacher_latency),
-                          fields=tuple(parse_teacher_set(a.teacher_set, d.teacher_set)), fit=a.teacher_fit)
+                          fields=tuple(parse_teacher_set(a.teacher_set, d.teacher_set)),
+                          fit=d.teacher.fit if a.teacher_fit is None else a.teacher_fit)
         teacher.params()
     except (UsageError, ValueError) as exc:
         ap.error(str(exc))

@@ -9,7 +9,7 @@ case it falls on is one whose labels teach falling.
 
 Usage::
 
-    python bench/teacher_suite.py [--teacher-fit] [--teacher-set FIELD=VALUE] [--family BOUND] [--min-T 26]
+    python bench/teacher_suite.py [--no-teacher-fit] [--teacher-set FIELD=VALUE] [--family BOUND] [--min-T 26]
         [--dynamics nominal] [--seed 0] [--compare NAME=BENCHMARK_CSV] [--csv PATH]
 """
 
@@ -78,7 +78,8 @@ def table(frames: dict[str, pd.DataFrame]) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--teacher-fit", action="store_true", help="as distill's --teacher-fit")
+    ap.add_argument("--teacher-fit", action=argparse.BooleanOptionalAction, default=None,
+                    help="as distill's --teacher-fit / --no-teacher-fit (default: distill's)")
     ap.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
                     help="a field of the teacher's MPCParams over distill's defaults (repeatable)")
     ap.add_argument("--family", default=None, help="only this wide family (e.g. BOUND)")
@@ -101,7 +102,8 @@ def main() -> None:
         others[name] = Path(path)
     try:
         d = default_config()
-        teacher = replace(d.teacher, fields=tuple(parse_teacher_set(a.teacher_set, d.teacher_set)), fit=a.teacher_fit)
+        teacher = replace(d.teacher, fields=tuple(parse_teacher_set(a.teacher_set, d.teacher_set)),
+                          fit=d.teacher.fit if a.teacher_fit is None else a.teacher_fit)
         teacher.params()
     except (UsageError, ValueError) as exc:
         ap.error(str(exc))
@@ -117,7 +119,7 @@ def main() -> None:
         frames.update({n: stored_rows(p, frames["teacher"], a.dynamics, a.seed) for n, p in others.items()})
     except ValueError as exc:
         ap.error(str(exc))
-    print(f"teacher: fit {a.teacher_fit}, MPCParams changes {list(teacher.fields)}; wide seed {a.seed}, "
+    print(f"teacher: fit {teacher.fit}, MPCParams changes {list(teacher.fields)}; wide seed {a.seed}, "
           f"{a.dynamics}, 10 s\n")
     print(table(frames))
 

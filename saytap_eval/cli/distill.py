@@ -55,9 +55,10 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="delay compensation: the teacher solves where this much actuation latency leaves the "
                         "robot: 'robot' (each robot's own), or L substeps on every robot (labels that do not "
                         f"depend on the robot's own latency); default {d.teacher_latency}: the current state")
-    p.add_argument("--teacher-fit", action="store_true",
+    p.add_argument("--teacher-fit", action=argparse.BooleanOptionalAction, default=d.teacher_fit,
                    help="fit each step's target to the four the reference sets over it, predicted on the "
-                        "teacher's copy of the robot (default: the target for the step's first substep)")
+                        "teacher's copy of the robot (default); --no-teacher-fit: the target for the step's "
+                        "first substep, the labels before 2026-12-21")
     p.add_argument("--teacher-position", choices=HOLD_POSITIONS, default=d.teacher_position,
                    help="the teacher's position hold: 'always' (the reference's: the xy reference integrates the "
                         "command, leashed to 0.1 m, so velocity errors are corrected), 'never' (velocity "

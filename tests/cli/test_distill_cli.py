@@ -75,9 +75,9 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     assert got["cfg"].teacher_latency == 2  # a number, not the text "2"
     assert main(["distill", "--out", str(tmp_path / "d")]) == 0
     assert got["cfg"].teacher_latency == 0  # the default: the current state
+    assert got["cfg"].teacher_fit is True and got["cfg"].teacher.build(got["cfg"].sim.obs).fit is True  # the default
+    assert main(["distill", "--out", str(tmp_path / "d"), "--no-teacher-fit"]) == 0
     assert got["cfg"].teacher_fit is False and got["cfg"].teacher.fit is False
-    assert main(["distill", "--out", str(tmp_path / "d"), "--teacher-fit"]) == 0
-    assert got["cfg"].teacher_fit is True and got["cfg"].teacher.build(got["cfg"].sim.obs).fit is True
     assert got["cfg"].sim.family_boost == () and got["cfg"].sim.episode_steps == 400
     assert main(["distill", "--out", str(tmp_path / "d"), "--episode-steps", "100"]) == 0
     assert got["cfg"].sim.episode_steps == 100

@@ -95,7 +95,8 @@ class DistillConfig:
             value when not given; ``upgrade`` reads a run stored before a change.
         teacher_fit: the teacher's target for a step is fitted to the four the reference sets
             over it (``MPCTeacher(fit=True)``: on the wide suite's long bounds its falls 11 -> 3 of
-            30); False, the target for the step's first substep (the labels until 2026-12-21).
+            30, its students' damped falls about a third of nl95's; bench/RESULTS.md); the default
+            since 2026-12-21. False, the target for the step's first substep (the labels before).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -116,7 +117,7 @@ class DistillConfig:
     teacher_mu: float | None = None
     teacher_latency: int | str = 0
     teacher_set: tuple[tuple[str, object], ...] = TEACHER_SET
-    teacher_fit: bool = False
+    teacher_fit: bool = True
     seed: int = 0
 
     def __post_init__(self):

@@ -61,7 +61,8 @@ class TeacherSettings:
         mu: the friction coefficient of its force pyramid on every model (None: each model's own).
         latency: ``MPCTeacher``'s ``latency`` (``check_latency``).
         fields: (name, value) pairs of ``params.override``, set last.
-        fit: ``MPCTeacher``'s ``fit`` (the step's target fitted to the reference's four).
+        fit: ``MPCTeacher``'s ``fit`` (the step's target fitted to the reference's four; ``DistillConfig``'s
+            default since 2026-12-21, off here so that a bare TeacherSettings is the plain held teacher).
     """
 
     position: str = "standing"

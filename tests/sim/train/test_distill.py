@@ -51,7 +51,7 @@ def test_resume_with_more_betas_adds_rounds(tmp_path, tiny_distill):
     rows = D.distill(tmp_path, tiny_distill(betas=(1.0, 0.0, 0.0)), resume=True, **TINY)
     assert [r["round"] for r in rows] == [1, 2]
     assert json.loads((tmp_path / D.CONFIG_FILE).read_text())["betas"] == [1.0, 0.0, 0.0]
-    run = {"betas": [1.0], "epochs": 8, "teacher_set": [["narrow_long", 0.95], ["max_flight", 0]]}
+    run = {"betas": [1.0], "epochs": 8, "teacher_set": [["narrow_long", 0.95], ["max_flight", 0]], "teacher_fit": True}
     assert D.extends(run, {**run, "betas": [1.0, 0.0]})
     assert not D.extends({**run, "betas": [1.0, 0.5]}, run)
 
@@ -85,10 +85,13 @@ def test_a_run_stored_before_teacher_set_had_the_references_params():
 
 
 def test_a_run_stored_before_teacher_fit_held_the_first_substeps_target():
+    """A distill.json without ``teacher_fit`` (before 2026-12-21) resumes only with --no-teacher-fit:
+    the default fits the target to the step, another teacher."""
     now = D.plain_dict(D.DistillConfig())
+    assert now["teacher_fit"] is True
     stored = {k: v for k, v in now.items() if k != "teacher_fit"}
-    assert D.upgrade(stored)["teacher_fit"] is False and D.extends(stored, now)
-    assert not D.extends(stored, D.plain_dict(D.DistillConfig(teacher_fit=True)))
+    assert D.upgrade(stored)["teacher_fit"] is False and not D.extends(stored, now)
+    assert D.extends(stored, D.plain_dict(D.DistillConfig(teacher_fit=False)))
 
 
 def test_a_teacher_set_without_max_flight_is_older_than_the_references_flight_cut():
