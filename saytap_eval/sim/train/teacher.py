@@ -178,7 +178,9 @@ class MPCTeacher(Policy):
         The reference (``MPCController.step``) sets a new servo target at every physics step; run it
         so on the teacher's copy for the substeps the label will act on, and return the mean of its
         targets: the held target whose torque kp (u - q_j) - kv qd_j is nearest to the reference's
-        at the four states it passes (equal gains on every substep).
+        at the four states it passes (equal gains on every substep). With a latency the four may
+        reach into the next control step, whose MPC solve is not redone here: the forces of this
+        step's solve hold for all four (one solve per label, as without ``fit``).
         """
         mj = self._mj
         targets = np.empty((SUBSTEPS, 12))
