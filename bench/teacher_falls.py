@@ -17,10 +17,15 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import sys
 from collections import defaultdict
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _args import add_teacher_options, one_thread, teacher_settings  # noqa: E402
 
 
 def episodes(steps: int, seed: int, max_latency: int | None, teacher=None) -> list[dict]:
@@ -84,32 +89,10 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=2400, help="control steps of the 32 robots (2400: 48 s)")
     ap.add_argument("--seed", type=int, default=4242)
     ap.add_argument("--max-latency", type=int, default=None, help="randomized latency bound (default: the config's 4)")
-    ap.add_argument("--teacher-friction", type=float, default=None, help="the teacher's friction (default: 0.75 x true)")
-    ap.add_argument("--teacher-latency", default="0", metavar="robot|L",
-                    help="the teacher solves where this much latency leaves the robot: 'robot' (its own) or L "
-                         "substeps on every robot (sim/train/teacher.py; default 0: the current state)")
-    ap.add_argument("--teacher-fit", action=argparse.BooleanOptionalAction, default=None,
-                    help="as distill's --teacher-fit / --no-teacher-fit (default: distill's)")
-    ap.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
-                    help="a field of the teacher's MPCParams over distill's defaults, as distill's --teacher-set (repeatable)")
+    add_teacher_options(ap)
     a = ap.parse_args()
-    from saytap_eval.cli.distill import parse_latency, parse_teacher_set
-    from saytap_eval.errors import UsageError
-    from saytap_eval.sim.train.distill import default_config
-
-    try:  # distill's own reading of the options
-        d = default_config()
-        teacher = replace(d.teacher, mu=a.teacher_friction, latency=parse_latency(a.teacher_latency),
-                          fields=tuple(parse_teacher_set(a.teacher_set, d.teacher_set)),
-                          fit=d.teacher.fit if a.teacher_fit is None else a.teacher_fit)
-        teacher.params()
-    except (UsageError, ValueError) as exc:
-        ap.error(str(exc))
-    import torch
-    from threadpoolctl import threadpool_limits
-
-    torch.set_num_threads(1)
-    with threadpool_limits(1, "blas"):  # the QP's matrices are small: more BLAS threads only fight (mpc/rollout.py)
+    teacher = teacher_settings(a, ap.error)
+    with one_thread():
         rows = episodes(a.steps, a.seed, a.max_latency, teacher)
     fell = sum(r["fell"] for r in rows)
     print(f"{len(rows)} episodes, {fell} falls ({fell / max(1, len(rows)):.2f}); seed {a.seed}, {a.steps} steps\n")

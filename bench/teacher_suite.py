@@ -9,19 +9,21 @@ case it falls on is one whose labels teach falling.
 
 Usage::
 
-    python bench/teacher_suite.py [--no-teacher-fit] [--teacher-set FIELD=VALUE] [--family BOUND] [--min-T 26]
+    python bench/teacher_suite.py [--no-teacher-fit] [--teacher-set FIELD=VALUE] [distill's other --teacher-* options]
+        [--family BOUND] [--min-T 26]
         [--dynamics nominal] [--seed 0] [--compare NAME=BENCHMARK_CSV] [--csv PATH]
 """
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
+import sys
 from pathlib import Path
 
 import pandas as pd
 
-COLUMNS = ("met", "fell", "contact_agreement")
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _args import add_teacher_options, one_thread, teacher_settings  # noqa: E402
 
 
 def teacher_rows(teacher, family: str | None, min_t: int, dynamics: str, seed: int) -> pd.DataFrame:
@@ -78,10 +80,7 @@ def table(frames: dict[str, pd.DataFrame]) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--teacher-fit", action=argparse.BooleanOptionalAction, default=None,
-                    help="as distill's --teacher-fit / --no-teacher-fit (default: distill's)")
-    ap.add_argument("--teacher-set", action="append", default=[], metavar="FIELD=VALUE",
-                    help="a field of the teacher's MPCParams over distill's defaults (repeatable)")
+    add_teacher_options(ap)
     ap.add_argument("--family", default=None, help="only this wide family (e.g. BOUND)")
     ap.add_argument("--min-T", type=int, default=0, help="only cases of at least this cycle length")
     ap.add_argument("--dynamics", default="nominal")
@@ -90,28 +89,14 @@ def main() -> None:
     ap.add_argument("--compare", action="append", default=[], metavar="NAME=BENCHMARK_CSV",
                     help="a card's benchmark.csv whose rows for the same cases are shown beside (repeatable)")
     a = ap.parse_args()
-    from saytap_eval.cli.distill import parse_teacher_set
-    from saytap_eval.errors import UsageError
-    from saytap_eval.sim.train.distill import default_config
-
     others = {}
     for text in a.compare:
         name, eq, path = text.partition("=")
         if not eq or not name or not Path(path).is_file():
             ap.error(f"--compare {text}: expected NAME=BENCHMARK_CSV with an existing file")
         others[name] = Path(path)
-    try:
-        d = default_config()
-        teacher = replace(d.teacher, fields=tuple(parse_teacher_set(a.teacher_set, d.teacher_set)),
-                          fit=d.teacher.fit if a.teacher_fit is None else a.teacher_fit)
-        teacher.params()
-    except (UsageError, ValueError) as exc:
-        ap.error(str(exc))
-    import torch
-    from threadpoolctl import threadpool_limits
-
-    torch.set_num_threads(1)
-    with threadpool_limits(1, "blas"):  # the QP's matrices are small: more BLAS threads only fight (mpc/rollout.py)
+    teacher = teacher_settings(a, ap.error)
+    with one_thread():
         frames = {"teacher": teacher_rows(teacher, a.family, a.min_T, a.dynamics, a.seed)}
     if a.csv:
         frames["teacher"].to_csv(a.csv, index=False)

@@ -47,3 +47,19 @@ def bench_script():
         return mod
 
     return load
+
+
+@pytest.fixture
+def bench_refuses(bench_script, monkeypatch, capsys):
+    """``refuses(name, simulate, argv)``: run ``bench/<name>.py``'s main with ``argv``; it must exit 2
+    without calling its function ``simulate`` (a bad option is refused before any simulation). Its stderr."""
+    def refuses(name: str, simulate: str, argv: list[str]) -> str:
+        script = bench_script(name)
+        monkeypatch.setattr(sys, "argv", [f"{name}.py", *argv])
+        monkeypatch.setattr(script, simulate, lambda *a, **k: pytest.fail("simulated after a bad option"))
+        with pytest.raises(SystemExit) as exc:
+            script.main()
+        assert exc.value.code == 2
+        return capsys.readouterr().err
+
+    return refuses

@@ -65,7 +65,7 @@ def add_reference(records: list[dict], seconds: float, reference: Controller, dy
         res, t = results[j], templates[j]
         real = realized_fields(records[i]["command"], res.realized, res.vx, t.T, res.fell, res.steps)
         ref = {k: res.as_dict().get(k) for k in REFERENCE_FIELDS}
-        # the settings' id (the full settings are in summary.json's "controllers"): a run's reference
+        # the settings' id (the full settings are in summary.json's "controller_settings"): a run's reference
         # columns name what walked them, whatever the reference's defaults are when it is read
         out[i]["reference"] = dict(ref, controller=meta.get("policy"), settings_id=meta.get("settings_id"), **real)
         out[i]["feasibility"] = label(records[i]["sim"].get("realized_verdict"), real["realized_verdict"])

@@ -254,9 +254,10 @@ def _provenance(run: RunData) -> list[tuple[str, object]]:
     prov = cfg.get("provider", {})
     versions = sorted({r.get("prompt_version") for r in run.records if r.get("prompt_version")})
     ctrl = next((r.get("controller") for r in run.records if r.get("controller")), None)
-    ref = next((r["reference"] for r in run.records if r.get("reference")), None)
-    ref = f"{ref.get('controller')} (settings {ref['settings_id']})" if ref and ref.get("settings_id") else (
-        ref or {}).get("controller")
+    walked = next((r["reference"] for r in run.records if r.get("reference")), {})
+    ref = walked.get("controller")
+    if walked.get("settings_id"):
+        ref = f"{ref} (settings {walked['settings_id']})"
     rows: list[tuple[str, object]] = [
         ("model", prov.get("model") or ident.get("model")), ("provider", prov.get("provider")),
         ("sampling", "replayed from recordings" if prov.get("provider") == "replay" else "sampled live"),

@@ -1,6 +1,6 @@
-"""bench/teacher_falls.py: distill's teacher options are read as distill reads them, and the tables count."""
+"""bench/teacher_falls.py: distill's teacher options are read as distill reads them (bench/_args.py,
+also for bench/teacher_suite.py), and the tables count."""
 
-import sys
 
 import pytest
 
@@ -10,17 +10,14 @@ def mod(bench_script):
     return bench_script("teacher_falls")
 
 
+@pytest.mark.parametrize("name, simulate", [("teacher_falls", "episodes"), ("teacher_suite", "teacher_rows")])
 @pytest.mark.parametrize("argv, says", [
     (["--teacher-latency", "own"], "--teacher-latency: 'robot' or a number"),
     (["--teacher-set", "narrow_long"], "--teacher-set: 'narrow_long' is not FIELD=VALUE"),
     (["--teacher-set", "narow_long=0.9"], "no field 'narow_long'"),
 ])
-def test_bad_teacher_options_exit_2_before_any_simulation(mod, monkeypatch, capsys, argv, says):
-    monkeypatch.setattr(sys, "argv", ["teacher_falls.py", *argv])
-    monkeypatch.setattr(mod, "episodes", lambda *a, **k: pytest.fail("simulated after a bad option"))
-    with pytest.raises(SystemExit) as exc:
-        mod.main()
-    assert exc.value.code == 2 and says in capsys.readouterr().err
+def test_bad_teacher_options_exit_2_before_any_simulation(bench_refuses, name, simulate, argv, says):
+    assert says in bench_refuses(name, simulate, argv)
 
 
 def test_the_tables_count_falls_per_group(mod):

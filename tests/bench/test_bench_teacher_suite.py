@@ -1,7 +1,5 @@
 """bench/teacher_suite.py: a card's rows are matched case by case, the table counts, bad options exit 2."""
 
-import sys
-
 import pandas as pd
 import pytest
 
@@ -39,13 +37,6 @@ def test_the_table_counts_goals_falls_and_agreement_per_family(mod):
     assert "| all | 3 | 67% / 1 / 0.800 | 100% / 0 / 0.800 |" in text
 
 
-@pytest.mark.parametrize("argv, says", [
-    (["--compare", "ref"], "--compare ref: expected NAME=BENCHMARK_CSV"),
-    (["--teacher-set", "narow_long=0.9"], "no field 'narow_long'"),
-])
-def test_bad_options_exit_2_before_any_simulation(mod, monkeypatch, capsys, argv, says):
-    monkeypatch.setattr(sys, "argv", ["teacher_suite.py", *argv])
-    monkeypatch.setattr(mod, "teacher_rows", lambda *a, **k: pytest.fail("simulated after a bad option"))
-    with pytest.raises(SystemExit) as exc:
-        mod.main()
-    assert exc.value.code == 2 and says in capsys.readouterr().err
+def test_a_bad_compare_exits_2_before_any_simulation(bench_refuses):
+    err = bench_refuses("teacher_suite", "teacher_rows", ["--compare", "ref"])
+    assert "--compare ref: expected NAME=BENCHMARK_CSV" in err  # the teacher's options: test_bench_teacher_falls.py

@@ -126,16 +126,18 @@ def settings(params: MPCParams) -> dict:
     ``swing.<field>``, the names ``override`` takes (so ``override(MPCParams(), settings(p))``
     builds ``p`` again). A run folder stores it (``MPCReference.describe``): what a reference column
     was walked with, whatever the defaults are when it is read."""
-    def plain(v):
-        return v.tolist() if isinstance(v, np.ndarray) else list(v) if isinstance(v, tuple) else v
-
     out = {}
     for name, value in vars(params).items():
         if name in ("srb", "swing"):
-            out.update({f"{name}.{k}": plain(v) for k, v in vars(value).items()})
+            out.update({f"{name}.{k}": _plain(v) for k, v in vars(value).items()})
         else:
-            out[name] = plain(value)
+            out[name] = _plain(value)
     return dict(sorted(out.items()))
+
+
+def _plain(value):
+    """A field's value as JSON holds it: arrays and tuples as lists."""
+    return value.tolist() if isinstance(value, np.ndarray) else list(value) if isinstance(value, tuple) else value
 
 
 def settings_id(values: dict) -> str:
@@ -218,6 +220,5 @@ def changes(fields) -> list[list]:
     for key in sorted(dict(fields)):
         was, now = (getattr(*_field(p, key)) for p in (base, got))
         if not np.array_equal(np.asarray(was, dtype=object), np.asarray(now, dtype=object)):
-            out.append([key, now.tolist() if isinstance(now, np.ndarray) else list(now) if isinstance(now, tuple)
-                        else now])
+            out.append([key, _plain(now)])
     return out
