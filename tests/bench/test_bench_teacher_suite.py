@@ -22,10 +22,13 @@ def test_a_cards_rows_are_taken_case_by_case_in_order(mod, tmp_path):
                          "goals_met": [True, False, True, True, True], "fell": [False, True, False, False, False],
                          "contact_agreement": [0.95, 0.4, 0.92, 0.9, 0.9], "family": ["TROT"] + ["BOUND"] * 4})
     card.to_csv(tmp_path / "benchmark.csv", index=False)
-    got = mod.stored_rows(tmp_path / "benchmark.csv", like, "nominal", 0)
+    got = mod.stored_rows(tmp_path / "benchmark.csv", like, "wide", "nominal", 0)
     assert got.case.tolist() == ["B26", "B26", "T20"] and got.met.tolist() == [False, True, True]
     with pytest.raises(ValueError, match="no wide row for T20 at 0.5"):
-        mod.stored_rows(tmp_path / "benchmark.csv", walked([("TROT", "T20", 0.5, True, False, 1.0)]), "nominal", 0)
+        mod.stored_rows(tmp_path / "benchmark.csv", walked([("TROT", "T20", 0.5, True, False, 1.0)]), "wide", "nominal", 0)
+    paper = mod.stored_rows(tmp_path / "benchmark.csv", walked([("BOUND", "B26", 0.5, True, False, 0.9)]), "paper",
+                            "nominal", 0)
+    assert paper.met.tolist() == [True] and paper.suite.tolist() == ["paper"]
 
 
 def test_the_table_counts_goals_falls_and_agreement_per_family(mod):
