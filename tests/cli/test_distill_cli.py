@@ -91,6 +91,6 @@ def test_teacher_set_options_go_over_the_default_fields():
     from saytap_eval.sim.train.distill import default_config
 
     d = default_config().teacher_set
-    assert dict(parse_teacher_set([], d)) == {"narrow_long": 0.95, "max_flight": 0}
-    assert dict(parse_teacher_set(["srb.horizon=24"], d)) == {"narrow_long": 0.95, "max_flight": 0, "srb.horizon": 24}
-    assert dict(parse_teacher_set(["max_flight=8"], d)) == {"narrow_long": 0.95, "max_flight": 8}  # the reference's
+    assert dict(parse_teacher_set([], d)) == {"narrow_long": 0.95, "max_flight": 8}  # the reference's
+    assert dict(parse_teacher_set(["srb.horizon=24"], d)) == {"narrow_long": 0.95, "max_flight": 8, "srb.horizon": 24}
+    assert dict(parse_teacher_set(["max_flight=0"], d)) == {"narrow_long": 0.95, "max_flight": 0}  # flights uncut

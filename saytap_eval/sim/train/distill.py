@@ -37,10 +37,10 @@ from saytap_eval.sim.train.ppo import plain_dict
 from saytap_eval.sim.train.teacher import ROBOT, TeacherSettings, check_latency
 
 CONFIG_FILE = "distill.json"
-TEACHER_SET = (("narrow_long", 0.95), ("max_flight", 0))
-"""``DistillConfig.teacher_set``'s default: the teacher's changes to the reference's ``MPCParams``
-(measured for the teacher: bench/RESULTS.md; the fields of ``params.DEFAULTS_BEFORE`` are always
-stated, see ``upgrade``)."""
+TEACHER_SET = (("narrow_long", 0.95), ("max_flight", 8))
+"""``DistillConfig.teacher_set``'s default: the fields of ``params.DEFAULTS_BEFORE``, stated (see
+``upgrade``) at the reference's values of 2026-12-21, so that a later reference default cannot change
+what the teacher is (measured for the teacher: bench/RESULTS.md)."""
 
 
 def _student_sim() -> SimConfig:
@@ -88,11 +88,14 @@ class DistillConfig:
             apart from the reference (``bench/mpc_params.py`` measures a setting on the reference).
             By default ``narrow_long=0.95`` (chosen 2026-12-21: it halved the reference's falls on
             the wide bounds, and its labels gave a student 5 points more of the wide suite than
-            the reference's 0.85 against an exact control; bench/RESULTS.md) and ``max_flight=0``
-            (flights as the template asks: the reference cuts them at 8 since 2026-12-21, a teacher
-            cutting them gave no better student; bench/RESULTS.md). The fields whose reference
-            default changed (``params.DEFAULTS_BEFORE``) are always stored, at the reference's
-            value when not given; ``upgrade`` reads a run stored before a change.
+            the reference's 0.85 against an exact control; bench/RESULTS.md) and ``max_flight=8``
+            (a flight that lands on fewer than four feet cut to 0.16 s, as the reference does; the
+            teacher's default since 2026-12-21, with ``teacher_fit``: uncut, the fitted teacher fell
+            at the first landing of every bound of the paper's generator, whose templates are about
+            a third of the training draws, and its students fell on 44 of the replay's accepted
+            trials, with the cut on 24 and 25; bench/RESULTS.md). The fields whose reference default
+            changed (``params.DEFAULTS_BEFORE``) are always stored, at the reference's value when not
+            given; ``upgrade`` reads a run stored before a change.
         teacher_fit: the teacher's target for a step is fitted to the four the reference sets
             over it (``MPCTeacher(fit=True)``: on the wide suite's long bounds its falls 11 -> 3 of
             30, its students' damped falls about a third of nl95's; bench/RESULTS.md); the default

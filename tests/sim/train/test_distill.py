@@ -72,10 +72,10 @@ def test_a_run_stored_with_the_two_latency_fields_resumes_under_the_one(old, lat
 
 def test_a_run_stored_before_teacher_set_had_the_references_params():
     """A distill.json without ``teacher_set`` (before 2026-12-21) resumes only under the reference's
-    params of its day (narrow_long 0.85, flights uncut): the default (narrow_long 0.95) is another
-    teacher, and so is today's reference (narrow_long 0.95, flights cut at 8)."""
+    params of its day (narrow_long 0.85, flights uncut): the default (narrow_long 0.95, flights cut at
+    8, today's reference's params) is another teacher."""
     now = D.plain_dict(D.DistillConfig())
-    assert now["teacher_set"] == [["narrow_long", 0.95], ["max_flight", 0]]
+    assert now["teacher_set"] == [["narrow_long", 0.95], ["max_flight", 8]]
     stored = {k: v for k, v in now.items() if k != "teacher_set"}
     assert D.upgrade(stored)["teacher_set"] == [["max_flight", 0], ["narrow_long", 0.85]]
     assert not D.extends(stored, now)
@@ -102,12 +102,14 @@ def test_a_teacher_set_without_max_flight_is_older_than_the_references_flight_cu
 
     stored = {**D.plain_dict(D.DistillConfig()), "teacher_set": [["narrow_long", 0.95]]}
     assert D.upgrade(stored)["teacher_set"] == [["narrow_long", 0.95], ["max_flight", 0]]
-    assert D.extends(stored, D.plain_dict(D.DistillConfig()))
+    assert D.extends(stored, D.plain_dict(D.DistillConfig(teacher_set=(("narrow_long", 0.95), ("max_flight", 0)))))
+    assert not D.extends(stored, D.plain_dict(D.DistillConfig()))  # the default cuts flights (2026-12-21)
     cut = D.DistillConfig(teacher_set=(("narrow_long", 0.95),))
     assert dict(cut.teacher_set)["max_flight"] == MPCParams().max_flight == cut.teacher.params().max_flight
     assert not D.extends(stored, D.plain_dict(cut))
     mf8 = {**stored, "teacher_set": [["narrow_long", 0.95], ["max_flight", 8]]}  # as dagger-keep-ppo-mf8 stored it
     assert D.upgrade(mf8)["teacher_set"] == mf8["teacher_set"] and D.extends(mf8, D.plain_dict(cut))
+    assert D.extends(mf8, D.plain_dict(D.DistillConfig()))  # dagger-keep-ppo-fitmf8-d2 resumes under the default
 
 
 def test_a_folder_in_use_or_with_other_settings_is_refused(tmp_path, tiny_distill):
