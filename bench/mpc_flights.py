@@ -106,6 +106,9 @@ def main() -> None:
                     help="also walk this learned controller (repeatable)")
     a = ap.parse_args()
     policies = named_policies(a.policy, ap.error)
+    given = a.teacher_set or a.teacher_friction is not None or a.teacher_latency != "0" or a.teacher_fit is not None
+    if given and not a.teacher:
+        ap.error("the --teacher-* options set the teacher's row: give --teacher too")
     teacher = teacher_settings(a, ap.error) if a.teacher else None
     try:
         built = build_settings(a.set)

@@ -35,6 +35,7 @@ def test_the_table_counts_falls_per_longest_flight(mod):
 @pytest.mark.parametrize("argv, says", [
     (["--policy", "v4"], "--policy v4: expected NAME=POLICY_PT"),
     (["--teacher", "--teacher-set", "max_flights=8"], "no field 'max_flights'"),
+    (["--teacher-set", "max_flight=0"], "give --teacher too"),
 ])
 def test_a_bad_policy_or_teacher_option_exits_2_before_any_walk(bench_refuses, tmp_path, argv, says):
     assert says in bench_refuses("mpc_flights", "walk", [str(tmp_path), *argv])
