@@ -38,6 +38,15 @@ def add_teacher_options(ap) -> None:
                     help="a field of the teacher's MPCParams over distill's defaults, as distill's --teacher-set (repeatable)")
 
 
+TEACHER_OPTIONS = ("teacher_friction", "teacher_latency", "teacher_fit", "teacher_set")
+"""The destinations of :func:`add_teacher_options`."""
+
+
+def teacher_options_given(ap, a) -> bool:
+    """Whether any option of :func:`add_teacher_options` differs from its default on ``ap``."""
+    return any(getattr(a, k) != ap.get_default(k) for k in TEACHER_OPTIONS)
+
+
 def teacher_settings(a, error):
     """The ``TeacherSettings`` the options of :func:`add_teacher_options` give, read as distill reads
     them; ``error`` (``ArgumentParser.error``) reports a bad one and exits, before any simulation."""

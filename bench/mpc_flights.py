@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _args import add_teacher_options, named_policies, one_thread, teacher_settings  # noqa: E402
+from _args import add_teacher_options, named_policies, one_thread, teacher_options_given, teacher_settings  # noqa: E402
 from mpc_params import build_settings, falls_ratio, legend  # noqa: E402  (the same settings)
 
 
@@ -106,8 +106,7 @@ def main() -> None:
                     help="also walk this learned controller (repeatable)")
     a = ap.parse_args()
     policies = named_policies(a.policy, ap.error)
-    given = a.teacher_set or a.teacher_friction is not None or a.teacher_latency != "0" or a.teacher_fit is not None
-    if given and not a.teacher:
+    if teacher_options_given(ap, a) and not a.teacher:
         ap.error("the --teacher-* options set the teacher's row: give --teacher too")
     teacher = teacher_settings(a, ap.error) if a.teacher else None
     try:

@@ -2,7 +2,7 @@
 
 The teacher (``sim/train/teacher.py``: the reference MPC acting through the servos with one target
 per control step, as a student does) walks the card's cases of one suite (``wide``, or ``paper``:
-the training generator's, 40% of the students' training templates) and seed for 10 s, with
+the training generator's, about a third of the students' training templates) and seed for 10 s, with
 distill's default teacher settings and the options below; it prints the goals met, the falls and
 the mean contact agreement per family, beside the reference's and a student's rows from their
 ``benchmark.csv`` (the same cases and seed) when given. A student imitates this controller, so a
