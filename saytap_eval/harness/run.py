@@ -185,16 +185,23 @@ def _json_roundtrip(d: dict) -> dict:
 
 def _worker(jobs: queue.Queue[Job], results: queue.Queue, stop: threading.Event, cfg: RunConfig,
             provider: Provider) -> None:
+    # The worker hands each result over and waits until the main thread has judged it before it takes
+    # the next job: the stop rule (STOP_AFTER_FAILURES) is decided there, and a worker that ran ahead
+    # would send requests the rule has already ruled out (under load, several more than one).
+    judged = threading.Event()
     while not stop.is_set():
         try:
             job = jobs.get_nowait()
         except queue.Empty:
             return
+        judged.clear()
         try:
             comp, err = _sample(cfg, provider, job)
-            results.put((job, comp, err, None))
+            results.put((job, comp, err, None, judged))
         except BaseException as exc:  # FatalProviderError, or a bug: the main thread decides
-            results.put((job, None, None, exc))
+            results.put((job, None, None, exc, judged))
+        while not judged.wait(0.05) and not stop.is_set():
+            pass
 
 
 def error_digest(records: Iterable[dict | TrialRecord], top: int = 3) -> str:
@@ -272,39 +279,36 @@ def _sample_jobs(cfg: RunConfig, out: Path, provider: Provider, jobs: list[Job],
                 if fatal is not None and (time.monotonic() > deadline or not any(t.is_alive() for t in threads)):
                     break
                 try:
-                    job, comp, err, exc = results.get(timeout=0.1)
+                    job, comp, err, exc, judged = results.get(timeout=0.1)
                 except queue.Empty:
                     continue
-                if exc is not None:
-                    if isinstance(exc, (KeyboardInterrupt, SystemExit)):
-                        raise exc
-                    if not isinstance(exc, FatalProviderError):
-                        # a bug in a provider: record it against the trial instead of losing the run
-                        err = f"internal error in provider {provider.name}: {type(exc).__name__}: {exc}"
-                    elif fatal is None:
-                        # the message may quote the server (an error body): cleaned like any field
-                        fatal, deadline = _clean_fatal(exc, _secrets(provider)), time.monotonic() + DRAIN_S
+                try:
+                    if exc is not None:
+                        if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+                            raise exc
+                        if not isinstance(exc, FatalProviderError):
+                            # a bug in a provider: record it against the trial instead of losing the run
+                            err = f"internal error in provider {provider.name}: {type(exc).__name__}: {exc}"
+                        elif fatal is None:
+                            # the message may quote the server (an error body): cleaned like any field
+                            fatal, deadline = _clean_fatal(exc, _secrets(provider)), time.monotonic() + DRAIN_S
+                            stop.set()
+                            continue
+                        else:
+                            continue
+                    comp = _keep(cfg, provider, log, recorder, job, comp, err)
+                    finished += 1
+                    ok += comp is not None
+                    failed_in_row = 0 if comp is not None else failed_in_row + 1
+                    if progress:
+                        progress(finished, total)
+                    if fatal is None and ok == 0 and failed_in_row >= STOP_AFTER_FAILURES:
                         stop.set()
-                        continue
-                    else:
-                        continue
-                if comp is not None:  # every field of the answer, whichever provider sent it
-                    comp = sanitize_completion(comp, _secrets(provider))
-                log.write(_record(cfg, job, provider, comp, err))
-                if recorder is not None and comp is not None and not comp.replayed:
-                    recorder.write(_request(cfg, job), comp, {"interface": job.interface, "command": job.command,
-                                                              "prompt_version": job.prompt_version,
-                                                              "structured": cfg.structured})
-                finished += 1
-                ok += comp is not None
-                failed_in_row = 0 if comp is not None else failed_in_row + 1
-                if progress:
-                    progress(finished, total)
-                if fatal is None and ok == 0 and failed_in_row >= STOP_AFTER_FAILURES:
-                    stop.set()
-                    fatal = RunFailed(f"the first {failed_in_row} trials all failed in the tool, so the run stopped "
-                                      f"({error_digest(_recent(out, failed_in_row))})")
-                    deadline = time.monotonic() + DRAIN_S
+                        fatal = RunFailed(f"the first {failed_in_row} trials all failed in the tool, so the run stopped "
+                                          f"({error_digest(_recent(out, failed_in_row))})")
+                        deadline = time.monotonic() + DRAIN_S
+                finally:
+                    judged.set()  # after the stop decision: the worker checks stop before its next job
         except KeyboardInterrupt:
             stop.set()
             print(f"\nsaytap-eval: interrupted after {finished} of {total} answers; they are kept in {out}; "
@@ -315,6 +319,18 @@ def _sample_jobs(cfg: RunConfig, out: Path, provider: Provider, jobs: list[Job],
             raise
     if fatal is not None:
         raise fatal
+
+
+def _keep(cfg: RunConfig, provider: Provider, log: TrialLog, recorder: RecordingWriter | None, job: Job,
+          comp: Completion | None, err: str | None) -> Completion | None:
+    """Write one finished trial (and its recording); return the answer as kept."""
+    if comp is not None:  # every field of the answer, whichever provider sent it
+        comp = sanitize_completion(comp, _secrets(provider))
+    log.write(_record(cfg, job, provider, comp, err))
+    if recorder is not None and comp is not None and not comp.replayed:
+        recorder.write(_request(cfg, job), comp, {"interface": job.interface, "command": job.command,
+                                                  "prompt_version": job.prompt_version, "structured": cfg.structured})
+    return comp
 
 
 def _clean_fatal(exc: BaseException, secrets: list[str]) -> BaseException:

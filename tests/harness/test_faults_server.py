@@ -268,3 +268,24 @@ def test_help_lists_exit_codes_without_markup(capsys):
         main(["run", "--help"])
     text = capsys.readouterr().out
     assert "exit status:" in text and "130" in text and "``" not in text
+
+
+@pytest.mark.parametrize("concurrency", [1, 3])
+def test_the_stop_rule_holds_when_the_main_thread_is_slow(tmp_path, concurrency):
+    # A busy machine, made deterministic: the main thread takes 20 ms to judge each result. A worker
+    # that did not wait for the verdict would have sent far more requests by the time the rule fires.
+    sent = []
+
+    class Refused(Provider):
+        name = "refused"
+
+        def complete(self, request):
+            sent.append(request.seed)
+            raise ProviderError("HTTP 404: no such model")
+
+    cfg = replace(default_config(), commands=(1, 2, 3, 4), trials=5, simulate=False, concurrency=concurrency)
+    with pytest.raises(RunFailed, match=f"the first {STOP_AFTER_FAILURES} trials all failed"):
+        sample_all(cfg, tmp_path / "r", Refused(), progress=lambda done, total: time.sleep(0.02))
+    # each worker may have one request in flight when the tenth failure is judged, no more
+    assert STOP_AFTER_FAILURES <= len(sent) <= STOP_AFTER_FAILURES + concurrency - 1
+    assert STOP_AFTER_FAILURES <= len(records(tmp_path / "r")) <= len(sent)
