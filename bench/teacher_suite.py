@@ -24,7 +24,7 @@ from pathlib import Path
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _args import add_teacher_options, one_thread, teacher_settings  # noqa: E402
+from _args import add_teacher_options, named_files, one_thread, teacher_settings  # noqa: E402
 
 
 def teacher_rows(teacher, suite: str, family: str | None, min_t: int, dynamics: str, seed: int) -> pd.DataFrame:
@@ -91,12 +91,7 @@ def main() -> None:
     ap.add_argument("--compare", action="append", default=[], metavar="NAME=BENCHMARK_CSV",
                     help="a card's benchmark.csv whose rows for the same cases are shown beside (repeatable)")
     a = ap.parse_args()
-    others = {}
-    for text in a.compare:
-        name, eq, path = text.partition("=")
-        if not eq or not name or not Path(path).is_file():
-            ap.error(f"--compare {text}: expected NAME=BENCHMARK_CSV with an existing file")
-        others[name] = Path(path)
+    others = {n: Path(p) for n, p in named_files(a.compare, ap.error, "--compare", "BENCHMARK_CSV").items()}
     teacher = teacher_settings(a, ap.error)
     with one_thread():
         frames = {"teacher": teacher_rows(teacher, a.suite, a.family, a.min_T, a.dynamics, a.seed)}
