@@ -62,9 +62,28 @@ def legend(built) -> str:
     return "\n".join(f"- {name}: {fields or 'the defaults'}" for name, _, fields in built)
 
 
+def drawn(family: str, n: int, seed: int) -> list:
+    """``n`` templates of ``family`` as the training draws them (``patterns.sample``, the ``wide``
+    ranges; a suite is a grid and misses, e.g., the bounds with a suspension phase), as seed-0 cases."""
+    import numpy as np
+
+    from saytap_eval.sim import patterns
+    from saytap_eval.sim.benchmark.suites import Case
+
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(n):
+        t = patterns.sample(family, rng)
+        out.append(Case(family, f"draw {k}", t.T, round(float(t.pattern.mean()), 3), t, 0))
+    return out
+
+
 def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, dynamics: str, params,
-            suite: str = "wide") -> list[dict]:
-    """One row per (case, seed): T, duty, velocity, fell, goals_met (the card's rule, ``run.goals_met``)."""
+            suite: str = "wide", draws: int = 0, draw_seed: int = 0) -> list[dict]:
+    """One row per (case, seed): T, duty, velocity, fell, goals_met (the card's rule, ``run.goals_met``).
+
+    ``draws`` > 0 takes that many training draws of the family (:func:`drawn`, one seed) instead of the suite's cases.
+    """
     import pandas as pd
 
     from saytap_eval.sim.benchmark.run import goals_met
@@ -72,7 +91,8 @@ def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, d
     from saytap_eval.sim.controllers.mpc import MPCReference
     from saytap_eval.sim.rollout import simulate
 
-    wanted = [c for c in cases(suite, seeds) if c.family == family and (not cycle_lengths or c.T in cycle_lengths)]
+    pool = drawn(family, draws, draw_seed) if draws else cases(suite, seeds)
+    wanted = [c for c in pool if c.family == family and (not cycle_lengths or c.T in cycle_lengths)]
     rows = []
     for seed in range(seeds):  # one batch per seed, as the card runs them
         chosen = [c for c in wanted if c.seed == seed]
@@ -100,6 +120,10 @@ def main() -> None:
     ap.add_argument("--suite", default="wide", choices=("wide", "paper"), help="the card's suite to take it from")
     ap.add_argument("--T", default="", help="comma-separated cycle lengths of the suite to keep (default: all)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=FIELD=VALUE", help="a setting (repeatable)")
+    ap.add_argument("--draws", type=int, default=0, metavar="N",
+                    help="N templates drawn as the training draws them instead of the suite's "
+                         "(1 seed; duty: the share of down cells)")
+    ap.add_argument("--draw-seed", type=int, default=0, help="the draws' random seed")
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--dynamics", default="nominal", help="a dynamics preset (saytap-eval simulate --dynamics list)")
@@ -109,15 +133,20 @@ def main() -> None:
         lengths = [int(t) for t in a.T.split(",") if t.strip()]
     except ValueError as exc:
         ap.error(str(exc))
-    print(f"{a.suite} {a.family}, T {a.T or 'all'}, {a.seeds} seed(s) x {a.seconds:g} s, {a.dynamics}\n")
+    if a.draws < 0:
+        ap.error(f"--draws {a.draws}: a number of templates, 0 for the suite's")
+    if a.draws:
+        a.seeds = 1
+    source = f"{a.draws} training draws (seed {a.draw_seed}) of" if a.draws else a.suite
+    print(f"{source} {a.family}, T {a.T or 'all'}, {a.seeds} seed(s) x {a.seconds:g} s, {a.dynamics}\n")
     print("| setting | runs | goals met | falls | falls x first | falls by T | s |")
     print("|---|---|---|---|---|---|---|")
     first = None
     for name, params, _fields in built:
         t0 = time.perf_counter()
-        rows = measure(a.family, lengths, a.seeds, a.seconds, a.dynamics, params, a.suite)
+        rows = measure(a.family, lengths, a.seeds, a.seconds, a.dynamics, params, a.suite, a.draws, a.draw_seed)
         if not rows:
-            ap.error(f"no {a.family} case of the {a.suite} suite has T in {a.T or 'any'}")
+            ap.error(f"no {a.family} case of the {source} has T in {a.T or 'any'}")
         falls = sum(r["fell"] for r in rows)
         print(summary(name, rows, first, time.perf_counter() - t0), flush=True)
         first = falls if first is None else first

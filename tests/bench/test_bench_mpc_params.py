@@ -52,3 +52,13 @@ def test_the_paper_suite_gives_its_own_cases(mod):
     rows = mod.measure("BOUND", [], 1, 0.1, "nominal", mod.params_from({"max_flight": 8}), "paper")
     want = [c for c in cases("paper", 1) if c.family == "BOUND"]
     assert [(r["T"], r["velocity"]) for r in rows] == [(c.T, c.velocity) for c in want] and rows
+
+
+def test_training_draws_replace_the_suite_and_are_seeded(mod):
+    pytest.importorskip("mujoco")
+    pytest.importorskip("proxsuite")
+    a, b = mod.drawn("BOUND", 3, 5), mod.drawn("BOUND", 3, 5)
+    assert [c.template.pattern.tolist() for c in a] == [c.template.pattern.tolist() for c in b]
+    assert [c.template.pattern.tolist() for c in a] != [c.template.pattern.tolist() for c in mod.drawn("BOUND", 3, 6)]
+    rows = mod.measure("BOUND", [], 2, 0.1, "nominal", mod.params_from({}), draws=3, draw_seed=5)
+    assert [(r["T"], r["velocity"]) for r in rows] == [(c.T, c.velocity) for c in a]  # one seed, the draws' order

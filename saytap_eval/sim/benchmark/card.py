@@ -86,8 +86,9 @@ def _training_section(folder: Path, meta: dict) -> str:
         lines.append(f"- PPO (rsl-rl-lib, legged_gym settings): `{json.dumps(meta['ppo'])}`")
     if meta.get("config"):
         lines.append(f"- environment: `{json.dumps(meta['config'])}`")
-    progress = folder / "progress.csv"
-    if progress.exists():
+    # a fine-tune's run folder sits in the controller's as training/ (bench/student_pipeline.py)
+    progress = next((f for f in (folder / "progress.csv", folder / "training" / "progress.csv") if f.is_file()), None)
+    if progress is not None:
         p = pd.read_csv(progress)
         learning_curve(p, folder / "learning_curve.png")
         last = p.tail(20).mean(numeric_only=True)

@@ -86,6 +86,16 @@ def test_card_is_generated_from_frames_and_keeps_the_learning_curve(tmp_path):
     assert len(pd.read_csv(tmp_path / "benchmark_summary.csv")) == 3
 
 
+def test_card_reads_the_learning_curve_of_a_finetune_run_folder_inside_the_controllers(tmp_path):
+    """A student's folder keeps its fine-tune's run folder as training/ (bench/student_pipeline.py)."""
+    (tmp_path / "training").mkdir()
+    pd.DataFrame({"env_steps": [1e5, 2e5], "step_reward": [0.01, 0.03], "contact_agreement": [0.6, 0.8],
+                  "mean_episode_len": [300, 500]}).to_csv(tmp_path / "training" / "progress.csv", index=False)
+    text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta={"iterations": 2}).read_text()
+    assert "no `progress.csv`" not in text and "contact agreement (stochastic policy) 0.700" in text
+    assert (tmp_path / "learning_curve.png").stat().st_size > 1000 and not (tmp_path / "progress.csv").exists()
+
+
 def test_card_rebuilds_from_its_csv(tmp_path, monkeypatch):
     pytest.importorskip("torch")
     import torch

@@ -44,6 +44,12 @@ def test_patterns_it_leaves_alone(pattern, max_flight):
     assert (limit_flights(pattern, max_flight) == pattern).all()
 
 
+def test_pronks_true_cuts_a_pronks_flight_too():
+    pronk = _rows(*["11110000000000"] * 4)
+    out = limit_flights(pronk, 3, pronks=True)
+    assert not out[:, 4:7].any() and out[:, 7:].all() and (out[:, :4] == 1).all()
+
+
 def test_schedule_previews_the_cut_pattern():
     t = Template.from_rows(LONG_BOUND, 0.0)
     assert Schedule(t).max_flight == 11

@@ -14,7 +14,7 @@ from saytap_eval.language.constants import saytap_to_menagerie
 from saytap_eval.language.template import Template
 
 
-def limit_flights(pattern: np.ndarray, max_flight: int) -> np.ndarray:
+def limit_flights(pattern: np.ndarray, max_flight: int, pronks: bool = False) -> np.ndarray:
     """``pattern`` (4, T) with every flight phase (no foot down) that lands on fewer than four feet
     cut to ``max_flight`` columns.
 
@@ -22,7 +22,8 @@ def limit_flights(pattern: np.ndarray, max_flight: int) -> np.ndarray:
     lower and the landing is shared by four legs instead of the two of a bound's front pair (which
     at 160 N each did not stop a 0.2 s flight's fall, pitched nose-down by the rear pair's push).
     A pronk's flight (all four land together) is left as it is, as is a pattern that is all
-    flight; ``max_flight`` 0 changes nothing.
+    flight; ``max_flight`` 0 changes nothing. ``pronks`` cuts a pronk's flights too (a what-if of
+    ``bench/replay_falls.py``; the controller leaves them).
     """
     out = np.array(pattern, dtype=np.uint8)
     T = out.shape[1]
@@ -30,7 +31,7 @@ def limit_flights(pattern: np.ndarray, max_flight: int) -> np.ndarray:
     if max_flight <= 0 or not flight.any() or flight.all():
         return out
     for end in np.flatnonzero(flight & ~np.roll(flight, -1)):  # the last column of each flight
-        if out[:, (end + 1) % T].all():
+        if out[:, (end + 1) % T].all() and not pronks:
             continue
         start = end
         while flight[(start - 1) % T]:

@@ -1,0 +1,123 @@
+"""How a controller falls on the replayed answers: trunk height and tilt before each fall (issue 20).
+
+A fall is the trunk below ``SimConfig.min_height`` (0.25 m, paper App. C.3). This takes the
+checker-accepted trials a replay run folder records as fallen (``bench/replay_controllers.py``'s
+folders; every ``FOLDER`` given), walks their templates again with each ``--policy`` (10 s,
+nominal, seed 0: the replay's rollout) and prints, per template and controller, the step of the
+fall, the trunk's lowest height, the largest tilt of its up axis and the tilt ``--before`` steps
+ahead of the fall: whether a fall is a tip-over or a landing that sinks, and whether a tilt guard
+could see it coming (a policy observes the tilt through gravity, not the height). ``--flight-cap K`` walks each
+template with its flights cut to K columns (``schedule.limit_flights``, pronks included) as a
+third question: whether the flight's length is what fells it.
+
+Usage::
+
+    python bench/replay_falls.py /work/scratch/replay-final/dagger-keep-ppo-fitmf8-8r{,-structured} \\
+        --policy 8r=bench/students/dagger-keep-ppo-fitmf8-8r/policy.pt --policy v4=policy/v4/policy.pt \\
+        [--flight-cap 8 --flight-cap 4]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _args import named_policies  # noqa: E402
+
+from saytap_eval.language.template import Template
+from saytap_eval.runs.folder import is_run_folder, read_trials
+
+
+def fallen_accepted(folders: list[Path]) -> list[tuple[str, Template]]:
+    """(label, template) of every checker-accepted trial the folders record as fallen, in file order."""
+    out = []
+    for folder in folders:
+        for r in read_trials(folder):
+            if r.verdict == "correct" and r.sim and r.sim.get("status") == "fell" and r.template:
+                out.append((f"{r.interface} {r.command}/{r.trial}", Template.from_rows(r.template, r.velocity or 0.0)))
+    return out
+
+
+def cut_flights(template: Template, k: int) -> Template:
+    """``template`` with every flight (no foot down) longer than ``k`` columns cut to ``k``, all feet
+    down for the rest, a pronk's too (``schedule.limit_flights``; SayTap rows, the cut is per column)."""
+    from saytap_eval.sim.controllers.mpc.schedule import limit_flights
+
+    return Template(limit_flights(template.pattern, k, pronks=True), template.velocity)
+
+
+def trace(policy, templates: list[Template], seconds: float = 10.0, seed: int = 0) -> dict:
+    """Per template: the fall step (-1: none), the trunk's height and the observed tilt (deg) per step."""
+    from saytap_eval.sim import dynamics as dyn
+    from saytap_eval.sim.rollout import _make_env, _one_torch_thread, policy_eval_config
+
+    H, n = int(round(seconds * 50)), len(templates)
+    env = _make_env(policy_eval_config(policy, n, seed), templates, dyn.resolve(None))
+    z, tilt = np.full((n, H), np.nan), np.full((n, H), np.nan)
+    fell, alive = np.full(n, -1), np.ones(n, dtype=bool)
+    obs, _ = env.observe()
+    with _one_torch_thread():
+        for k in range(H):
+            q = env.state[alive, 1:8]  # FULLPHYSICS: time, then qpos (x, y, z, quaternion w, x, y, z, ...)
+            z[alive, k] = q[:, 2]
+            # the angle between the trunk's up axis and the world's: cos = 1 - 2 (qx^2 + qy^2)
+            tilt[alive, k] = np.degrees(np.arccos(np.clip(1 - 2 * (q[:, 4] ** 2 + q[:, 5] ** 2), -1.0, 1.0)))
+            act = policy.act(obs)
+            obs, _, _, _, info = env.step(np.where(np.isfinite(act), act, 0.0))
+            fell[info["fell"] & alive] = k
+            alive &= ~info["fell"]
+            if not alive.any():
+                break
+    return {"fell": fell, "z": z, "tilt": tilt}
+
+
+def rows(label_templates, name: str, t: dict, before: int) -> list[str]:
+    out = []
+    for i, (label, _) in enumerate(label_templates):
+        k = int(t["fell"][i])
+        ahead = f"{t['tilt'][i, max(0, k - before)]:.0f}" if k >= 0 else "-"
+        out.append(f"| {label} | {name} | {k if k >= 0 else '-'} | {np.nanmin(t['z'][i]):.3f} | "
+                   f"{np.nanmax(t['tilt'][i]):.0f} | {ahead} |")
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("folders", nargs="+", type=Path, help="replay run folders (bench/replay_controllers.py --out's)")
+    ap.add_argument("--policy", action="append", default=[], metavar="NAME=POLICY_PT", required=True)
+    ap.add_argument("--flight-cap", action="append", type=int, default=[], metavar="K",
+                    help="also walk the templates with flights cut to K columns (repeatable)")
+    ap.add_argument("--before", type=int, default=15, help="the tilt this many steps before the fall (default 15: 0.3 s)")
+    a = ap.parse_args(argv)
+    policies = named_policies(a.policy, ap.error)
+    for f in a.folders:
+        if not is_run_folder(f):
+            ap.error(f"{f}: not a run folder")
+    if any(k < 1 for k in a.flight_cap):
+        ap.error("--flight-cap K: K is at least 1 column")
+    cases = fallen_accepted(a.folders)
+    if not cases:
+        print("no accepted trial fell in these folders")
+        return 0
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+
+    print(f"{len(cases)} accepted trials fell; walked again 10 s, nominal, seed 0\n")
+    print(f"| trial | controller | fall step | lowest trunk (m) | largest tilt (deg) | tilt {a.before} steps before |")
+    print("|---|---|---|---|---|---|")
+    caps = []
+    for name, path in policies.items():
+        policy = MLPPolicy(path)
+        print("\n".join(rows(cases, name, trace(policy, [t for _, t in cases]), a.before)), flush=True)
+        for k in a.flight_cap:
+            t = trace(policy, [cut_flights(c, k) for _, c in cases])
+            caps.append(f"- {name}, flights cut to {k} columns: {int((t['fell'] >= 0).sum())} of {len(cases)} fall")
+    print("\n".join([""] + caps) if caps else "")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,51 @@
+"""bench/replay_falls.py: which trials it takes from a run folder, the flight cut, and a short trace."""
+
+import numpy as np
+import pytest
+
+from saytap_eval.language.template import Template
+from saytap_eval.runs.folder import TrialRecord, write_trials
+
+
+@pytest.fixture
+def mod(bench_script):
+    return bench_script("replay_falls")
+
+
+def _trial(k, verdict, status, rows=("1100", "1100", "0011", "0011")):
+    return TrialRecord.build(interface="ours", command=12, trial=k, status="ok", verdict=verdict,
+                             sim={"status": status, "fell": status == "fell"}, template=list(rows), velocity=1.0)
+
+
+def test_takes_the_accepted_trials_that_fell_only(mod, tmp_path):
+    write_trials(tmp_path, [_trial(0, "correct", "fell"), _trial(1, "correct", "ok"), _trial(2, "incorrect", "fell"),
+                            _trial(3, "correct", "fell", rows=("1111",) * 4)])
+    got = mod.fallen_accepted([tmp_path])
+    assert [label for label, _ in got] == ["ours 12/0", "ours 12/3"]
+    assert got[0][1].velocity == 1.0 and got[1][1].pattern.all()
+
+
+def test_cut_flights_cuts_a_bound_and_a_pronk(mod):
+    bound = Template.from_rows(["1100000000"] * 2 + ["0011000000"] * 2, 1.0)  # flight columns 4-9
+    out = mod.cut_flights(bound, 2)
+    assert not out.pattern[:, 4:6].any() and out.pattern[:, 6:].all() and out.velocity == 1.0
+    pronk = Template.from_rows(["1110000000"] * 4)
+    assert mod.cut_flights(pronk, 3).pattern[:, 6:].all()
+
+
+def test_a_trace_records_height_and_tilt_until_the_fall(mod):
+    pytest.importorskip("mujoco")
+    from saytap_eval.sim.controllers.base import ZeroPolicy
+
+    stand = Template.from_rows(["1111"] * 4)
+    t = mod.trace(ZeroPolicy(), [stand], seconds=0.4)  # the default pose without a policy sinks
+    k = int(t["fell"][0])
+    assert 0 < k < 20 and np.isfinite(t["z"][0, :k + 1]).all() and np.isnan(t["z"][0, k + 1:]).all()
+    assert t["z"][0, 0] > 0.3 and t["z"][0, k] < 0.27 and np.nanmax(t["tilt"]) < 10  # it sinks, upright
+    assert "\n".join(mod.rows([("stand", stand)], "zero", t, 5)).startswith(f"| stand | zero | {k} |")
+
+
+def test_bad_arguments_exit_2(mod, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        mod.main([str(tmp_path), "--policy", "x=/no/such.pt"])
+    assert exc.value.code == 2 and "NAME=POLICY_PT" in capsys.readouterr().err
