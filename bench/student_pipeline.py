@@ -134,6 +134,9 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     for option, folder in (("--labels-from", a.labels_from), ("--student", a.student)):
         if not (folder / "policy.pt").is_file():
             ap.error(f"{option} {folder}: not a distill run folder (no policy.pt)")
+    if not any((a.labels_from / "data").glob("round_*.npz")):
+        ap.error(f"--labels-from {a.labels_from}: no data/round_*.npz (the labels are not committed: "
+                 "run saytap-eval distill again with the settings its distill.json holds)")
     if a.compare is not None and not (a.compare / "benchmark_summary.csv").is_file():
         ap.error(f"--compare {a.compare}: no benchmark_summary.csv there (a carded controller's folder)")
     a.replay_policy = {k: Path(v).resolve() for k, v in named_policies(a.replay_policy, ap.error).items()} or dict(BASELINE)

@@ -14,6 +14,8 @@ def pipe(bench_script, tmp_path, monkeypatch):
     for folder in ("start", "labels"):
         (tmp_path / folder).mkdir()
         (tmp_path / folder / "policy.pt").write_bytes(b"weights")
+    (tmp_path / "labels" / "data").mkdir()
+    (tmp_path / "labels" / "data" / "round_0.npz").write_bytes(b"labels")
     calls, fail = [], set()
 
     def fake_run(cmd, stdout, stderr, cwd):
@@ -92,6 +94,8 @@ def test_a_checkpoint_without_weights_resumes_the_finetune_and_dry_run_runs_noth
 def test_bad_arguments_exit_2_before_anything_runs(pipe, tmp_path, capsys):
     for argv, said in ((["s1", "--labels-from", str(tmp_path / "nowhere")], "not a distill run folder"),
                        (pipe.argv[:1] + ["--labels-from", str(tmp_path / "labels"), "--student", str(tmp_path)], "--student"),
+                       (pipe.argv[:1] + ["--labels-from", str(tmp_path / "start"), "--student", str(tmp_path / "start")],
+                        "no data/round_*.npz"),
                        (["bad/name"] + pipe.argv[1:], "letters, digits"),
                        (pipe.argv + ["--compare", str(tmp_path / "labels")], "benchmark_summary.csv"),
                        (pipe.argv + ["--replay-policy", f"s1={tmp_path / 'start' / 'policy.pt'}"], "the student's own name")):
