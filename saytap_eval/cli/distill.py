@@ -90,6 +90,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--termination", type=float, default=f.termination, metavar="W",
                    help="fall penalty: W x dt on the step a robot falls (legged_gym's termination term; "
                         "-100 costs a fall 2, about what the paper's clipped rewards already lose; default 0: none)")
+    q.add_argument("--min-height", type=float, default=f.min_height, metavar="M",
+                   help="the trunk height (m) below which a robot has fallen in the fine-tune (default: the "
+                        "student's, the paper's 0.25, which every evaluation keeps; higher trains a margin)")
     q.add_argument("--learning-rate", type=float, default=f.learning_rate)
     q.add_argument("--seed", type=int, default=f.seed)
     q.add_argument("--torch-threads", type=int, default=2)
@@ -188,7 +191,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
 def cmd_finetune(args: argparse.Namespace) -> int:
     require("rsl_rl", "train", "saytap-eval finetune")
     from saytap_eval.sim.train.finetune import default_config as ft_default
-    from saytap_eval.sim.train.finetune import finetune
+    from saytap_eval.sim.train.finetune import MIN_HEIGHTS, finetune
 
     number(args.iterations, "--iterations", 1, 10**7, integer=True)
     number(args.envs, "--envs", 1, 65536, integer=True)
@@ -197,6 +200,8 @@ def cmd_finetune(args: argparse.Namespace) -> int:
     number(args.init_std, "--init-std", 0, 10, lo_open=True)
     number(args.learning_rate, "--learning-rate", 0, 1, lo_open=True)
     number(args.termination, "--termination", -MAX_TERMINATION, 0)
+    if args.min_height is not None:
+        number(args.min_height, "--min-height", *MIN_HEIGHTS)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
@@ -206,7 +211,7 @@ def cmd_finetune(args: argparse.Namespace) -> int:
         raise UsageError(f"--student: no policy.pt in {args.student}")
     cfg = replace(ft_default(), iterations=args.iterations, num_envs=args.envs, cloning_coef=args.cloning_coef,
                   critic_warmup=args.critic_warmup, init_std=args.init_std, learning_rate=args.learning_rate,
-                  termination=args.termination, seed=args.seed)
+                  termination=args.termination, min_height=args.min_height, seed=args.seed)
     finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
              say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes,
              labels_from=Path(args.labels_from) if args.labels_from else None)

@@ -48,6 +48,7 @@ def test_an_unknown_teacher_position_is_an_argparse_error(tmp_path, capsys):
     (["--init-std", "0"], "--init-std"),
     (["--cloning-coef", "-1"], "--cloning-coef"),
     (["--termination", "5"], "--termination"),  # a penalty: a reward for falling is refused
+    (["--min-height", "0.5"], "--min-height"),  # above the standing trunk: every robot would have fallen
     ([], "--student: no policy.pt"),
     (["--labels-from", "no/such/run"], "--labels-from: no such folder"),
 ])

@@ -31,6 +31,10 @@ from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import MAX_TERMINATION, PPOConfig, sim_config_from
 
 
+MIN_HEIGHTS = (0.15, 0.3)
+"""The fall heights a fine-tune may train with (m): the A1's trunk stands at about 0.3 m."""
+
+
 @dataclass(frozen=True)
 class FinetuneConfig:
     """A fine-tune.
@@ -49,6 +53,11 @@ class FinetuneConfig:
         termination: the environment's ``rewards.termination`` for the fine-tune (legged_gym's fall
             penalty, ``config.RewardScales``; 0: none, as the paper's rewards). It replaces the
             student's own, so a fine-tune of a fine-tune says its penalty again.
+        min_height: the trunk height below which a fine-tune's robot has fallen (``SimConfig.min_height``;
+            None: the student's own, App. C.3's 0.25 m unless it was fine-tuned with another; every
+            evaluation keeps 0.25 m, ``eval_config``). A higher one
+            ends the episodes of landings that sink near the judged height, a margin the fine-tune
+            then learns to keep.
         seed: environment and batch sampling.
     """
 
@@ -62,6 +71,7 @@ class FinetuneConfig:
     cloning_batch: int = 2048
     max_label: float = 12.0
     termination: float = 0.0
+    min_height: float | None = None
     seed: int = 0
 
     def __post_init__(self):
@@ -71,6 +81,9 @@ class FinetuneConfig:
             raise ValueError("init_std and learning_rate must be positive; cloning_coef and critic_warmup not negative")
         if not -MAX_TERMINATION <= self.termination <= 0:
             raise ValueError(f"termination is a fall penalty in [-{MAX_TERMINATION:g}, 0], got {self.termination:g}")
+        if self.min_height is not None and not MIN_HEIGHTS[0] <= self.min_height <= MIN_HEIGHTS[1]:
+            raise ValueError(f"min_height is a trunk height in [{MIN_HEIGHTS[0]:g}, {MIN_HEIGHTS[1]:g}] m, "
+                             f"got {self.min_height:g}")
 
     def ppo(self) -> PPOConfig:
         return replace(PPOConfig(), learning_rate=self.learning_rate, entropy_coef=self.entropy_coef,
@@ -166,6 +179,8 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
     sim = sim_config_from(meta["config"])
     sim = replace(sim, num_envs=cfg.num_envs, seed=cfg.seed, nthread=min(2, torch_threads),
                   rewards=replace(sim.rewards, termination=cfg.termination))
+    if cfg.min_height is not None:
+        sim = replace(sim, min_height=cfg.min_height)
     source = Path(labels_from) if labels_from is not None else student
     obs, act = labels if labels is not None else load_labels(source)
     if obs.shape[1] != sim.obs.dim:
@@ -180,6 +195,7 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
 
     say(f"fine-tuning {student} with PPO + cloning on {len(obs):,} labels: {cfg.iterations} iterations x "
         f"{cfg.num_envs} robots, critic warm-up {cfg.critic_warmup}"
-        + (f", fall penalty {cfg.termination:g} x dt" if cfg.termination else ""))
+        + (f", fall penalty {cfg.termination:g} x dt" if cfg.termination else "")
+        + (f", falls below {cfg.min_height:g} m" if cfg.min_height is not None else ""))
     return train(Path(out), cfg.num_envs, cfg.iterations, resume=resume, torch_threads=torch_threads, sim=sim,
                  say=say, max_minutes=max_minutes, ppo=cfg.ppo(), prepare=prepare, checkpoint_every=10)

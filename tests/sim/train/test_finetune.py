@@ -64,6 +64,20 @@ def test_a_fall_penalty_reaches_the_environment_and_the_record(tmp_path):
         replace(TINY, termination=1.0)
 
 
+def test_a_higher_fall_height_reaches_the_environment_and_the_record_and_the_default_keeps_the_students(tmp_path):
+    _, labels = _student(tmp_path / "s")
+    F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1, min_height=0.27), torch_threads=1,
+               say=lambda m: None, labels=labels)
+    meta = json.loads((tmp_path / "w" / "meta.json").read_text())
+    assert meta["config"]["min_height"] == 0.27 and meta["init_from"]["finetune"]["min_height"] == 0.27
+    F.finetune(tmp_path / "d", tmp_path / "s", replace(TINY, iterations=1), torch_threads=1, say=lambda m: None,
+               labels=labels)
+    assert json.loads((tmp_path / "d" / "meta.json").read_text())["config"]["min_height"] == 0.25
+    for bad in (0.1, 0.4):
+        with pytest.raises(ValueError, match="min_height is a trunk height"):
+            replace(TINY, min_height=bad)
+
+
 def test_after_warm_up_the_actor_moves_and_the_cloning_term_is_measured(tmp_path, monkeypatch):
     import torch
 
