@@ -190,8 +190,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
 
 def cmd_finetune(args: argparse.Namespace) -> int:
     require("rsl_rl", "train", "saytap-eval finetune")
-    from saytap_eval.sim.train.finetune import default_config as ft_default
     from saytap_eval.sim.train.finetune import MIN_HEIGHTS, finetune
+    from saytap_eval.sim.train.finetune import default_config as ft_default
 
     number(args.iterations, "--iterations", 1, 10**7, integer=True)
     number(args.envs, "--envs", 1, 65536, integer=True)

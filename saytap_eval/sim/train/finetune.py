@@ -30,7 +30,6 @@ import numpy as np
 from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import MAX_TERMINATION, PPOConfig, sim_config_from
 
-
 MIN_HEIGHTS = (0.15, 0.3)
 """The fall heights a fine-tune may train with (m): the A1's trunk stands at about 0.3 m."""
 
