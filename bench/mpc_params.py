@@ -94,7 +94,7 @@ def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, d
     pool = drawn(family, draws, draw_seed) if draws else cases(suite, seeds)
     wanted = [c for c in pool if c.family == family and (not cycle_lengths or c.T in cycle_lengths)]
     rows = []
-    for seed in range(seeds):  # one batch per seed, as the card runs them
+    for seed in range(1 if draws else seeds):  # one batch per seed, as the card runs them; the draws have one
         chosen = [c for c in wanted if c.seed == seed]
         for c, r in zip(chosen, simulate([c.template for c in chosen], MPCReference(params), seconds, seed, dynamics)):
             rows.append({"T": c.T, "duty": c.duty, "velocity": c.velocity, "fell": bool(r.fell),

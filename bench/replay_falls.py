@@ -27,19 +27,17 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _args import named_policies  # noqa: E402
+from replay_controllers import executed  # noqa: E402
 
 from saytap_eval.language.template import Template
-from saytap_eval.runs.folder import is_run_folder, read_trials
+from saytap_eval.runs.folder import is_run_folder
 
 
 def fallen_accepted(folders: list[Path]) -> list[tuple[str, Template]]:
-    """(label, template) of every checker-accepted trial the folders record as fallen, in file order."""
-    out = []
-    for folder in folders:
-        for r in read_trials(folder):
-            if r.verdict == "correct" and r.sim and r.sim.get("status") == "fell" and r.template:
-                out.append((f"{r.interface} {r.command}/{r.trial}", Template.from_rows(r.template, r.velocity or 0.0)))
-    return out
+    """(label, template) of every checker-accepted trial the folders record as fallen, in file order
+    (read as the replay's tally reads them, ``replay_controllers.executed``)."""
+    return [(f"{r.interface} {r.command}/{r.trial}", Template.from_rows(r.template, r.velocity or 0.0))
+            for _, r in executed(folders) if r.verdict == "correct" and r.sim["status"] == "fell" and r.template]
 
 
 def cut_flights(template: Template, k: int) -> Template:
@@ -51,28 +49,13 @@ def cut_flights(template: Template, k: int) -> Template:
 
 
 def trace(policy, templates: list[Template], seconds: float = 10.0, seed: int = 0) -> dict:
-    """Per template: the fall step (-1: none), the trunk's height and the observed tilt (deg) per step."""
-    from saytap_eval.sim import dynamics as dyn
-    from saytap_eval.sim.rollout import _make_env, _one_torch_thread, policy_eval_config
+    """Per template: the fall step (-1: none), the trunk's height and its tilt (deg) per step,
+    from the closed loop's own rollout (``sim.rollout.rollout``, nominal dynamics)."""
+    from saytap_eval.sim.rollout import rollout
 
-    H, n = int(round(seconds * 50)), len(templates)
-    env = _make_env(policy_eval_config(policy, n, seed), templates, dyn.resolve(None))
-    z, tilt = np.full((n, H), np.nan), np.full((n, H), np.nan)
-    fell, alive = np.full(n, -1), np.ones(n, dtype=bool)
-    obs, _ = env.observe()
-    with _one_torch_thread():
-        for k in range(H):
-            q = env.state[alive, 1:8]  # FULLPHYSICS: time, then qpos (x, y, z, quaternion w, x, y, z, ...)
-            z[alive, k] = q[:, 2]
-            # the angle between the trunk's up axis and the world's: cos = 1 - 2 (qx^2 + qy^2)
-            tilt[alive, k] = np.degrees(np.arccos(np.clip(1 - 2 * (q[:, 4] ** 2 + q[:, 5] ** 2), -1.0, 1.0)))
-            act = policy.act(obs)
-            obs, _, _, _, info = env.step(np.where(np.isfinite(act), act, 0.0))
-            fell[info["fell"] & alive] = k
-            alive &= ~info["fell"]
-            if not alive.any():
-                break
-    return {"fell": fell, "z": z, "tilt": tilt}
+    raw = rollout(templates, policy, seconds, seed)
+    fell = np.where(raw["status"] != "ok", raw["steps"] - 1, -1)
+    return {"fell": fell, "z": raw["pos"][..., 2], "tilt": raw["tilt"]}
 
 
 def rows(label_templates, name: str, t: dict, before: int) -> list[str]:

@@ -52,10 +52,9 @@ class Step(NamedTuple):  # not a dataclass: the tests load this file without reg
     done_when: Path
 
     def done(self, weights: Path) -> bool:
-        """Whether the step's result is there and not older than the weights it measured."""
-        if not self.done_when.is_file():
-            return False
-        return self.name == "finetune" or (weights.is_file() and self.done_when.stat().st_mtime >= weights.stat().st_mtime)
+        """Whether the step's result is there and not older than the weights (the fine-tune's result is them)."""
+        return (self.done_when.is_file() and weights.is_file()
+                and self.done_when.stat().st_mtime >= weights.stat().st_mtime)
 
 
 def plan(a: argparse.Namespace) -> list[Step]:
@@ -97,7 +96,12 @@ def run_step(step: Step, weights: Path) -> None:
         raise SystemExit(f"{step.name} failed (exit {rc}); its output: {part}")
     part.replace(step.log)
     if step.name == "finetune":
-        shutil.move(str(weights.parent / "training" / "policy.pt"), weights)
+        adopt(weights)
+
+
+def adopt(weights: Path) -> None:
+    """Move the fine-tune's weights from its run folder (``training/``) to the student's ``policy.pt``."""
+    shutil.move(str(weights.parent / "training" / "policy.pt"), weights)
 
 
 def _rel(path: Path) -> str:
@@ -148,9 +152,8 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     a = parse(argv)
     weights = STUDENTS / a.name / "policy.pt"
-    trained = weights.parent / "training" / "policy.pt"
-    if trained.is_file() and not weights.is_file() and not a.dry_run:  # stopped between the fine-tune and the move
-        shutil.move(str(trained), weights)
+    if (weights.parent / "training" / "policy.pt").is_file() and not weights.is_file() and not a.dry_run:
+        adopt(weights)  # stopped between the fine-tune and the move
     for step in plan(a):
         done = step.done(weights)
         if a.dry_run:

@@ -114,6 +114,13 @@ def yaw_from_quat(q: np.ndarray) -> np.ndarray:
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
+def tilt_from_quat(q: np.ndarray) -> np.ndarray:
+    """Tilt (degrees) of unit quaternions (..., 4), w, x, y, z: the angle between the body's up axis
+    and the world's (cos = 1 - 2 (x^2 + y^2)); 0 upright, 90 on its side."""
+    _, x, y, _ = np.moveaxis(np.asarray(q, dtype=float), -1, 0)
+    return np.degrees(np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0)))
+
+
 def _last_valid(valid: np.ndarray) -> np.ndarray:
     return np.asarray(valid).sum(axis=1) - 1
 

@@ -6,7 +6,7 @@ Conventions (what ``sim.rollout.measure`` expects):
   handed to :meth:`RawRecorder.after_step` are in the simulator's (Menagerie) order and are
   reordered here. ``desired`` is each template's cyclic pattern over the horizon
   (``metrics.desired_series``); ``realized`` stays 0 where a robot was not measured.
-* The pose (``pos`` (N, H, 3), ``yaw`` (N, H)) is read at the START of a step (:meth:`pose`, before
+* The pose (``pos`` (N, H, 3), ``yaw`` (N, H), ``tilt`` (N, H) in degrees) is read at the START of a step (:meth:`pose`, before
   the step), so a robot's last pose is never the pose the environment resets a fallen robot to;
   ``vx`` (N, H) is the base-frame forward velocity after the step. Unmeasured cells are NaN.
 * ``steps`` (N,) counts the measured steps, up to and including a fall; ``status`` (N,) is "ok",
@@ -14,8 +14,8 @@ Conventions (what ``sim.rollout.measure`` expects):
 * A fallen robot is not recorded again: callers record only ``live()`` robots, and a robot leaves
   ``live()`` after the step it fell in.
 
-``as_dict()`` returns {"desired", "realized", "vx", "pos", "yaw", "steps", "status", "horizon"}, the
-raw dict both rollouts return.
+``as_dict()`` returns {"desired", "realized", "vx", "pos", "yaw", "tilt", "steps", "status",
+"horizon"}, the raw dict both rollouts return.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ class RawRecorder:
         self.vx = np.full((n, H), np.nan)
         self.pos = np.full((n, H, 3), np.nan)
         self.yaw = np.full((n, H), np.nan)
+        self.tilt = np.full((n, H), np.nan)
         self.desired = (np.stack([M.desired_series(t.pattern, H) for t in templates]).astype(np.uint8) if n
                         else np.zeros((0, 4, H), np.uint8))
         self.realized = np.zeros((n, 4, H), dtype=np.uint8)
@@ -61,6 +62,7 @@ class RawRecorder:
         qpos = np.asarray(qpos)
         self.pos[robots, k] = qpos[..., 0:3]
         self.yaw[robots, k] = M.yaw_from_quat(qpos[..., 3:7])
+        self.tilt[robots, k] = M.tilt_from_quat(qpos[..., 3:7])
 
     def after_step(self, k: int, robots, vx, contact, fell, unstable) -> None:
         """Record step ``k``'s outcome for ``robots`` (an index or index array; the values are theirs alone).
@@ -82,4 +84,4 @@ class RawRecorder:
 
     def as_dict(self) -> dict:
         return {"desired": self.desired, "realized": self.realized, "vx": self.vx, "pos": self.pos, "yaw": self.yaw,
-                "steps": self.steps, "status": self.status, "horizon": self.horizon}
+                "tilt": self.tilt, "steps": self.steps, "status": self.status, "horizon": self.horizon}

@@ -144,3 +144,12 @@ def test_mean_vx_after_settling_and_error():
     np.testing.assert_allclose(m, [0.5, 0.5])
     np.testing.assert_allclose(M.vx_error(m, np.array([1.0, -0.5])), [0.5, 1.0])
     assert np.isnan(M.mean_vx(vx, M.valid_mask(np.array([2, 1]), 5), 2)).all()
+
+
+def test_tilt_is_the_angle_of_the_up_axis_whatever_the_heading():
+    half = np.radians(15.0)
+    roll30 = [np.cos(half), np.sin(half), 0.0, 0.0]
+    pitch30_yawed = [np.cos(half) * np.cos(0.4), -np.sin(half) * np.sin(0.4), np.sin(half) * np.cos(0.4),
+                     np.cos(half) * np.sin(0.4)]  # yaw 0.8 rad, then pitch 30 deg about the body's y axis
+    np.testing.assert_allclose(M.tilt_from_quat(np.array([[1.0, 0, 0, 0], roll30, pitch30_yawed])), [0.0, 30.0, 30.0],
+                               atol=1e-9)

@@ -7,7 +7,7 @@ import numpy as np
 from saytap_eval.language.template import Template
 from saytap_eval.sim.record import RawRecorder
 
-KEYS = {"desired", "realized", "vx", "pos", "yaw", "steps", "status", "horizon"}
+KEYS = {"desired", "realized", "vx", "pos", "yaw", "tilt", "steps", "status", "horizon"}
 
 
 def quat_yaw(yaw: float) -> list[float]:
@@ -64,6 +64,7 @@ def test_batch_steps_foot_order_and_falls():
     np.testing.assert_allclose(raw["pos"][:, 0, 0], [0.0, 1.0, 2.0])
     np.testing.assert_allclose(raw["yaw"][:, 0], [0.0, 0.5, -0.5])
     np.testing.assert_allclose(raw["yaw"][0, 1], 0.25)
+    np.testing.assert_allclose(raw["tilt"][:, 0], 0.0, atol=1e-6)  # turned about the vertical only: upright
     assert raw["vx"][0, :2].tolist() == [0.1, 0.4] and raw["vx"][1:, 0].tolist() == [0.2, 0.3]
     # a fallen robot is not recorded again: everything after its last step stays unmeasured
     assert np.isnan(raw["vx"][1:, 1:]).all() and np.isnan(raw["pos"][1:, 1:]).all() and np.isnan(raw["yaw"][0, 2:]).all()

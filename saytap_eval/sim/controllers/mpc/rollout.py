@@ -78,7 +78,7 @@ def _worker(args):
 
 
 def _merge(parts: list[dict]) -> dict:
-    out = {k: np.concatenate([p[k] for p in parts]) for k in ("desired", "realized", "vx", "pos", "yaw", "steps", "status")}
+    out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "horizon"}  # RawRecorder's arrays
     out["horizon"] = parts[0]["horizon"]
     return out
 
@@ -98,7 +98,7 @@ def rollout(templates, seconds: float = 10.0, seed: int = 0, dynamics=None, para
         timing: if a dict is given (processes == 1), accumulated seconds of QP build/solve/leg control.
 
     Returns:
-        {"desired", "realized", "vx", "pos", "yaw", "steps", "status", "horizon"}.
+        ``RawRecorder.as_dict()``: {"desired", "realized", "vx", "pos", "yaw", "tilt", "steps", "status", "horizon"}.
     """
     templates = list(templates)
     if processes <= 1 or len(templates) < 2:
