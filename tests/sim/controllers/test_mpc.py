@@ -94,7 +94,8 @@ def test_condensed_cost_equals_the_cost_of_the_simulated_horizon():
 def test_rollout_format_matches_policy_rollout():
     t = build("TROT", 26, 0.5, 0.5)
     raw = rollout([t], seconds=0.4, seed=0)
-    assert set(raw) == {"desired", "realized", "vx", "pos", "yaw", "steps", "status", "horizon"}
+    assert set(raw) == {"desired", "realized", "vx", "pos", "yaw", "tilt", "steps", "status", "horizon"}
+    assert raw["tilt"].shape == (1, 20) and np.nanmax(raw["tilt"]) < 10  # a trot stays about upright
     assert raw["desired"].dtype == np.uint8 and raw["desired"].shape == (1, 4, 20)
     assert raw["realized"].dtype == np.uint8 and raw["realized"].shape == (1, 4, 20)
     assert raw["pos"].shape == (1, 20, 3) and raw["horizon"] == 20
