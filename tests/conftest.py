@@ -63,3 +63,24 @@ def bench_refuses(bench_script, monkeypatch, capsys):
         return capsys.readouterr().err
 
     return refuses
+
+
+@pytest.fixture
+def bench_frame():
+    """A factory of controller-benchmark rows (``benchmark.csv``'s columns): a 10 s wide-suite trot that
+    meets its goals, each dict of ``rows`` overriding fields of one row; ``goals_met`` computed."""
+    import numpy as np
+    import pandas as pd
+
+    from saytap_eval.sim.benchmark import run as bench
+
+    base = dict(suite="wide", dynamics="nominal", family="TROT", case="TROT T=10 duty=0.5", T=10, duty=0.5, velocity=0.5,
+                seed=0, seconds=10.0, contact_agreement=0.95, chance_agreement=0.5, contact_kappa=0.9, stance_recall=0.95,
+                swing_recall=0.95, mean_vx=0.5, vx_error=0.05, heading_drift_deg=-4.0, lateral_drift_m=0.2,
+                fall_time_s=np.nan, steps=500, fell=False, status="ok")
+
+    def make(rows):
+        df = pd.DataFrame([dict(base, **r) for r in rows])
+        df["goals_met"] = bench.goals_met(df)
+        return df
+    return make

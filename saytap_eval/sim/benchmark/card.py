@@ -23,6 +23,7 @@ from pathlib import Path
 import pandas as pd
 
 from saytap_eval.sim.benchmark import demands, distill_card
+from saytap_eval.sim.benchmark.compare import comparison as compare_cards
 from saytap_eval.sim.benchmark.goals import ISSUE9, ISSUE19, ISSUE20, all_goals, teacher_shares
 from saytap_eval.sim.benchmark.goals import markdown as goals_markdown
 from saytap_eval.sim.benchmark.run import (
@@ -86,8 +87,7 @@ def _training_section(folder: Path, meta: dict) -> str:
         lines.append(f"- PPO (rsl-rl-lib, legged_gym settings): `{json.dumps(meta['ppo'])}`")
     if meta.get("config"):
         lines.append(f"- environment: `{json.dumps(meta['config'])}`")
-    # a fine-tune's run folder sits in the controller's as training/ (bench/student_pipeline.py)
-    progress = next((f for f in (folder / "progress.csv", folder / "training" / "progress.csv") if f.is_file()), None)
+    progress = distill_card.progress_file(folder)
     if progress is not None:
         p = pd.read_csv(progress)
         learning_curve(p, folder / "learning_curve.png")
@@ -152,26 +152,6 @@ def _ablation_section(folder: Path) -> str:
                       path.read_text().strip()])
 
 
-def _comparison(frames: dict[tuple[str, str], pd.DataFrame], other: Path) -> str:
-    """This controller beside another one's ``benchmark_summary.csv`` (the measured effect of the changes)."""
-
-    path = Path(other) / "benchmark_summary.csv"
-    if not path.exists():
-        return ""
-    theirs = {(r["suite"], r["dynamics"]): r for r in pd.read_csv(path).to_dict("records")}
-    lines = [f"## Compared with `{other}`", "",
-             "| suite | dynamics | goals met (this / that) | agreement | kappa | swing recall | falls |",
-             "|---|---|---|---|---|---|---|"]
-    for key, df in frames.items():
-        if not len(df) or key not in theirs:
-            continue
-        a, b = summary_row(df), theirs[key]
-        lines.append(f"| {key[0]} | {key[1]} | {a['goals_met']:.0%} / {b['goals_met']:.0%} | {a['agreement']:.3f} / "
-                     f"{b['agreement']:.3f} | {a['kappa']:.3f} / {b['kappa']:.3f} | {a['swing_recall']:.3f} / "
-                     f"{b['swing_recall']:.3f} | {a['falls']}/{a['runs']} / {b['falls']}/{b['runs']} |")
-    return "\n".join(lines)
-
-
 def _overview(frames: dict[tuple[str, str], pd.DataFrame]) -> str:
     rows = [summary_row(df) for df in frames.values() if len(df)]
     lines = ["| suite | dynamics | runs | goals met | agreement | all-feet-down | kappa | stance recall | swing recall | "
@@ -215,7 +195,8 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         seconds: the rollout length the frames were run with.
         skipped: presets not run, with the reason (e.g. menagerie without ``MENAGERIE_ROOT``).
         command: the command line that produced the frames, quoted in the card.
-        compare: another controller's folder whose ``benchmark_summary.csv`` is shown beside this one.
+        compare: another controller's card folder shown beside this one (paired by run where its
+            ``benchmark.csv`` holds the same runs: ``compare.py``).
         reference: the card of the reference controller (no weights or training; issue 19's goals).
     """
 
@@ -270,7 +251,7 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
     if reference:
         parts += [demands.shortfalls(frames), ""]
     if compare is not None:
-        parts += [_comparison(frames, compare), ""]
+        parts += [compare_cards(frames, compare), ""]
     for suite in SUITE_ORDER:
         df = frames.get((suite, "nominal"))
         if df is not None and len(df):
@@ -367,7 +348,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--add-seeds", action="store_true",
                     help="keep the folder's benchmark.csv rows and run only the seeds they lack (up to --seeds)")
     ap.add_argument("--compare", default=None, metavar="FOLDER",
-                    help="show another controller's benchmark_summary.csv beside this one (e.g. policy/paper)")
+                    help="show another controller's card beside this one, paired by run with McNemar's p (e.g. policy/paper)")
     args = ap.parse_args(argv)
     folder = Path(args.folder)
     reference = args.controller is not None

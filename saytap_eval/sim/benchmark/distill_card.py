@@ -57,6 +57,12 @@ def teacher_changes(stored) -> list[list]:
     return changes(as_stored(stored))
 
 
+def progress_file(folder: Path) -> Path | None:
+    """The controller's training curve: ``progress.csv`` in its folder, or in the run folder beside its
+    weights (``training/``, where ``distill`` and ``finetune`` write it: bench/student_pipeline.py)."""
+    return next((f for f in (folder / "progress.csv", folder / "training" / "progress.csv") if f.is_file()), None)
+
+
 def training_section(folder: Path, meta: dict) -> str:
     d = meta.get("distill", {})
     lines = ["## Training",
@@ -80,8 +86,8 @@ def training_section(folder: Path, meta: dict) -> str:
                      f"torch threads {meta.get('torch_threads', '?')}")
     if meta.get("config"):
         lines.append(f"- environment: `{json.dumps(meta['config'])}`")
-    progress = folder / "progress.csv"
-    if not progress.exists():
+    progress = progress_file(folder)
+    if progress is None:
         return "\n".join(lines + ["- no `progress.csv` in this folder: no learning curve"])
     p = pd.read_csv(progress)
     learning_curve(p, folder / "learning_curve.png")

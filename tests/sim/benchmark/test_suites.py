@@ -37,24 +37,14 @@ def test_suites_are_deterministic_and_seeded_as_documented():
         suites.cases("huge", 1)
 
 
-def _frame(rows):
-    base = dict(suite="wide", dynamics="nominal", family="TROT", case="TROT T=10 duty=0.5", T=10, duty=0.5, velocity=0.5,
-                seed=0, seconds=10.0, contact_agreement=0.95, chance_agreement=0.5, contact_kappa=0.9, stance_recall=0.95,
-                swing_recall=0.95, mean_vx=0.5, vx_error=0.05, heading_drift_deg=-4.0, lateral_drift_m=0.2,
-                fall_time_s=np.nan, steps=500, fell=False, status="ok")
-    df = pd.DataFrame([dict(base, **r) for r in rows])
-    df["goals_met"] = bench.goals_met(df)
-    return df
-
-
-def test_goals_need_agreement_velocity_and_no_fall():
-    df = _frame([{}, {"contact_agreement": 0.89}, {"vx_error": 0.11}, {"vx_error": np.nan},
+def test_goals_need_agreement_velocity_and_no_fall(bench_frame):
+    df = bench_frame([{}, {"contact_agreement": 0.89}, {"vx_error": 0.11}, {"vx_error": np.nan},
                  {"fell": True, "status": "fell", "fall_time_s": 3.0}])
     assert df["goals_met"].tolist() == [True, False, False, False, False]
 
 
-def test_tables_by_family_and_T_show_chance_kappa_recalls_and_drift():
-    df = _frame([{}, {"T": 30, "case": "TROT T=30 duty=0.5", "contact_agreement": 0.8, "contact_kappa": 0.6,
+def test_tables_by_family_and_T_show_chance_kappa_recalls_and_drift(bench_frame):
+    df = bench_frame([{}, {"T": 30, "case": "TROT T=30 duty=0.5", "contact_agreement": 0.8, "contact_kappa": 0.6,
                       "heading_drift_deg": 10.0},
                  {"family": "STAND_STILL", "case": "STAND_STILL", "T": 26, "duty": np.nan, "chance_agreement": 1.0,
                   "contact_kappa": np.nan, "swing_recall": np.nan, "velocity": 0.0}])
@@ -68,11 +58,11 @@ def test_tables_by_family_and_T_show_chance_kappa_recalls_and_drift():
     assert row["goals_met"] == pytest.approx(2 / 3) and row["falls"] == 0
 
 
-def test_card_is_generated_from_frames_and_keeps_the_learning_curve(tmp_path):
+def test_card_is_generated_from_frames_and_keeps_the_learning_curve(tmp_path, bench_frame):
     pd.DataFrame({"env_steps": [1e5, 2e5], "step_reward": [0.01, 0.02], "contact_agreement": [0.6, 0.7],
                   "mean_episode_len": [300, 600]}).to_csv(tmp_path / "progress.csv", index=False)
-    frames = {("paper", "nominal"): _frame([{"suite": "paper"}]), ("wide", "nominal"): _frame([{}, {"fell": True}]),
-              ("wide", "damped"): _frame([{"dynamics": "damped", "contact_agreement": 0.7}])}
+    frames = {("paper", "nominal"): bench_frame([{"suite": "paper"}]), ("wide", "nominal"): bench_frame([{}, {"fell": True}]),
+              ("wide", "damped"): bench_frame([{"dynamics": "damped", "contact_agreement": 0.7}])}
     card = write_card(tmp_path, frames, meta={"iterations": 3, "env_steps": 1000}, skipped={"menagerie": "no root"},
                       command="python -m saytap_eval.sim.benchmark.card X")
     text = card.read_text()
@@ -86,17 +76,17 @@ def test_card_is_generated_from_frames_and_keeps_the_learning_curve(tmp_path):
     assert len(pd.read_csv(tmp_path / "benchmark_summary.csv")) == 3
 
 
-def test_card_reads_the_learning_curve_of_a_finetune_run_folder_inside_the_controllers(tmp_path):
+def test_card_reads_the_learning_curve_of_a_finetune_run_folder_inside_the_controllers(tmp_path, bench_frame):
     """A student's folder keeps its fine-tune's run folder as training/ (bench/student_pipeline.py)."""
     (tmp_path / "training").mkdir()
     pd.DataFrame({"env_steps": [1e5, 2e5], "step_reward": [0.01, 0.03], "contact_agreement": [0.6, 0.8],
                   "mean_episode_len": [300, 500]}).to_csv(tmp_path / "training" / "progress.csv", index=False)
-    text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta={"iterations": 2}).read_text()
+    text = write_card(tmp_path, {("wide", "nominal"): bench_frame([{}])}, meta={"iterations": 2}).read_text()
     assert "no `progress.csv`" not in text and "contact agreement (stochastic policy) 0.700" in text
     assert (tmp_path / "learning_curve.png").stat().st_size > 1000 and not (tmp_path / "progress.csv").exists()
 
 
-def test_card_rebuilds_from_its_csv(tmp_path, monkeypatch):
+def test_card_rebuilds_from_its_csv(tmp_path, monkeypatch, bench_frame):
     pytest.importorskip("torch")
     import torch
 
@@ -104,7 +94,7 @@ def test_card_rebuilds_from_its_csv(tmp_path, monkeypatch):
     from saytap_eval.sim.controllers.policy import HIDDEN, build_mlp
 
     torch.save({"mlp": build_mlp().state_dict(), "hidden": list(HIDDEN), "meta": {"iterations": 7}}, tmp_path / "policy.pt")
-    write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta={})
+    write_card(tmp_path, {("wide", "nominal"): bench_frame([{}])}, meta={})
     (tmp_path / "CARD.md").unlink()
     assert main([str(tmp_path), "--from-csv"]) == 0
     text = (tmp_path / "CARD.md").read_text()
@@ -115,10 +105,10 @@ def test_card_rebuilds_from_its_csv(tmp_path, monkeypatch):
     assert "Not run: `menagerie` (MENAGERIE_ROOT is not set)" in (tmp_path / "CARD.md").read_text()
 
 
-def test_card_shows_the_ablation_kept_beside_the_weights(tmp_path):
+def test_card_shows_the_ablation_kept_beside_the_weights(tmp_path, bench_frame):
     table = "| variant | wide agreement |\n|---|---|\n| baseline (ref) | 0.8 |\n"
     (tmp_path / "ablation.md").write_text("Ablation: 2 iterations\n\n" + table)
-    text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta={}).read_text()
+    text = write_card(tmp_path, {("wide", "nominal"): bench_frame([{}])}, meta={}).read_text()
     assert "### Measured effect of the changes" in text and "| baseline (ref) | 0.8 |" in text
 
 
@@ -143,7 +133,7 @@ def test_bench_controller_cli_runs_a_suite(tmp_path, capsys):
     assert main(["bench-controller", "--seeds", "0", "--policy", str(path)]) == 2
 
 
-def test_card_lists_config_changes_per_family_curve_and_comparison(tmp_path):
+def test_card_lists_config_changes_per_family_curve_and_comparison(tmp_path, bench_frame):
     from dataclasses import asdict
 
     from saytap_eval.sim.config import PPOConfig, wide_config
@@ -153,8 +143,8 @@ def test_card_lists_config_changes_per_family_curve_and_comparison(tmp_path):
                  ).to_csv(tmp_path / "progress.csv", index=False)
     other = tmp_path / "paper"
     other.mkdir()
-    frames = {("wide", "nominal"): _frame([{}, {"fell": True}])}
-    write_card(other, {("wide", "nominal"): _frame([{"fell": True}, {"fell": True}])}, meta={})
+    frames = {("wide", "nominal"): bench_frame([{}, {"fell": True}])}
+    write_card(other, {("wide", "nominal"): bench_frame([{"fell": True}, {"fell": True}])}, meta={})
     meta = {"config": asdict(wide_config()), "ppo": asdict(PPOConfig(entropy_coef=0.003)),
             "init_from": {"checkpoint": "policy/paper/training/checkpoint.pt", "iterations": 1400, "env_steps": 17203200}}
     text = write_card(tmp_path, frames, meta=meta, compare=other).read_text()
@@ -163,14 +153,14 @@ def test_card_lists_config_changes_per_family_curve_and_comparison(tmp_path):
     assert "| wide | nominal | 50% / 0% |" in text and "1/2 / 2/2" in text
 
 
-def test_add_seeds_keeps_the_rows_it_has_and_refuses_holes_or_other_horizons(tmp_path):
+def test_add_seeds_keeps_the_rows_it_has_and_refuses_holes_or_other_horizons(tmp_path, bench_frame):
     from saytap_eval.sim.benchmark.card import kept_rows
 
     def fail(msg):
         raise SystemExit(msg)
 
     rows = [{"seed": 0}, {"seed": 1}, {"seed": 0, "suite": "paper"}, {"seed": 1, "suite": "paper"}]
-    _frame(rows).to_csv(tmp_path / "benchmark.csv", index=False)
+    bench_frame(rows).to_csv(tmp_path / "benchmark.csv", index=False)
     kept, first = kept_rows(tmp_path, 3, 10.0, ("paper", "wide"), ["nominal"], fail)
     assert first == 2 and {k: len(v) for k, v in kept.items()} == {("wide", "nominal"): 2, ("paper", "nominal"): 2}
     with pytest.raises(SystemExit, match="already has 2 seed"):
@@ -179,7 +169,7 @@ def test_add_seeds_keeps_the_rows_it_has_and_refuses_holes_or_other_horizons(tmp
         kept_rows(tmp_path, 3, 5.0, ("paper", "wide"), ["nominal"], fail)
     with pytest.raises(SystemExit, match=r"different seed counts per suite and preset \(\[0, 2\]\)"):
         kept_rows(tmp_path, 3, 10.0, ("wide",), ["nominal", "damped"], fail)
-    _frame([{"seed": 0}, {"seed": 2}]).to_csv(tmp_path / "benchmark.csv", index=False)
+    bench_frame([{"seed": 0}, {"seed": 2}]).to_csv(tmp_path / "benchmark.csv", index=False)
     with pytest.raises(SystemExit, match=r"seeds \[0, 2\]"):
         kept_rows(tmp_path, 3, 10.0, ("wide",), ["nominal"], fail)
     with pytest.raises(SystemExit, match="does not exist"):
@@ -204,14 +194,14 @@ def test_card_add_seeds_runs_only_the_missing_seed(tmp_path, monkeypatch):
     assert "Suite `paper`, dynamics `nominal`, 2 seed(s), 40 runs" in (tmp_path / "CARD.md").read_text()
 
 
-def test_card_names_the_student_a_fine_tune_started_from(tmp_path):
+def test_card_names_the_student_a_fine_tune_started_from(tmp_path, bench_frame):
     meta = {"iterations": 5, "init_from": {"student": "bench/students/dagger/training", "labels": 1234,
                                            "finetune": {"cloning_coef": 1.0}}}
-    text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta=meta).read_text()
+    text = write_card(tmp_path, {("wide", "nominal"): bench_frame([{}])}, meta=meta).read_text()
     assert ("started from the student `bench/students/dagger/training` and fine-tuned by PPO with a cloning term on "
             "its 1,234 teacher labels") in text
     assert '"cloning_coef": 1.0' in text and "### Goals of issue 20" in text
     assert "fine-tuned by PPO with a cloning term (issue 20" in text and "PPO-trained" not in text
     meta["init_from"]["labels_from"] = "bench/students/redo/training"
-    text = write_card(tmp_path, {("wide", "nominal"): _frame([{}])}, meta=meta).read_text()
+    text = write_card(tmp_path, {("wide", "nominal"): bench_frame([{}])}, meta=meta).read_text()
     assert "cloning term on the 1,234 teacher labels of `bench/students/redo/training`" in text
