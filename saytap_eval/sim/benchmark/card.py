@@ -335,6 +335,23 @@ def kept_rows(folder: Path, seeds: int, seconds: float, suites, presets, error) 
     return kept, first
 
 
+def rerun_command(folder, frames: dict[tuple[str, str], pd.DataFrame], seconds: float,
+                  controller: str | None = None, compare=None) -> str:
+    """The command that runs these rows again and writes this card: its seeds, suites and presets read
+    from the rows, so a card grown by ``--add-seeds`` (a seed's cases do not depend on the others) or
+    rebuilt by ``--from-csv`` names the whole run, not the call that wrote the text."""
+    seeds = {int(s) for df in frames.values() for s in df["seed"].unique()}
+    suites = [s for s in SUITE_ORDER if any(k[0] == s for k in frames)]
+    presets = list(dict.fromkeys(d for _, d in frames))
+    parts = ["python -m saytap_eval.sim.benchmark.card", str(folder)]
+    parts += ["--controller", controller] if controller else []
+    parts += ["--seeds", str(len(seeds))] + (["--seconds", f"{seconds:g}"] if seconds != 10.0 else [])
+    parts += ["--suites", *suites] if suites != list(SUITE_ORDER) else []
+    parts += ["--dynamics", *presets] if set(presets) != set(available_presets()[0]) else []
+    parts += ["--compare", str(compare)] if compare else []
+    return " ".join(parts)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m saytap_eval.sim.benchmark.card", description=__doc__.split("\n\n")[0])
     ap.add_argument("folder", help="the controller's folder (policy.pt, progress.csv; or the card's folder of --controller)")
@@ -358,10 +375,6 @@ def main(argv: list[str] | None = None) -> int:
         controller = resolve_controller(args.controller)
     elif not (folder / "policy.pt").exists():
         ap.error(f"{folder}: no policy.pt (give --controller NAME for a reference controller)")
-    # the command that makes these rows: --add-seeds gives the same rows as running every seed (a
-    # seed's cases do not depend on the others), --from-csv rebuilds the text from them
-    cmd = "python -m saytap_eval.sim.benchmark.card " + " ".join(
-        a for a in (argv if argv is not None else __import__("sys").argv[1:]) if a not in ("--add-seeds", "--from-csv"))
     if args.from_csv:
         csv = folder / "benchmark.csv"
         df = pd.read_csv(csv) if csv.exists() else pd.DataFrame()
@@ -380,6 +393,7 @@ def main(argv: list[str] | None = None) -> int:
         frames, skipped = run_all(folder, args.seeds, args.seconds, args.suites, args.dynamics,
                                   controller=controller if reference else None, first_seed=first)
         frames = {k: pd.concat([kept[k], df], ignore_index=True) if k in kept else df for k, df in frames.items()}
+    cmd = rerun_command(folder, frames, args.seconds, args.controller, args.compare)
     print(write_card(folder, frames, seconds=args.seconds, skipped=skipped, command=cmd,
                      compare=Path(args.compare) if args.compare else None, reference=reference))
     return 0

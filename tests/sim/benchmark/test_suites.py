@@ -102,7 +102,23 @@ def test_card_rebuilds_from_its_csv(tmp_path, monkeypatch, bench_frame):
     assert "Measured effect" not in text  # no ablation.md in the folder: no section
     monkeypatch.delenv("MENAGERIE_ROOT", raising=False)
     assert main([str(tmp_path), "--from-csv"]) == 0
-    assert "Not run: `menagerie` (MENAGERIE_ROOT is not set)" in (tmp_path / "CARD.md").read_text()
+    text = (tmp_path / "CARD.md").read_text()
+    assert "Not run: `menagerie` (MENAGERIE_ROOT is not set)" in text
+    # the command the card names is the rows' run (one seed, one suite, one preset), not the rebuild
+    cmd = f"python -m saytap_eval.sim.benchmark.card {tmp_path} --seeds 1 --suites wide --dynamics nominal"
+    assert f"regenerate with `{cmd}`" in text
+
+
+def test_rerun_command_reads_seeds_suites_presets_and_horizon_from_the_rows(bench_frame, monkeypatch):
+    from saytap_eval.sim.benchmark.card import available_presets, rerun_command
+
+    monkeypatch.delenv("MENAGERIE_ROOT", raising=False)
+    frames = {(suite, d): bench_frame([{"seed": 0}, {"seed": 1}]) for suite in ("paper", "wide") for d in available_presets()[0]}
+    assert rerun_command("F", frames, 10.0, compare="policy/v4") == (
+        "python -m saytap_eval.sim.benchmark.card F --seeds 2 --compare policy/v4")
+    one = {("wide", "damped"): bench_frame([{"seed": 0}])}
+    assert rerun_command("F", one, 5.0, controller="mpc") == (
+        "python -m saytap_eval.sim.benchmark.card F --controller mpc --seeds 1 --seconds 5 --suites wide --dynamics damped")
 
 
 def test_card_shows_the_ablation_kept_beside_the_weights(tmp_path, bench_frame):
