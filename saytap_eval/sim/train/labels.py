@@ -113,7 +113,15 @@ def read_labels(out: Path, rounds: int | None = None) -> tuple[list[np.ndarray],
     one array per round."""
     if rounds is None:
         rounds = len(list(Path(out).glob("data/round_*.npz")))
-    parts = [np.load(Path(out) / "data" / f"round_{j}.npz", allow_pickle=False) for j in range(rounds)]
+    paths = [Path(out) / "data" / f"round_{j}.npz" for j in range(rounds)]
+    missing = [p.name for p in paths if not p.is_file()]
+    if missing:
+        # the labels are not committed (they stay on the machine that made them), so a checkout or a
+        # new machine holds the checkpoint without them: say so instead of a bare FileNotFoundError
+        raise UsageError(f"{out}: its labels {', '.join(missing)} are missing under data/ (labels stay on the "
+                         f"machine that made them); rounds 0..{rounds - 1} are needed: rerun the distillation "
+                         "into a new --out, or restore its data/ folder")
+    parts = [np.load(p, allow_pickle=False) for p in paths]
     return [d["obs"] for d in parts], [d["act"] for d in parts]
 
 

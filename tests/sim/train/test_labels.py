@@ -94,3 +94,30 @@ def test_teacher_set_changes_the_teachers_params(monkeypatch, tiny_distill):
     for bad, says in (((("narow_long", 0.9),), "no field 'narow_long'"), ((("narrow_long", "x"),), "takes a float")):
         with pytest.raises(ValueError, match=says):
             tiny_distill(teacher_set=bad)
+
+
+def _write_round(out, r, n):
+    (out / "data").mkdir(parents=True, exist_ok=True)
+    np.savez(out / "data" / f"round_{r}.npz", obs=np.full((n, 3), r, np.float32), act=np.full((n, 2), r, np.float32),
+             beta=0.0)
+
+
+def test_read_labels_returns_one_array_per_round_in_order(tmp_path):
+    for r, n in enumerate((2, 3)):
+        _write_round(tmp_path, r, n)
+    obs, act = L.read_labels(tmp_path)
+    assert [len(o) for o in obs] == [2, 3]
+    assert [float(a[0, 0]) for a in act] == [0.0, 1.0]
+    obs, _ = L.read_labels(tmp_path, 1)  # what a resume after round 0 reads
+    assert len(obs) == 1
+
+
+def test_read_labels_names_the_missing_rounds(tmp_path):
+    """A checkpoint without its labels (a new machine: data/ is not committed) is a usage error."""
+    from saytap_eval.errors import UsageError
+
+    _write_round(tmp_path, 1, 2)
+    with pytest.raises(UsageError, match=r"round_0\.npz are missing.*new --out"):
+        L.read_labels(tmp_path, 2)
+    with pytest.raises(UsageError, match=r"round_0\.npz"):
+        L.read_labels(tmp_path)  # one file found, but it is round 1's
