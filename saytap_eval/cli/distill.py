@@ -9,7 +9,7 @@ from pathlib import Path
 
 from saytap_eval.errors import EXIT_OK, UsageError, number, require
 from saytap_eval.sim.a1 import SUBSTEPS
-from saytap_eval.sim.config import MAX_TERMINATION
+from saytap_eval.sim.config import MAX_LOW_HEIGHT, MAX_TERMINATION
 from saytap_eval.sim.controllers.mpc.params import HOLD_POSITIONS
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
@@ -93,6 +93,11 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--min-height", type=float, default=f.min_height, metavar="M",
                    help="the trunk height (m) below which a robot has fallen in the fine-tune (default: the "
                         "student's, the paper's 0.25, which every evaluation keeps; higher trains a margin)")
+    q.add_argument("--low-height", type=float, default=f.low_height, metavar="W",
+                   help="low-trunk penalty: W x dt x the trunk's shortfall below --height-floor, 1 at the fall "
+                        "height (not the paper's; default 0: none)")
+    q.add_argument("--height-floor", type=float, default=f.height_floor, metavar="M",
+                   help="the trunk height (m) the low-trunk penalty starts at (default 0.28, the reference's)")
     q.add_argument("--learning-rate", type=float, default=f.learning_rate)
     q.add_argument("--seed", type=int, default=f.seed)
     q.add_argument("--torch-threads", type=int, default=2)
@@ -202,6 +207,9 @@ def cmd_finetune(args: argparse.Namespace) -> int:
     number(args.termination, "--termination", -MAX_TERMINATION, 0)
     if args.min_height is not None:
         number(args.min_height, "--min-height", *MIN_HEIGHTS)
+    number(args.low_height, "--low-height", -MAX_LOW_HEIGHT, 0)
+    if args.height_floor is not None:
+        number(args.height_floor, "--height-floor", MIN_HEIGHTS[0], 0.35, lo_open=True)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
@@ -211,7 +219,8 @@ def cmd_finetune(args: argparse.Namespace) -> int:
         raise UsageError(f"--student: no policy.pt in {args.student}")
     cfg = replace(ft_default(), iterations=args.iterations, num_envs=args.envs, cloning_coef=args.cloning_coef,
                   critic_warmup=args.critic_warmup, init_std=args.init_std, learning_rate=args.learning_rate,
-                  termination=args.termination, min_height=args.min_height, seed=args.seed)
+                  termination=args.termination, min_height=args.min_height, low_height=args.low_height,
+                  height_floor=args.height_floor, seed=args.seed)
     finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
              say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes,
              labels_from=Path(args.labels_from) if args.labels_from else None)

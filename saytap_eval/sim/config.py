@@ -44,6 +44,9 @@ class SimConfig:
             actor, and so the exported policy, is unchanged. Off by default.
         clearance_height: the swing-foot height (m, sole above the floor) that the optional
             ``rewards.foot_clearance`` term pays for in full; unused while its scale is 0.
+        height_floor: the trunk height (m) below which the optional ``rewards.low_height`` term
+            penalises (the reference plans its trunk at 0.28 m); above ``min_height``; unused while
+            its scale is 0.
         paper_share: with the ``wide`` distribution, the share of draws taken by its ``PAPER`` family
             (the paper's own generator, App. A); None gives every family an equal share (1/10). Not the
             paper's (issue 9): the prompts' examples and the templates models write follow App. A's
@@ -84,6 +87,7 @@ class SimConfig:
     privileged_critic: bool = False
     obs_history: int = 0
     clearance_height: float = 0.08
+    height_floor: float = 0.28
     paper_share: float | None = None
     family_boost: tuple[tuple[str, float], ...] = ()
     randomization: Randomization = field(default_factory=Randomization)
@@ -93,6 +97,9 @@ class SimConfig:
         self.obs  # noqa: B018  (validates the observation options: ValueError on a bad value)
         if not 0.0 < self.clearance_height <= 0.3:
             raise ValueError(f"clearance_height must be in (0, 0.3] m, got {self.clearance_height!r}")
+        if self.rewards.low_height and not self.min_height < self.height_floor <= 0.35:
+            raise ValueError(f"height_floor must be in (min_height {self.min_height:g}, 0.35] m while the "
+                             f"low_height term is on, got {self.height_floor!r}")
         if self.paper_share is not None:
             if self.distribution != "wide":
                 raise ValueError("paper_share applies to the wide distribution only")
@@ -119,6 +126,13 @@ class RewardScales:
     the step a robot falls, added after the only-positive clip so that the clip cannot cancel it
     (legged_gym's ``compute_reward``); off (0) by default. The paper's clipped rewards make a fall
     cost only the rest of the episode's reward (about 2 at 0.02 a step and gamma 0.99); -100 doubles that.
+
+    ``low_height`` is not the paper's either (issue 20's fine-tunes): ``low_height`` x dt x the trunk's
+    shortfall below ``SimConfig.height_floor``, as a share of the margin down to the fall height
+    (``rewards.low_height``: 0 at the floor, 1 at ``min_height``), added after the clip like
+    ``termination``. The students' replay falls are landings that sink below 0.25 m with no tilt
+    before them; the termination penalty arrives on the fall step only, this one on every step of a
+    landing that sinks toward it, near-misses included. Off (0) by default.
     """
 
     lin_vel: float = 1.0
@@ -131,10 +145,14 @@ class RewardScales:
     hip: float = -0.03
     foot_clearance: float = 0.0
     termination: float = 0.0
+    low_height: float = 0.0
 
 
 MAX_TERMINATION = 1000.0
 """The largest fall penalty (``RewardScales.termination`` >= -this): 20 a fall at dt 0.02."""
+
+MAX_LOW_HEIGHT = 1000.0
+"""The largest low-trunk penalty (``RewardScales.low_height`` >= -this): 20 a step at the fall height."""
 
 
 @dataclass(frozen=True)

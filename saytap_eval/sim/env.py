@@ -88,6 +88,7 @@ class A1Env:
         self._noise = noise_vector(self.obs_opts)
         self._weights = asdict(cfg.rewards)
         self._termination = self._weights.pop("termination")  # added after the clip (rewards.with_termination)
+        self._low_height = self._weights.pop("low_height")  # after the clip too (rewards.with_penalty)
         # the optional clearance term needs foot heights, computed only while its weight is not 0
         self._feet = FootKinematics(self.model) if self._weights.get("foot_clearance") else None
         self._unstable = np.array([f in wide.UNSTABLE_FAMILIES for f in self.families])
@@ -302,6 +303,9 @@ class A1Env:
         unstable = ~np.isfinite(self.state).all(axis=1) | (np.abs(qvel) > 1e3).any(axis=1)
         fell = (qpos[:, 2] < cfg.min_height) | unstable
         reward = rewards.with_termination(reward, fell, DT, self._termination)
+        if self._low_height:
+            t["low_height"] = rewards.low_height(qpos[:, 2], cfg.height_floor, cfg.min_height)
+            reward = rewards.with_penalty(reward, t["low_height"], DT, self._low_height)
         timeout = self.episode_len >= cfg.episode_steps
         done = fell | timeout
         info = {"terms": t, "contact": self.contact.copy(), "desired": desired.copy(), "v_base": v_base,

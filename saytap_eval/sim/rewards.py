@@ -3,7 +3,8 @@
 Weights live in ``config.RewardScales`` (as printed, except w2: see there). As in legged_gym, each
 weighted term is multiplied by the control period dt = 0.02 s. ``foot_clearance`` is an optional
 ninth term (not the paper's; issue 9 ablations), computed only when its weight is not 0;
-``termination`` (legged_gym's, not the paper's either) is added after the clip.
+``termination`` (legged_gym's, not the paper's either) and ``low_height`` (issue 20's fine-tunes) are
+added after the clip.
 """
 
 from __future__ import annotations
@@ -75,3 +76,23 @@ def with_termination(r: np.ndarray, fell: np.ndarray, dt: float, weight: float) 
     negative weight is a penalty the clip cannot cancel; timeouts are not falls and cost nothing.
     """
     return r + weight * dt * fell.astype(float) if weight else r
+
+
+def low_height(height: np.ndarray, floor: float, fall: float) -> np.ndarray:
+    """The trunk's shortfall below ``floor`` as a share of the margin down to ``fall``, in [0, 1].
+
+    0 at or above ``floor``, 1 at or below the fall height; linear between, so that a landing that
+    sinks toward the fall is penalised in proportion before it becomes one. Weighted by
+    ``RewardScales.low_height`` and added after the only-positive clip (``with_penalty``).
+
+    Args:
+        height: (N,) trunk heights (m).
+        floor: the height the penalty starts at (``SimConfig.height_floor``).
+        fall: the fall height (``SimConfig.min_height``), below ``floor``.
+    """
+    return np.clip((floor - np.asarray(height, dtype=float)) / (floor - fall), 0.0, 1.0)
+
+
+def with_penalty(r: np.ndarray, term: np.ndarray, dt: float, weight: float) -> np.ndarray:
+    """``r`` plus ``weight`` x dt x ``term``, after the clip (as ``with_termination``); ``r`` itself at weight 0."""
+    return r + weight * dt * term if weight else r

@@ -49,6 +49,8 @@ def test_an_unknown_teacher_position_is_an_argparse_error(tmp_path, capsys):
     (["--cloning-coef", "-1"], "--cloning-coef"),
     (["--termination", "5"], "--termination"),  # a penalty: a reward for falling is refused
     (["--min-height", "0.5"], "--min-height"),  # above the standing trunk: every robot would have fallen
+    (["--low-height", "5"], "--low-height"),  # a penalty: a reward for a low trunk is refused
+    (["--height-floor", "0.5"], "--height-floor"),
     ([], "--student: no policy.pt"),
     (["--labels-from", "no/such/run"], "--labels-from: no such folder"),
 ])

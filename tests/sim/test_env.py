@@ -85,3 +85,21 @@ def test_fall_penalty_lands_on_the_robot_that_falls():
     _, _, r_pen, _, info = penalised.step(np.zeros((2, 12)))
     assert info["fell"].tolist() == [True, False]
     np.testing.assert_allclose(r_pen - r_plain, [-100.0 * 0.02, 0.0], atol=1e-6)
+
+
+def test_low_trunk_penalty_lands_on_the_low_robot_only():
+    cfg = eval_config(num_envs=2)
+    plain = A1Env(cfg)
+    penalised = A1Env(replace(cfg, height_floor=0.29, rewards=replace(cfg.rewards, low_height=-100.0)))
+    for env in (plain, penalised):
+        for _ in range(5):
+            env.step(np.zeros((2, 12)))
+        env.state[0, 3] = 0.26  # robot 0's trunk sunk toward the fall height, not below it
+        env.state[1, 3] = 0.33  # robot 1's well above the floor (the zero-action pose sags to 0.26 m)
+    _, _, r_plain, _, _ = plain.step(np.zeros((2, 12)))
+    _, _, r_pen, _, info = penalised.step(np.zeros((2, 12)))
+    assert not info["fell"].any() and 0 < info["terms"]["low_height"][0] < 1
+    assert info["terms"]["low_height"][1] == 0.0
+    np.testing.assert_allclose(r_pen - r_plain, -100.0 * 0.02 * info["terms"]["low_height"], atol=1e-6)
+    with pytest.raises(ValueError, match="height_floor"):
+        replace(penalised.cfg, height_floor=0.25)  # at the fall height the penalty would have no margin

@@ -85,3 +85,16 @@ def test_termination_is_added_after_the_clip_and_only_on_falls():
     assert RewardScales().termination == 0.0
     same = rewards.with_termination(clipped, np.array([True, True]), 0.02, 0.0)
     assert same is clipped  # off: nothing changes
+
+
+def test_low_height_is_the_shortfall_below_the_floor_as_a_share_of_the_margin():
+    h = np.array([0.30, 0.28, 0.265, 0.25, 0.20])
+    np.testing.assert_allclose(rewards.low_height(h, 0.28, 0.25), [0.0, 0.0, 0.5, 1.0, 1.0])
+    assert RewardScales().low_height == 0.0  # off by default
+
+
+def test_low_height_penalty_is_added_after_the_clip():
+    clipped = np.zeros(2)  # a step whose clipped reward is 0 still pays the penalty
+    term = rewards.low_height(np.array([0.265, 0.30]), 0.28, 0.25)
+    np.testing.assert_allclose(rewards.with_penalty(clipped, term, 0.02, -100.0), [-1.0, 0.0])
+    assert rewards.with_penalty(clipped, term, 0.02, 0.0) is clipped

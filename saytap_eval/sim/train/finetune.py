@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.errors import UsageError
-from saytap_eval.sim.config import MAX_TERMINATION, PPOConfig, sim_config_from
+from saytap_eval.sim.config import MAX_LOW_HEIGHT, MAX_TERMINATION, PPOConfig, sim_config_from
 
 MIN_HEIGHTS = (0.15, 0.3)
 """The fall heights a fine-tune may train with (m): the A1's trunk stands at about 0.3 m."""
@@ -57,6 +57,10 @@ class FinetuneConfig:
             evaluation keeps 0.25 m, ``eval_config``). A higher one
             ends the episodes of landings that sink near the judged height, a margin the fine-tune
             then learns to keep.
+        low_height: the environment's ``rewards.low_height`` for the fine-tune (W x dt x the trunk's
+            shortfall below ``height_floor``, 1 at the fall height; ``config.RewardScales``; 0: none).
+            It replaces the student's own, as ``termination`` does.
+        height_floor: where that penalty starts (``SimConfig.height_floor``, m; None: the default 0.28).
         seed: environment and batch sampling.
     """
 
@@ -71,6 +75,8 @@ class FinetuneConfig:
     max_label: float = 12.0
     termination: float = 0.0
     min_height: float | None = None
+    low_height: float = 0.0
+    height_floor: float | None = None
     seed: int = 0
 
     def __post_init__(self):
@@ -83,6 +89,10 @@ class FinetuneConfig:
         if self.min_height is not None and not MIN_HEIGHTS[0] <= self.min_height <= MIN_HEIGHTS[1]:
             raise ValueError(f"min_height is a trunk height in [{MIN_HEIGHTS[0]:g}, {MIN_HEIGHTS[1]:g}] m, "
                              f"got {self.min_height:g}")
+        if not -MAX_LOW_HEIGHT <= self.low_height <= 0:
+            raise ValueError(f"low_height is a penalty in [-{MAX_LOW_HEIGHT:g}, 0], got {self.low_height:g}")
+        if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= 0.35:
+            raise ValueError(f"height_floor is a trunk height in ({MIN_HEIGHTS[0]:g}, 0.35] m, got {self.height_floor:g}")
 
     def ppo(self) -> PPOConfig:
         return replace(PPOConfig(), learning_rate=self.learning_rate, entropy_coef=self.entropy_coef,
@@ -177,9 +187,11 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
         raise UsageError(f"{student}/policy.pt has layers {saved.get('hidden')}; PPO's actor has {list(HIDDEN)}")
     sim = sim_config_from(meta["config"])
     sim = replace(sim, num_envs=cfg.num_envs, seed=cfg.seed, nthread=min(2, torch_threads),
-                  rewards=replace(sim.rewards, termination=cfg.termination))
+                  rewards=replace(sim.rewards, termination=cfg.termination, low_height=cfg.low_height))
     if cfg.min_height is not None:
         sim = replace(sim, min_height=cfg.min_height)
+    if cfg.height_floor is not None:
+        sim = replace(sim, height_floor=cfg.height_floor)
     source = Path(labels_from) if labels_from is not None else student
     obs, act = labels if labels is not None else load_labels(source)
     if obs.shape[1] != sim.obs.dim:
@@ -195,6 +207,7 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
     say(f"fine-tuning {student} with PPO + cloning on {len(obs):,} labels: {cfg.iterations} iterations x "
         f"{cfg.num_envs} robots, critic warm-up {cfg.critic_warmup}"
         + (f", fall penalty {cfg.termination:g} x dt" if cfg.termination else "")
-        + (f", falls below {cfg.min_height:g} m" if cfg.min_height is not None else ""))
+        + (f", falls below {cfg.min_height:g} m" if cfg.min_height is not None else "")
+        + (f", low-trunk penalty {cfg.low_height:g} x dt below {sim.height_floor:g} m" if cfg.low_height else ""))
     return train(Path(out), cfg.num_envs, cfg.iterations, resume=resume, torch_threads=torch_threads, sim=sim,
                  say=say, max_minutes=max_minutes, ppo=cfg.ppo(), prepare=prepare, checkpoint_every=10)

@@ -78,6 +78,20 @@ def test_a_higher_fall_height_reaches_the_environment_and_the_record_and_the_def
             replace(TINY, min_height=bad)
 
 
+def test_a_low_trunk_penalty_reaches_the_environment_and_the_record(tmp_path):
+    _, labels = _student(tmp_path / "s")
+    F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1, low_height=-100.0, height_floor=0.27),
+               torch_threads=1, say=lambda m: None, labels=labels)
+    meta = json.loads((tmp_path / "w" / "meta.json").read_text())
+    assert meta["config"]["rewards"]["low_height"] == -100.0 and meta["config"]["height_floor"] == 0.27
+    assert meta["init_from"]["finetune"]["low_height"] == -100.0
+    assert sim_config_from(meta["config"]).rewards.low_height == -100.0  # the card reads it back
+    with pytest.raises(ValueError, match="low_height is a penalty"):
+        replace(TINY, low_height=5.0)
+    with pytest.raises(ValueError, match="height_floor is a trunk height"):
+        replace(TINY, height_floor=0.5)
+
+
 def test_after_warm_up_the_actor_moves_and_the_cloning_term_is_measured(tmp_path, monkeypatch):
     import torch
 
