@@ -9,7 +9,7 @@ from pathlib import Path
 
 from saytap_eval.errors import EXIT_OK, UsageError, number, require
 from saytap_eval.sim.a1 import SUBSTEPS
-from saytap_eval.sim.config import MAX_LOW_HEIGHT, MAX_TERMINATION
+from saytap_eval.sim.config import MAX_HEIGHT_FLOOR, MAX_LOW_HEIGHT, MAX_TERMINATION
 from saytap_eval.sim.controllers.mpc.params import HOLD_POSITIONS
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
@@ -209,7 +209,7 @@ def cmd_finetune(args: argparse.Namespace) -> int:
         number(args.min_height, "--min-height", *MIN_HEIGHTS)
     number(args.low_height, "--low-height", -MAX_LOW_HEIGHT, 0)
     if args.height_floor is not None:
-        number(args.height_floor, "--height-floor", MIN_HEIGHTS[0], 0.35, lo_open=True)
+        number(args.height_floor, "--height-floor", MIN_HEIGHTS[0], MAX_HEIGHT_FLOOR, lo_open=True)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)

@@ -97,8 +97,8 @@ class SimConfig:
         self.obs  # noqa: B018  (validates the observation options: ValueError on a bad value)
         if not 0.0 < self.clearance_height <= 0.3:
             raise ValueError(f"clearance_height must be in (0, 0.3] m, got {self.clearance_height!r}")
-        if self.rewards.low_height and not self.min_height < self.height_floor <= 0.35:
-            raise ValueError(f"height_floor must be in (min_height {self.min_height:g}, 0.35] m while the "
+        if self.rewards.low_height and not self.min_height < self.height_floor <= MAX_HEIGHT_FLOOR:
+            raise ValueError(f"height_floor must be in (min_height {self.min_height:g}, {MAX_HEIGHT_FLOOR:g}] m while the "
                              f"low_height term is on, got {self.height_floor!r}")
         if self.paper_share is not None:
             if self.distribution != "wide":
@@ -153,6 +153,9 @@ MAX_TERMINATION = 1000.0
 
 MAX_LOW_HEIGHT = 1000.0
 """The largest low-trunk penalty (``RewardScales.low_height`` >= -this): 20 a step at the fall height."""
+
+MAX_HEIGHT_FLOOR = 0.35
+"""The highest ``SimConfig.height_floor`` (m): above the A1's standing trunk (about 0.3 m) every step would pay."""
 
 
 @dataclass(frozen=True)

@@ -75,7 +75,7 @@ def with_termination(r: np.ndarray, fell: np.ndarray, dt: float, weight: float) 
     Added after ``total``'s only-positive clip, as legged_gym's ``compute_reward`` does, so that a
     negative weight is a penalty the clip cannot cancel; timeouts are not falls and cost nothing.
     """
-    return r + weight * dt * fell.astype(float) if weight else r
+    return with_penalty(r, fell.astype(float), dt, weight)
 
 
 def low_height(height: np.ndarray, floor: float, fall: float) -> np.ndarray:
@@ -94,5 +94,5 @@ def low_height(height: np.ndarray, floor: float, fall: float) -> np.ndarray:
 
 
 def with_penalty(r: np.ndarray, term: np.ndarray, dt: float, weight: float) -> np.ndarray:
-    """``r`` plus ``weight`` x dt x ``term``, after the clip (as ``with_termination``); ``r`` itself at weight 0."""
+    """``r`` plus ``weight`` x dt x ``term``, after the clip (the falls' and ``low_height``'s); ``r`` itself at weight 0."""
     return r + weight * dt * term if weight else r

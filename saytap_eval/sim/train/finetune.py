@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.errors import UsageError
-from saytap_eval.sim.config import MAX_LOW_HEIGHT, MAX_TERMINATION, PPOConfig, sim_config_from
+from saytap_eval.sim.config import MAX_HEIGHT_FLOOR, MAX_LOW_HEIGHT, MAX_TERMINATION, PPOConfig, sim_config_from
 
 MIN_HEIGHTS = (0.15, 0.3)
 """The fall heights a fine-tune may train with (m): the A1's trunk stands at about 0.3 m."""
@@ -91,8 +91,9 @@ class FinetuneConfig:
                              f"got {self.min_height:g}")
         if not -MAX_LOW_HEIGHT <= self.low_height <= 0:
             raise ValueError(f"low_height is a penalty in [-{MAX_LOW_HEIGHT:g}, 0], got {self.low_height:g}")
-        if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= 0.35:
-            raise ValueError(f"height_floor is a trunk height in ({MIN_HEIGHTS[0]:g}, 0.35] m, got {self.height_floor:g}")
+        if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= MAX_HEIGHT_FLOOR:
+            raise ValueError(f"height_floor is a trunk height in ({MIN_HEIGHTS[0]:g}, {MAX_HEIGHT_FLOOR:g}] m, "
+                             f"got {self.height_floor:g}")
 
     def ppo(self) -> PPOConfig:
         return replace(PPOConfig(), learning_rate=self.learning_rate, entropy_coef=self.entropy_coef,
