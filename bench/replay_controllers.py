@@ -109,6 +109,20 @@ def reference_walked(trials: list[tuple[str, TrialRecord]]) -> dict[str, int]:
     return dict(trials=len(both), walked=sum(mine), distinct=len(distinct), distinct_walked=sum(distinct.values()))
 
 
+def reference_falls(trials: list[tuple[str, TrialRecord]]) -> dict[str, int]:
+    """This controller's falls on accepted trials, split by what the reference did on the same trial:
+    fell too (a pattern no controller here has walked: the template's limit) or stayed up (the
+    controller's own). Trials without the reference's verdict count under ``unknown``."""
+    out = dict(falls=0, reference_fell=0, reference_up=0, unknown=0)
+    for _, r in trials:
+        if r.verdict != "correct" or not r.sim.get("fell"):
+            continue
+        ref = (r.extra or {}).get("reference")
+        out["falls"] += 1
+        out["unknown" if not ref else "reference_fell" if ref.get("fell") else "reference_up"] += 1
+    return out
+
+
 def paired(ref: dict, other: dict) -> dict[str, float]:
     """Distinct templates both controllers walked: realized by both, by one only, and McNemar's exact p."""
     keys = ref.keys() & other.keys()
@@ -183,6 +197,12 @@ def main(argv: list[str] | None = None) -> int:
             share = lambda a, b: f"{a / b:.0%}" if b else "-"  # noqa: E731
             print(f"| {name} | {w['trials']} | {w['walked']} | {share(w['walked'], w['trials'])} | {w['distinct']} | "
                   f"{w['distinct_walked']} | {share(w['distinct_walked'], w['distinct'])} |")
+        print("\nFalls on accepted trials, by what the reference did on the same trial:\n")
+        print("| controller | falls | the reference fell too | the reference stayed up |\n|---|---|---|---|")
+        for name, t in trials.items():
+            f = reference_falls(t)
+            unknown = f" (no reference verdict: {f['unknown']})" if f["unknown"] else ""
+            print(f"| {name} | {f['falls']}{unknown} | {f['reference_fell']} | {f['reference_up']} |")
     return 0
 
 

@@ -113,3 +113,21 @@ def test_named_policies_are_checked_pairs_in_order(mod, tmp_path):
         texts = [f"v4={a}", f"v4={b}"] if bad is None else [bad]
         with pytest.raises(SystemExit, match=why):
             named_policies(texts, error)
+
+
+def test_reference_falls_split_a_controllers_falls_by_whether_the_reference_fell_too(mod, tmp_path):
+    """A fall where the reference falls as well is the pattern's limit; one where it stays up is the controller's."""
+    f = tmp_path / "a"
+    f.mkdir()
+
+    def fallen(k, ref_fell, verdict="correct"):
+        r = _trial(k, verdict, "incorrect", fell=True, rows=(f"{k:04b}",) * 4)
+        if ref_fell is not None:
+            r.extra["reference"] = {"realized_verdict": "incorrect", "fell": ref_fell}
+        return r
+
+    write_trials(f, [fallen(0, True), fallen(1, True), fallen(2, False), fallen(3, None),
+                     fallen(4, False, verdict="incorrect"),  # a rejected answer's fall is not counted
+                     _trial(5, "correct", "correct")])        # nor a walk that did not fall
+    got = mod.reference_falls(mod.executed([f]))
+    assert got == dict(falls=4, reference_fell=2, reference_up=1, unknown=1)
