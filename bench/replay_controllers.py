@@ -9,7 +9,9 @@ The default changes when a controller realizes at least as many and falls less
 (docs/controllers.md, the default controller). The suites (``saytap-eval bench-controller``) measure the controller on
 generated templates; this measures it on the templates models actually wrote. A second table pairs
 each controller with the first on the distinct templates (realized by both, by one only, McNemar's
-exact p), the comparison that does not count a repeated template five times.
+exact p), the comparison that does not count a repeated template five times. ``--reference``
+adds two: of the accepted trials the reference (mpc) walks, how many each controller walks; and each
+controller's falls on accepted trials, split by whether the reference fell on the same trial.
 
 Usage::
 
