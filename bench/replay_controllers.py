@@ -113,8 +113,9 @@ def reference_walked(trials: list[tuple[str, TrialRecord]]) -> dict[str, int]:
 
 def reference_falls(trials: list[tuple[str, TrialRecord]]) -> dict[str, int]:
     """This controller's falls on accepted trials, split by what the reference did on the same trial:
-    fell too (a pattern no controller here has walked: the template's limit) or stayed up (the
-    controller's own). Trials without the reference's verdict count under ``unknown``."""
+    fell too (a template beyond the reference's model and force limits, which a controller that
+    does not follow it closely may still survive) or stayed up (a fall of the controller's own).
+    Trials without the reference's verdict count under ``unknown``."""
     out = dict(falls=0, reference_fell=0, reference_up=0, unknown=0)
     for _, r in trials:
         if r.verdict != "correct" or not r.sim.get("fell"):
