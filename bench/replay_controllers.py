@@ -115,14 +115,19 @@ def reference_falls(trials: list[tuple[str, TrialRecord]]) -> dict[str, int]:
     """This controller's falls on accepted trials, split by what the reference did on the same trial:
     fell too (a template beyond the reference's model and force limits, which a controller that
     does not follow it closely may still survive) or stayed up (a fall of the controller's own).
-    Trials without the reference's verdict count under ``unknown``."""
-    out = dict(falls=0, reference_fell=0, reference_up=0, unknown=0)
+    Trials without the reference's verdict count under ``unknown``. ``reference_falls``: the
+    accepted trials the reference fell on, of which this controller realized ``realized_there``."""
+    out = dict(falls=0, reference_fell=0, reference_up=0, unknown=0, reference_falls=0, realized_there=0)
     for _, r in trials:
-        if r.verdict != "correct" or not r.sim.get("fell"):
+        if r.verdict != "correct":
             continue
         ref = (r.extra or {}).get("reference")
-        out["falls"] += 1
-        out["unknown" if not ref else "reference_fell" if ref.get("fell") else "reference_up"] += 1
+        if ref and ref.get("fell"):
+            out["reference_falls"] += 1
+            out["realized_there"] += r.sim.get("realized_verdict") == "correct"
+        if r.sim.get("fell"):
+            out["falls"] += 1
+            out["unknown" if not ref else "reference_fell" if ref.get("fell") else "reference_up"] += 1
     return out
 
 
@@ -201,11 +206,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f"| {name} | {w['trials']} | {w['walked']} | {share(w['walked'], w['trials'])} | {w['distinct']} | "
                   f"{w['distinct_walked']} | {share(w['distinct_walked'], w['distinct'])} |")
         print("\nFalls on accepted trials, by what the reference did on the same trial:\n")
-        print("| controller | falls | the reference fell too | the reference stayed up |\n|---|---|---|---|")
+        print("| controller | falls | the reference fell too | the reference stayed up | realized where the reference fell |"
+              "\n|---|---|---|---|---|")
         for name, t in trials.items():
             f = reference_falls(t)
             unknown = f" (no reference verdict: {f['unknown']})" if f["unknown"] else ""
-            print(f"| {name} | {f['falls']}{unknown} | {f['reference_fell']} | {f['reference_up']} |")
+            print(f"| {name} | {f['falls']}{unknown} | {f['reference_fell']} | {f['reference_up']} | "
+                  f"{f['realized_there']} of {f['reference_falls']} |")
     return 0
 
 

@@ -2,7 +2,8 @@
 
 A fall is the trunk below ``SimConfig.min_height`` (0.25 m, paper App. C.3). This takes the
 checker-accepted trials a replay run folder records as fallen (``bench/replay_controllers.py``'s
-folders; every ``FOLDER`` given), walks their templates again with each ``--policy`` (10 s,
+folders; every ``FOLDER`` given), walks their templates again with each ``--policy`` (and with
+``--reference``, the reference MPC) (10 s,
 nominal, seed 0: the replay's rollout) and prints, per template and controller, the step of the
 fall, the trunk's lowest height, the largest tilt of its up axis and the tilt ``--before`` steps
 ahead of the fall: whether a fall is a tip-over or a landing that sinks, and whether a tilt guard
@@ -50,10 +51,16 @@ def cut_flights(template: Template, k: int) -> Template:
 
 def trace(policy, templates: list[Template], seconds: float = 10.0, seed: int = 0) -> dict:
     """Per template: the fall step (-1: none), the trunk's height and its tilt (deg) per step,
-    from the closed loop's own rollout (``sim.rollout.rollout``, nominal dynamics)."""
-    from saytap_eval.sim.rollout import rollout
+    from the closed loop's own rollout (``sim.rollout.rollout``, nominal dynamics); ``policy`` None
+    is the reference (``controllers.mpc.rollout``, the same initial states and raw dict)."""
+    if policy is None:
+        from saytap_eval.sim.controllers.mpc.rollout import rollout as mpc_rollout
 
-    raw = rollout(templates, policy, seconds, seed)
+        raw = mpc_rollout(templates, seconds, seed)
+    else:
+        from saytap_eval.sim.rollout import rollout
+
+        raw = rollout(templates, policy, seconds, seed)
     fell = np.where(raw["status"] != "ok", raw["steps"] - 1, -1)
     return {"fell": fell, "z": raw["pos"][..., 2], "tilt": raw["tilt"]}
 
@@ -72,6 +79,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("folders", nargs="+", type=Path, help="replay run folders (bench/replay_controllers.py --out's)")
     ap.add_argument("--policy", action="append", default=[], metavar="NAME=POLICY_PT", required=True)
+    ap.add_argument("--reference", action="store_true",
+                    help="also walk them with the reference (mpc), as the controller named mpc")
     ap.add_argument("--flight-cap", action="append", type=int, default=[], metavar="K",
                     help="also walk the templates with flights cut to K columns (repeatable)")
     ap.add_argument("--before", type=int, default=15, help="the tilt this many steps before the fall (default 15: 0.3 s)")
@@ -92,8 +101,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"| trial | controller | fall step | lowest trunk (m) | largest tilt (deg) | tilt {a.before} steps before |")
     print("|---|---|---|---|---|---|")
     caps = []
-    for name, path in policies.items():
-        policy = MLPPolicy(path)
+    controllers = {name: MLPPolicy(path) for name, path in policies.items()}
+    if a.reference:
+        controllers["mpc"] = None  # trace's reference
+    for name, policy in controllers.items():
         print("\n".join(rows(cases, name, trace(policy, [t for _, t in cases]), a.before)), flush=True)
         for k in a.flight_cap:
             t = trace(policy, [cut_flights(c, k) for _, c in cases])

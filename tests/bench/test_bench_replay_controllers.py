@@ -126,8 +126,10 @@ def test_reference_falls_split_a_controllers_falls_by_whether_the_reference_fell
             r.extra["reference"] = {"realized_verdict": "incorrect", "fell": ref_fell}
         return r
 
+    walked = _trial(5, "correct", "correct")  # a walk that did not fall, where the reference fell
+    walked.extra["reference"] = {"realized_verdict": "incorrect", "fell": True}
     write_trials(f, [fallen(0, True), fallen(1, True), fallen(2, False), fallen(3, None),
                      fallen(4, False, verdict="incorrect"),  # a rejected answer's fall is not counted
-                     _trial(5, "correct", "correct")])        # nor a walk that did not fall
+                     walked, _trial(6, "correct", "correct")])  # nor walks that did not fall
     got = mod.reference_falls(mod.executed([f]))
-    assert got == dict(falls=4, reference_fell=2, reference_up=1, unknown=1)
+    assert got == dict(falls=4, reference_fell=2, reference_up=1, unknown=1, reference_falls=3, realized_there=1)
