@@ -49,3 +49,12 @@ def test_bad_arguments_exit_2(mod, tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         mod.main([str(tmp_path), "--policy", "x=/no/such.pt"])
     assert exc.value.code == 2 and "NAME=POLICY_PT" in capsys.readouterr().err
+
+
+def test_the_reference_stands_where_no_policy_sinks(mod):
+    """``trace(None, ...)`` walks the templates with the reference MPC: a stand it holds upright."""
+    pytest.importorskip("mujoco")
+    pytest.importorskip("proxsuite")
+    stand = Template.from_rows(["1111"] * 4)
+    t = mod.trace(None, [stand], seconds=0.4)
+    assert int(t["fell"][0]) == -1 and np.nanmin(t["z"][0]) > 0.27 and np.nanmax(t["tilt"]) < 10
