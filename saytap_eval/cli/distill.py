@@ -59,6 +59,10 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="fit each step's target to the four the reference sets over it, predicted on the "
                         "teacher's copy of the robot (default); --no-teacher-fit: the target for the step's "
                         "first substep, the labels before 2026-12-21")
+    p.add_argument("--teacher-decline", action="store_true",
+                   help="the teacher first walks each episode's template alone on the nominal robot; where it "
+                        "falls, it labels the episode standing still (the student learns to decline what its "
+                        "teacher cannot walk; default off)")
     p.add_argument("--teacher-position", choices=HOLD_POSITIONS, default=d.teacher_position,
                    help="the teacher's position hold: 'always' (the reference's: the xy reference integrates the "
                         "command, leashed to 0.1 m, so velocity errors are corrected), 'never' (velocity "
@@ -185,6 +189,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
                       teacher_mu=args.teacher_friction, teacher_latency=latency,
                       teacher_position=args.teacher_position, teacher_fit=args.teacher_fit,
+                      teacher_decline=args.teacher_decline,
                       teacher_set=parse_teacher_set(args.teacher_set, d.teacher_set))
     except ValueError as exc:
         raise UsageError(str(exc)) from None

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.errors import UsageError
+from saytap_eval.sim.a1 import CONTROL_DT
 from saytap_eval.sim.config import SimConfig
 from saytap_eval.sim.patterns import family_weights
 from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
@@ -100,6 +101,11 @@ class DistillConfig:
             over it (``MPCTeacher(fit=True)``: on the wide suite's long bounds its falls 11 -> 3 of
             30, its students' damped falls about a third of nl95's; bench/RESULTS.md); the default
             since 2026-12-21. False, the target for the step's first substep (the labels before).
+        teacher_decline: the teacher first walks each episode's template alone on the nominal robot
+            for an episode (``MPCTeacher(decline_s=...)``); where it falls, it labels the episode
+            standing still: the student learns to decline what its teacher cannot walk instead of
+            copying a fall (measured on 60 draws each, 8 s: the teacher falls on 15 of the wide
+            PRONKs, 11 of them at 1 m/s, and on 3 BOUNDs; 2026-12-22). Off by default.
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -121,6 +127,7 @@ class DistillConfig:
     teacher_latency: int | str = 0
     teacher_set: tuple[tuple[str, object], ...] = TEACHER_SET
     teacher_fit: bool = True
+    teacher_decline: bool = False
     seed: int = 0
 
     def __post_init__(self):
@@ -146,8 +153,9 @@ class DistillConfig:
     @property
     def teacher(self) -> TeacherSettings:
         """The ``teacher_*`` fields as one ``TeacherSettings`` (what the label workers get)."""
+        decline_s = self.sim.episode_steps * CONTROL_DT if self.teacher_decline else 0.0
         return TeacherSettings(self.teacher_position, self.teacher_heading, self.teacher_mu, self.teacher_latency,
-                               tuple(self.teacher_set), self.teacher_fit)
+                               tuple(self.teacher_set), self.teacher_fit, decline_s)
 
 
 def default_config() -> DistillConfig:
@@ -375,6 +383,7 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         row = {"round": r, "beta": cfg.betas[r], "labels": int(len(obs)), "rollout_agreement": round(got["agreement"], 4),
                "rollout_falls": got["falls"], "rollout_episodes": got["episodes"], "dropped": got["dropped"],
                "teacher_failures": got["teacher_failures"],
+               **({"teacher_screened": got["screened"], "teacher_declined": got["declined"]} if cfg.teacher_decline else {}),
                "fit_loss": round(loss, 4), **{k: round(v, 4) for k, v in ev.items()},
                "collect_s": round(t1 - t0, 1), "fit_s": round(t2 - t1, 1), "wall_s": round(wall, 1)}
         fields = fields or list(row)

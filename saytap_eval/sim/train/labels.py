@@ -81,7 +81,7 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
     kept = keep.reshape(-1)
     return {"obs": obs_buf[kept], "act": act_buf[kept], "agreement": agree / (4 * n), "falls": falls,
             "episodes": ends, "steps": n, "dropped": int(n - kept.sum()), "wall_s": time.time() - t0,
-            "teacher_failures": teacher.failures}
+            "teacher_failures": teacher.failures, "screened": teacher.screened, "declined": teacher.declined}
 
 
 def _collect_job(args):
@@ -105,7 +105,8 @@ def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
             "agreement": sum(p["agreement"] * p["steps"] for p in parts) / steps,
             "falls": sum(p["falls"] for p in parts), "episodes": sum(p["episodes"] for p in parts), "steps": steps,
             "collect_s": max(p["wall_s"] for p in parts), "teacher_failures": sum(p["teacher_failures"] for p in parts),
-            "dropped": sum(p["dropped"] for p in parts)}
+            "dropped": sum(p["dropped"] for p in parts), "screened": sum(p["screened"] for p in parts),
+            "declined": sum(p["declined"] for p in parts)}
 
 
 def read_labels(out: Path, rounds: int | None = None) -> tuple[list[np.ndarray], list[np.ndarray]]:

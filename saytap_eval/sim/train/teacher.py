@@ -20,6 +20,12 @@ labels were made until 2026-12-20) solves at the current state.
 The teacher reads privileged state (the true base state, the model's mass, friction, damping and
 latency); the student sees only its observation. Each robot's controller is rebuilt when the environment
 assigns it a template (``A1Env.phase`` is 0 only right after an assignment).
+
+With ``decline_s`` the teacher first walks each newly assigned template alone on the nominal robot
+for that long (the reference's own rollout, ``controllers.mpc.rollout``, with the teacher's params,
+seed 0); where it falls, the episode's labels are the teacher standing still instead (four feet
+down, velocity 0): what a controller should do with a pattern its teacher cannot walk is decline
+it, not copy a fall. The student still observes the template it was given.
 """
 
 from __future__ import annotations
@@ -63,6 +69,7 @@ class TeacherSettings:
         fields: (name, value) pairs of ``params.override``, set last.
         fit: ``MPCTeacher``'s ``fit`` (the step's target fitted to the reference's four; ``DistillConfig``'s
             default since 2026-12-21, off here so that a bare TeacherSettings is the plain held teacher).
+        decline_s: ``MPCTeacher``'s ``decline_s`` (0: every template is labelled as given).
     """
 
     position: str = "standing"
@@ -71,6 +78,7 @@ class TeacherSettings:
     latency: int | str = 0
     fields: tuple = ()
     fit: bool = False
+    decline_s: float = 0.0
 
     def params(self):
         """The teacher's ``MPCParams``; ValueError on a bad field or value."""
@@ -82,7 +90,7 @@ class TeacherSettings:
 
     def build(self, obs: ObsOptions) -> MPCTeacher:
         """The teacher for an environment with the observation options ``obs``."""
-        return MPCTeacher(self.params(), obs=obs, latency=self.latency, fit=self.fit)
+        return MPCTeacher(self.params(), obs=obs, latency=self.latency, fit=self.fit, decline_s=self.decline_s)
 
 
 class MPCTeacher(Policy):
@@ -100,15 +108,25 @@ class MPCTeacher(Policy):
             the step's mean position (q + 1.5 dt qdot), the labels until 2026-12-21. Measured on
             the wide suite's 30 bounds of T 26-30 (nominal, 10 s): 3 falls against 11, agreement
             0.90 against 0.64 (the reference, which sets its target every substep: 2 falls).
+        decline_s: screen each new template for this many seconds (``decline``); 0, never.
+
+    Attributes:
+        failures: solves that raised (the robot held the default pose for that step).
+        screened, declined: templates screened since ``bind`` (one per assignment) and how many of
+            them the teacher fell on, whose episodes it labels standing still.
     """
 
     name = "mpc-hold"
 
-    def __init__(self, params=None, obs: ObsOptions = PAPER, latency: int | str = 0, fit: bool = False):
+    def __init__(self, params=None, obs: ObsOptions = PAPER, latency: int | str = 0, fit: bool = False,
+                 decline_s: float = 0.0):
         from saytap_eval.sim.controllers.mpc.params import MPCParams
 
+        if not 0.0 <= decline_s <= 600.0:
+            raise ValueError(f"the teacher's decline_s must be 0..600 s, got {decline_s!r}")
         self.params = params or MPCParams()
         self.fit = fit
+        self.decline_s = float(decline_s)
         self.obs = obs
         self.latency = check_latency(latency)
         self.env = None
@@ -123,6 +141,9 @@ class MPCTeacher(Policy):
         self._ctrl = [None] * env.N
         self._mj = mujoco
         self.failures = 0
+        self.screened = self.declined = 0
+        self._declined = np.zeros(env.N, dtype=bool)
+        self._verdicts: dict = {}
 
     def _data(self, model):
         d = self._datas.get(id(model))
@@ -137,6 +158,8 @@ class MPCTeacher(Policy):
         env, mj = self.env, self._mj
         out = np.tile(env.default, (env.N, 1))
         latency = env.latency if self.latency == ROBOT else np.full(env.N, self.latency, dtype=int)
+        if self.decline_s:
+            self._screen(np.flatnonzero(env.phase == 0))
         for i in range(env.N):
             m = env.models[i]
             d = self._data(m)
@@ -145,7 +168,7 @@ class MPCTeacher(Policy):
             k = int(env.phase[i])
             c = self._ctrl[i]
             if k == 0 or c is None or c.m is not m:
-                c = self._ctrl[i] = MPCController(m, env_template(env, i), self.params)
+                c = self._ctrl[i] = MPCController(m, self._template(i), self.params)
                 c.reset(d)
             if latency[i]:  # the held target acts first: solve where it leaves the robot
                 d.ctrl[:] = env.prev_targets[i]
@@ -171,6 +194,30 @@ class MPCTeacher(Policy):
             # aim at their mean position, q + 1.5 dt qd, so the step's mean torque is the MPC's
             out[i] = q + self.lead * PHYSICS_DT * qd + (tau + c.kv * qd) / c.kp
         return out
+
+    def _template(self, i: int) -> Template:
+        """Robot i's template as the teacher walks it: a stand where it declined the given one."""
+        if self._declined[i]:
+            return Template(np.ones((4, int(self.env.T[i])), dtype=np.uint8), 0.0)
+        return env_template(self.env, i)
+
+    def _screen(self, idx: np.ndarray) -> None:
+        """Walk the templates just assigned to robots ``idx`` alone (``decline_s``, nominal robot,
+        seed 0; each distinct template once) and mark the robots whose template the teacher fell on."""
+        if not len(idx):
+            return
+        from saytap_eval.sim.controllers.mpc.rollout import rollout
+
+        temps = {int(i): env_template(self.env, int(i)) for i in idx}
+        keys = {i: (t.pattern.tobytes(), t.pattern.shape, round(t.velocity, 6)) for i, t in temps.items()}
+        new = {k: temps[i] for i, k in keys.items() if k not in self._verdicts}
+        if new:
+            raw = rollout(list(new.values()), self.decline_s, 0, params=self.params)
+            self._verdicts.update(zip(new, (raw["status"] != "ok").tolist()))
+        for i, k in keys.items():
+            self._declined[i] = self._verdicts[k]
+        self.screened += len(keys)
+        self.declined += int(sum(self._verdicts[k] for k in keys.values()))
 
     def _fitted(self, c, m, d, first: int) -> np.ndarray:
         """The one target nearest, in least squares, to the reference's own four (``fit``).

@@ -107,3 +107,26 @@ def test_a_fitted_target_is_the_mean_of_the_four_the_reference_sets_over_the_ste
     np.testing.assert_allclose(label, np.mean(seen, axis=0), rtol=0, atol=1e-6)
     assert np.ptp(np.array(seen), axis=0).max() > 1e-3  # the reference's four differ: a fit, not a copy
     assert fit.failures == 0
+
+
+def test_a_declining_teacher_labels_what_it_cannot_walk_standing_still():
+    """``decline_s``: a pronk from rest at -1 m/s (3 stance, 7 flight columns: the reference falls on
+    it at its first landing) is labelled as a stand; a trot it walks is labelled as given."""
+    pronk = Template.from_rows(["11100000001111111111"] * 4, velocity=-1.0)
+    trot = build("TROT", 20, 0.5, velocity=0.3)
+    env = A1Env(eval_config(num_envs=3), fixed_templates=[pronk, trot, pronk])
+    teacher = MPCTeacher(decline_s=1.0)
+    teacher.bind(env)
+    obs, _ = env.observe()
+    env.step(teacher.act(obs))
+    assert teacher._declined.tolist() == [True, False, True]
+    assert (teacher.screened, teacher.declined) == (3, 2)
+    assert len(teacher._verdicts) == 2  # the same pronk twice: walked once
+    stand, given = teacher._ctrl[0].sched.pattern, teacher._ctrl[1].sched.pattern
+    assert stand.all() and teacher._ctrl[0].sched.velocity == 0.0
+    assert not given.all()
+    plain = MPCTeacher()
+    plain.bind(env)
+    assert plain.screened == 0 and not plain._declined.any()
+    with pytest.raises(ValueError, match="decline_s"):
+        MPCTeacher(decline_s=-1.0)
