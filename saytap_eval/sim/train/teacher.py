@@ -108,7 +108,8 @@ class MPCTeacher(Policy):
             the step's mean position (q + 1.5 dt qdot), the labels until 2026-12-21. Measured on
             the wide suite's 30 bounds of T 26-30 (nominal, 10 s): 3 falls against 11, agreement
             0.90 against 0.64 (the reference, which sets its target every substep: 2 falls).
-        decline_s: screen each new template for this many seconds (``decline``); 0, never.
+        decline_s: walk each new template alone this many seconds first and label the ones it falls
+            on standing still (the module docstring); 0, never.
 
     Attributes:
         failures: solves that raised (the robot held the default pose for that step).
