@@ -104,8 +104,10 @@ class DistillConfig:
         teacher_decline: the teacher first walks each episode's template alone on the nominal robot
             for an episode (``MPCTeacher(decline_s=...)``); where it falls, it labels the episode
             standing still: the student learns to decline what its teacher cannot walk instead of
-            copying a fall (measured on 60 draws each, 8 s: the teacher falls on 15 of the wide
-            PRONKs, 11 of them at 1 m/s, and on 3 BOUNDs; 2026-12-22). Off by default.
+            copying a fall (the teacher falls on 13 of 60 wide PRONK draws, 10 of them at 1 m/s,
+            and 3 of 60 BOUNDs, ``bench/teacher_declines.py``). Off by default: its student was
+            worse on the card (83% against 87% of the wide suite, every wide PRONK missed) and on
+            the replay (18 falls on accepted trials against 8; bench/students/README.md, 2026-12-22).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
