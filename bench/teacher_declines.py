@@ -5,12 +5,14 @@ episode (``MPCTeacher._screen``: the reference's rollout with the teacher's para
 the episodes it falls on as a stand. This draws ``--draws`` templates of every ``wide`` family as
 the training draws them (``patterns.sample``), walks them the same way and prints, per family, how
 many the teacher falls on, by commanded speed: the share of each family's episodes whose labels
-become a stand, and so what a declining student is taught to refuse.
+become a stand, and so what a declining student is taught to refuse. ``--list`` adds every draw the
+teacher fell on: its cycle, its longest flight (no foot down, the cycle read as a loop) and the step
+of the fall.
 
 Usage::
 
     python bench/teacher_declines.py [--draws 60] [--draw-seed 11] [--seconds 8] [--family PRONK ...]
-        [distill's --teacher-* options] [--processes 2]
+        [distill's --teacher-* options] [--processes 2] [--list]
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _args import add_teacher_options, teacher_settings  # noqa: E402
+
+from saytap_eval.sim.a1 import CONTROL_DT  # noqa: E402
 
 
 def falls_by_family(families, draws: int, draw_seed: int, seconds: float, params, processes: int) -> list[dict]:
@@ -40,8 +44,27 @@ def falls_by_family(families, draws: int, draw_seed: int, seconds: float, params
         fell = raw["status"] != "ok"
         speed = np.abs([t.velocity for t in temps])
         by = {float(s): (int(fell[speed == s].sum()), int((speed == s).sum())) for s in np.unique(speed)}
-        rows.append({"family": fam, "draws": draws, "falls": int(fell.sum()), "by_speed": by})
+        fallen = [(t, int(k)) for t, f, k in zip(temps, fell, raw["steps"]) if f]
+        rows.append({"family": fam, "draws": draws, "falls": int(fell.sum()), "by_speed": by, "fallen": fallen})
     return rows
+
+
+def longest_flight(pattern: np.ndarray) -> int:
+    """The most consecutive columns with no foot down, the cycle read as a loop (T if never down)."""
+    air = ~pattern.astype(bool).any(axis=0)
+    if air.all():
+        return len(air)
+    run = best = 0
+    for a in np.concatenate([air, air]):
+        run = run + 1 if a else 0
+        best = max(best, run)
+    return best
+
+
+def fallen_lines(row: dict) -> list[str]:
+    """One line per draw of ``row`` the teacher fell on (``--list``)."""
+    return [f"- {row['family']} T {t.pattern.shape[1]}, v {t.velocity:+g} m/s, longest flight {longest_flight(t.pattern)} "
+            f"columns ({CONTROL_DT * longest_flight(t.pattern):.2f} s): fell at step {k}" for t, k in row["fallen"]]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,6 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--family", action="append", default=[], metavar="NAME",
                     help=f"only these families (repeatable; default every moving one of {', '.join(patterns.WIDE_FAMILIES)})")
     ap.add_argument("--processes", type=int, default=2)
+    ap.add_argument("--list", action="store_true", help="also list every draw the teacher fell on")
     add_teacher_options(ap)
     a = ap.parse_args(argv)
     if a.draws < 1 or not 0 < a.seconds <= 600 or a.processes < 1:
@@ -68,9 +92,12 @@ def main(argv: list[str] | None = None) -> int:
           f"(draw seed {a.draw_seed})\n")
     print("| family | draws | teacher falls (declined) | by commanded speed |")
     print("|---|---|---|---|")
+    listed = []
     for r in falls_by_family(families, a.draws, a.draw_seed, a.seconds, params, a.processes):
         by = ", ".join(f"{s:g} m/s {f} of {n}" for s, (f, n) in r["by_speed"].items())
         print(f"| {r['family']} | {r['draws']} | {r['falls']} ({100 * r['falls'] / r['draws']:.0f}%) | {by} |", flush=True)
+        listed += fallen_lines(r) if a.list else []
+    print("\n".join([""] + listed) if listed else "")
     print(f"\n{time.time() - t0:.0f} s")
     return 0
 
