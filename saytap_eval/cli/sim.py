@@ -160,7 +160,7 @@ def expand_paths(items: list[str]) -> list[Path]:
 def add_controller_options(p: argparse.ArgumentParser) -> None:
     """``--controller NAME`` (a registered controller: ``saytap-eval controllers``) or ``--policy FILE``."""
     p.add_argument("--controller", default=None, metavar="NAME",
-                   help="controller by name: default, paper, v2, v3, v4, mpc (`saytap-eval controllers` lists them)")
+                   help="controller by name: default, paper, v2, v3, v4, student, mpc (`saytap-eval controllers` lists them)")
     p.add_argument("--policy", default=None, metavar="POLICY_PT",
                    help="learned controller weights file instead of a name (e.g. policy/paper/policy.pt)")
 

@@ -1,7 +1,8 @@
 """Controllers by name: the learned ones shipped in ``policy/`` and the reference controller ``mpc``.
 
 ``default`` is the controller ``policy/default.toml`` names; every folder of ``policy/`` holding a
-``policy.pt`` is a learned controller under the folder's name (``paper``, ``v2``, ``v3``, ``v4``).
+``policy.pt`` is a learned controller under the folder's name (``paper``, ``v2``, ``v3``, ``v4`` by
+PPO; ``student``, distilled from the reference and fine-tuned by PPO with a cloning term).
 A registry entry is a :class:`ControllerSpec`; loading the weights (torch) happens in ``load``.
 """
 
@@ -46,6 +47,8 @@ def _card_line(folder: Path) -> str:
         return f"learned (PPO), {folder.name}/policy.pt, no card"
     lines = card.read_text(errors="replace").splitlines()
     trained = next((line[2:].strip() for line in lines if line.startswith("- iterations:")), None)
+    if trained is not None and any(line.startswith("A student distilled from the reference") for line in lines):
+        return f"learned (distilled from mpc, PPO fine-tune) {trained}; card policy/{folder.name}/CARD.md"[:200]
     if trained is not None:
         return f"learned (PPO) {trained}; card policy/{folder.name}/CARD.md"[:200]
     rounds = next((line[2:].split(";")[0].strip() for line in lines if " teacher labels" in line and line.startswith("- ")), "")

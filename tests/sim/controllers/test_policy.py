@@ -165,3 +165,7 @@ def test_the_controller_listing_line_reads_a_ppo_or_a_distilled_card(tmp_path):
     (student / "CARD.md").write_text("## Training\n- 6 rounds, 648,666 teacher labels; teacher share per round\n")
     assert _card_line(ppo).startswith("learned (PPO) iterations: 400")
     assert _card_line(student) == "learned (distilled from mpc) 6 rounds, 648,666 teacher labels; card policy/student/CARD.md"
+    (student / "CARD.md").write_text("A student distilled from the reference MPC, fine-tuned by PPO with a cloning term.\n"
+                                      "## Training\n- iterations: 170; environment steps: 2,088,960\n")
+    assert _card_line(student) == ("learned (distilled from mpc, PPO fine-tune) iterations: 170; environment steps: "
+                                   "2,088,960; card policy/student/CARD.md")
