@@ -26,6 +26,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _args import add_teacher_options, teacher_settings  # noqa: E402
+from bound_flights import longest_flight  # noqa: E402
 
 from saytap_eval.sim.a1 import CONTROL_DT  # noqa: E402
 
@@ -47,18 +48,6 @@ def falls_by_family(families, draws: int, draw_seed: int, seconds: float, params
         fallen = [(t, int(k)) for t, f, k in zip(temps, fell, raw["steps"]) if f]
         rows.append({"family": fam, "draws": draws, "falls": int(fell.sum()), "by_speed": by, "fallen": fallen})
     return rows
-
-
-def longest_flight(pattern: np.ndarray) -> int:
-    """The most consecutive columns with no foot down, the cycle read as a loop (T if never down)."""
-    air = ~pattern.astype(bool).any(axis=0)
-    if air.all():
-        return len(air)
-    run = best = 0
-    for a in np.concatenate([air, air]):
-        run = run + 1 if a else 0
-        best = max(best, run)
-    return best
 
 
 def fallen_lines(row: dict) -> list[str]:

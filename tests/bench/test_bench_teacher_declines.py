@@ -36,18 +36,6 @@ def test_falls_are_counted_per_family_and_speed(mod):
     assert again == rows  # seeded draws, deterministic rollouts
 
 
-def test_longest_flight_reads_the_cycle_as_a_loop(mod):
-    import numpy as np
-
-    pronk = np.array([[1, 1, 0, 0, 0, 1]] * 4, dtype=np.uint8)
-    assert mod.longest_flight(pronk) == 3
-    wrapped = np.array([[0, 1, 1, 0, 0, 0]] * 4, dtype=np.uint8)  # columns 3-5 then 0: one flight of 4
-    assert mod.longest_flight(wrapped) == 4
-    trot = np.array([[1, 0], [0, 1], [0, 1], [1, 0]], dtype=np.uint8)
-    assert mod.longest_flight(trot) == 0
-    assert mod.longest_flight(np.zeros((4, 5), dtype=np.uint8)) == 5
-
-
 def test_fallen_lines_name_the_cycle_flight_and_step(mod):
     import numpy as np
 
