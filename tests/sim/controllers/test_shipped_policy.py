@@ -1,7 +1,7 @@
 """The shipped controllers walk (issue 9): a trot at 0.5 m/s is realized, not just stood through.
 
 Every shipped controller is checked: each folder of ``policy/`` with a ``policy.pt``
-(the paper controller, v2, v3, v4), and ``policy/default.toml`` names one of them.
+(the paper controller, v2, v3, v4, the distilled student), and ``policy/default.toml`` names one of them.
 """
 
 import pytest
