@@ -210,15 +210,14 @@ class MPCTeacher(Policy):
         from saytap_eval.sim.controllers.mpc.rollout import rollout
 
         temps = {int(i): env_template(self.env, int(i)) for i in idx}
-        keys = {i: (t.pattern.tobytes(), t.pattern.shape, round(t.velocity, 6)) for i, t in temps.items()}
-        new = {k: temps[i] for i, k in keys.items() if k not in self._verdicts}
+        new = list(dict.fromkeys(t for t in temps.values() if t not in self._verdicts))  # Template hashes by value
         if new:
-            raw = rollout(list(new.values()), self.decline_s, 0, params=self.params)
+            raw = rollout(new, self.decline_s, 0, params=self.params)
             self._verdicts.update(zip(new, (raw["status"] != "ok").tolist()))
-        for i, k in keys.items():
-            self._declined[i] = self._verdicts[k]
-        self.screened += len(keys)
-        self.declined += int(sum(self._verdicts[k] for k in keys.values()))
+        for i, t in temps.items():
+            self._declined[i] = self._verdicts[t]
+        self.screened += len(temps)
+        self.declined += int(self._declined[list(temps)].sum())
 
     def _fitted(self, c, m, d, first: int) -> np.ndarray:
         """The one target nearest, in least squares, to the reference's own four (``fit``).
