@@ -195,3 +195,32 @@ def test_sigterm_ends_the_worker_processes_too(tmp_path):
     while time.monotonic() < deadline and any(alive(k) for k in kids):
         time.sleep(0.2)
     assert not any(alive(k) for k in kids)
+
+
+LONG_JUMP = Template.from_rows(["1" * 9 + "0" * 17] * 4, 0.0)
+"""A pronk of 0.18 s stance and 0.34 s flight (a training draw): the takeoff's forces reach f_max and
+the jump falls short, so the body comes down before the scheduled landing."""
+
+
+def test_flight_legs_land_a_short_jump_on_standing_legs():
+    from saytap_eval.sim.controllers.mpc.params import MPCParams
+
+    plain = rollout([LONG_JUMP], seconds=2.0, seed=0)
+    legs = rollout([LONG_JUMP], seconds=2.0, seed=0, params=MPCParams(flight_legs=True))
+    assert plain["status"][0] != "ok" and plain["steps"][0] < 30  # folded legs at the first landing
+    assert legs["status"][0] == "ok"
+    # it lands before the schedule says so (the early cells are realized down, desired up)
+    first_flight = slice(9, 25)
+    assert legs["realized"][0, :, first_flight].all(axis=0).any()
+    assert not legs["desired"][0, :, first_flight].any()
+
+
+def test_flight_legs_leave_a_trots_brief_flights_alone():
+    """A trot at duty 0.4 has a flight between its pairs, a sixth of each swing: the swing's own lift stays."""
+    from saytap_eval.sim.controllers.mpc.params import MPCParams
+
+    t = build("TROT", 20, 0.4, 0.5)
+    assert (~t.pattern.any(axis=0)).any()  # it has flight columns
+    plain = rollout([t], seconds=1.0, seed=0)
+    legs = rollout([t], seconds=1.0, seed=0, params=MPCParams(flight_legs=True))
+    assert np.array_equal(plain["pos"], legs["pos"], equal_nan=True)

@@ -28,6 +28,8 @@ from saytap_eval.sim.controllers.mpc.qp import QPSolver
 from saytap_eval.sim.controllers.mpc.schedule import Schedule
 
 LEGS = ("FR", "FL", "RR", "RL")
+FLIGHT_SWING = 0.75
+"""``MPCParams.flight_legs`` acts on a swing whose flight is at least this share of it."""
 
 
 class MPCController:
@@ -75,6 +77,12 @@ class MPCController:
         self.forces = np.zeros((4, 3))
         flight = self.sched.max_flight * CONTROL_DT
         self.height = self.p.com_height + min(self.p.flight_raise, srb.GRAVITY * flight**2 / 8)
+        # flight_legs acts on a leg whose swing is mostly flight (a pronk's), not on the brief flight
+        # inside a trot's or a bound's longer swing (there it cut the swing's lift: 6 -> 24 falls of 60
+        # wide bounds, 0 -> 6 trots and 0 -> 10 paces when it acted on every flight)
+        S = self.sched
+        self.flight_swing = (S.flight_len[None, :] > 0) & (S.flight_len[None, :] >= FLIGHT_SWING * S.run_len) \
+            & (S.pattern == 0) if self.p.flight_legs else np.zeros((4, S.T), dtype=bool)
 
     def _caught(self, i: int, k: int) -> bool:
         """True while leg i's shortened first swing is over and it stands until its scheduled touchdown."""
@@ -92,6 +100,7 @@ class MPCController:
         self.x_prev, self.index_prev = None, None
         self.t = 0.0
         self.landed = np.zeros(4, dtype=bool)  # a leg lands once at the start, on its narrowed foothold
+        self.early = np.zeros(4, dtype=bool)  # flight_legs: down before its scheduled stance
 
     # -- state --------------------------------------------------------------------------------
     def _com(self, d) -> np.ndarray:
@@ -151,6 +160,8 @@ class MPCController:
         for i in np.flatnonzero(self.catch_until > k):
             ks = k + np.arange(N)
             contacts[(ks >= self.catch_start[i] + self.catch_steps) & (ks < self.catch_until[i]), i] = True
+        for i in np.flatnonzero(self.early):  # flight_legs: an early touchdown stands until its stance
+            contacts[: self.sched.steps_to_touchdown(i, k), i] = True
         hold = self.sched.always_up & (self.t < self.p.startup_s)
         if hold.any():  # startup: the always-up legs stay down until startup_s
             steps_left = int(np.ceil((self.p.startup_s - self.t) / dt))
@@ -208,6 +219,12 @@ class MPCController:
         v_w = Rz[:2, :2] @ np.array([self._v_cmd(), 0.0])
         contact = self.sched.contact(k) | (self.sched.always_up & (self.t < self.p.startup_s))
         contact |= np.array([self._caught(i, k) for i in range(4)])
+        flight = self._flight_share(k, sub)
+        if self.p.flight_legs:
+            self.early &= ~self.sched.contact(k)  # its scheduled stance takes over
+            if flight is not None and (flight > 0.5 or d.qvel[2] < 0):  # coming down, not still pushing off
+                self.early |= touch & self.flight_swing[:, self.sched.column(k)]
+            contact |= self.early
         tau = np.zeros(12)
         v_base = d.qvel[0:3]
         w_world = R @ d.qvel[3:6]
@@ -251,10 +268,22 @@ class MPCController:
                     if sub == 0 or pos == 0:
                         self._plan_foothold(d, i, k, v_w)
                     p_d, v_d, a_d = swing.foot_curve(t, dur, self.liftoff[i], self.footholds[i], sp)
+                    if self.flight_swing[i, self.sched.column(k)]:
+                        # the standing leg length below the com, 2 cm shorter at takeoff, full at landing
+                        p_d[2] = self._com(d)[2] - (self.height - sp.foot_z) + 0.02 * (1.0 - flight)
+                        v_d[2], a_d[2] = d.qvel[2], 0.0
             tau[3 * i:3 * i + 3] = swing.swing_torque(J, M, bias, foot, vel, p_d, v_d, a_d, sp)
         if self.p.passive_comp:
             tau -= d.qfrc_passive[6:18]
         return np.clip(tau, -self.tau_lim, self.tau_lim)
+
+    def _flight_share(self, k: int, sub: int) -> float | None:
+        """How far physics substep ``sub`` of step k is into a flight phase (0 at takeoff, 1 at the
+        scheduled landing), or None outside flights."""
+        c = self.sched.column(k)
+        if not self.sched.flight_len[c]:
+            return None
+        return (self.sched.flight_pos[c] + (sub + 1) / SUBSTEPS) / self.sched.flight_len[c]
 
     def _plan_foothold(self, d, i: int, k: int, v_w: np.ndarray) -> None:
         Rz = srb.rot_z(srb.euler_zyx(d.xmat[self.trunk].reshape(3, 3))[2])
