@@ -79,7 +79,7 @@ class MPCController:
         self.height = self.p.com_height + min(self.p.flight_raise, srb.GRAVITY * flight**2 / 8)
         # flight_legs acts on a leg whose swing is mostly flight (a pronk's), not on the brief flight
         # inside a trot's or a bound's longer swing (there it cut the swing's lift: 6 -> 24 falls of 60
-        # wide bounds, 0 -> 6 trots and 0 -> 10 paces when it acted on every flight)
+        # training bounds, 0 -> 6 trots and 0 -> 10 paces when it acted on every flight)
         S = self.sched
         self.flight_swing = (S.flight_len[None, :] > 0) & (S.flight_len[None, :] >= FLIGHT_SWING * S.run_len) \
             & (S.pattern == 0) if self.p.flight_legs else np.zeros((4, S.T), dtype=bool)
