@@ -63,13 +63,15 @@ class MPCParams:
             suite has no such flight; docs/controllers.md). 8 (0.16 s) since 2026-12-21.
         hold_heading: the heading reference is the starting yaw; False takes the current yaw at
             every solve (yaw rate damped only), for the same reason: the student sees no yaw.
-        flight_legs: in a flight phase (no foot scheduled down) a swinging foot keeps the standing
-            leg length below the com instead of following the world-frame swing arc, and a foot
-            that touches down in the flight's second half or while the trunk comes down stands from then on (the MPC gives it
-            forces) instead of waiting for its scheduled stance. Without it a short jump lands on
-            folded legs still swinging (the com 0.21 m at the fall), and the legs' own swing
-            pitches the airborne body (70-290 deg/s measured on the teacher's pronk falls; the SRB
-            model leaves the legs' inertia out). Off by default (2026-12-23; docs/controllers.md).
+        flight_legs: in a swing that is mostly flight (``controller.FLIGHT_SWING``: a pronk's, not
+            the brief flight inside a trot's or bound's swing) the foot keeps the standing leg
+            length below the com instead of following the world-frame swing arc, and a foot that
+            touches down while the trunk comes down (or in the flight's second half) stands from
+            then on, the MPC giving it forces, instead of waiting for its scheduled stance.
+            Without it a short jump lands on folded legs still swinging (the com 0.21 m at the
+            fall), and the legs' own swing pitches the airborne body (55-290 deg/s on the
+            teacher's pronk falls; the SRB model leaves the legs' inertia out). Off by default
+            (2026-12-23; docs/controllers.md: the reference's card was not rerun with it).
     """
 
     srb: srb.SRBParams = field(default_factory=srb.SRBParams)
