@@ -71,7 +71,8 @@ class MPCParams:
             Without it a short jump lands on folded legs still swinging (the com 0.21 m at the
             fall), and the legs' own swing pitches the airborne body (55-290 deg/s on the
             teacher's pronk falls; the SRB model leaves the legs' inertia out). Off by default
-            (2026-12-23; docs/controllers.md: the reference's card was not rerun with it).
+            (2026-12-23; docs/controllers.md: on the card's nominal suites it trades the wide
+            pronks' agreement for the paper bounds' falls).
     """
 
     srb: srb.SRBParams = field(default_factory=srb.SRBParams)
