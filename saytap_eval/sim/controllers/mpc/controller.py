@@ -30,6 +30,8 @@ from saytap_eval.sim.controllers.mpc.schedule import Schedule
 LEGS = ("FR", "FL", "RR", "RL")
 FLIGHT_SWING = 0.75
 """``MPCParams.flight_legs`` acts on a swing whose flight is at least this share of it."""
+FLIGHT_TUCK = 0.02
+"""``MPCParams.flight_legs``: at takeoff the leg is this much (m) shorter than standing, at landing 0."""
 
 
 class MPCController:
@@ -77,12 +79,8 @@ class MPCController:
         self.forces = np.zeros((4, 3))
         flight = self.sched.max_flight * CONTROL_DT
         self.height = self.p.com_height + min(self.p.flight_raise, srb.GRAVITY * flight**2 / 8)
-        # flight_legs acts on a leg whose swing is mostly flight (a pronk's), not on the brief flight
-        # inside a trot's or a bound's longer swing (there it cut the swing's lift: 6 -> 24 falls of 60
-        # training bounds, 0 -> 6 trots and 0 -> 10 paces when it acted on every flight)
-        S = self.sched
-        self.flight_swing = (S.flight_len[None, :] > 0) & (S.flight_len[None, :] >= FLIGHT_SWING * S.run_len) \
-            & (S.pattern == 0) if self.p.flight_legs else np.zeros((4, S.T), dtype=bool)
+        self.flight_swing = plan.flight_swings(self.sched, FLIGHT_SWING) if self.p.flight_legs \
+            else np.zeros((4, self.sched.T), dtype=bool)
 
     def _caught(self, i: int, k: int) -> bool:
         """True while leg i's shortened first swing is over and it stands until its scheduled touchdown."""
@@ -220,11 +218,13 @@ class MPCController:
         contact = self.sched.contact(k) | (self.sched.always_up & (self.t < self.p.startup_s))
         contact |= np.array([self._caught(i, k) for i in range(4)])
         flight = self._flight_share(k, sub)
+        flight_swing = self.flight_swing[:, self.sched.column(k)]
         if self.p.flight_legs:
             self.early &= ~self.sched.contact(k)  # its scheduled stance takes over
             if flight is not None and (flight > 0.5 or d.qvel[2] < 0):  # coming down, not still pushing off
-                self.early |= touch & self.flight_swing[:, self.sched.column(k)]
+                self.early |= touch & flight_swing
             contact |= self.early
+        com_z = self._com(d)[2] if flight_swing.any() else None  # once per substep, not per leg
         tau = np.zeros(12)
         v_base = d.qvel[0:3]
         w_world = R @ d.qvel[3:6]
@@ -268,9 +268,8 @@ class MPCController:
                     if sub == 0 or pos == 0:
                         self._plan_foothold(d, i, k, v_w)
                     p_d, v_d, a_d = swing.foot_curve(t, dur, self.liftoff[i], self.footholds[i], sp)
-                    if self.flight_swing[i, self.sched.column(k)]:
-                        # the standing leg length below the com, 2 cm shorter at takeoff, full at landing
-                        p_d[2] = self._com(d)[2] - (self.height - sp.foot_z) + 0.02 * (1.0 - flight)
+                    if flight_swing[i]:  # the standing leg length below the com, tucked at takeoff
+                        p_d[2] = com_z - (self.height - sp.foot_z) + FLIGHT_TUCK * (1.0 - flight)
                         v_d[2], a_d[2] = d.qvel[2], 0.0
             tau[3 * i:3 * i + 3] = swing.swing_torque(J, M, bias, foot, vel, p_d, v_d, a_d, sp)
         if self.p.passive_comp:

@@ -65,3 +65,14 @@ def catch_plan(sched: Schedule, hips: np.ndarray, catch_offset: float) -> tuple[
     for i in np.flatnonzero(~stance & ~sched.always_up):
         start[i], until[i] = k0, k0 + sched.steps_to_touchdown(i, k0)
     return start, until
+
+
+def flight_swings(sched: Schedule, share: float) -> np.ndarray:
+    """(4, T) bool: the columns where a leg swings in a flight that is at least ``share`` of its swing.
+
+    A pronk's swings are (nearly) all flight; the brief flight inside a trot's or bound's longer
+    swing is not one (``MPCParams.flight_legs`` acts only on these: on every flight it took those
+    swings' lift away, 6 -> 24 falls of 60 training bounds, 0 -> 6 trots and 0 -> 10 paces).
+    """
+    flight = sched.flight_len[None, :]
+    return (flight > 0) & (flight >= share * sched.run_len) & (sched.pattern == 0)
