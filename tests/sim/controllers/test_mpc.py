@@ -215,6 +215,19 @@ def test_flight_legs_land_a_short_jump_on_standing_legs():
     assert not legs["desired"][0, :, first_flight].any()
 
 
+def test_max_stroke_walks_a_long_pronk_stance_slower_instead_of_falling():
+    """A 1 m/s pronk standing 0.38 s on all four feet (a 0.38 m stroke) leaves the legs at full reach
+    before each takeoff; capped at a 0.22 m stroke it pronks at 0.58 m/s and stays up."""
+    from saytap_eval.sim.controllers.mpc.params import MPCParams
+
+    t = Template.from_rows(["1111111111111111111000000"] * 4, 1.0)
+    plain = rollout([t], seconds=2.0, seed=0, params=MPCParams(flight_legs=True))
+    capped = rollout([t], seconds=2.0, seed=0, params=MPCParams(flight_legs=True, max_stroke=0.22))
+    assert plain["status"][0] != "ok"
+    assert capped["status"][0] == "ok"
+    assert np.nanmean(capped["vx"][0, 50:]) == pytest.approx(0.22 / 0.38, abs=0.08)
+
+
 def test_flight_legs_leave_a_trots_brief_flights_alone():
     """A trot at duty 0.4 has a flight between its pairs, a sixth of each swing: the swing's own lift stays."""
     from saytap_eval.sim.controllers.mpc.params import MPCParams

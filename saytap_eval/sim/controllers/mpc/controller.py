@@ -81,6 +81,7 @@ class MPCController:
         self.height = self.p.com_height + min(self.p.flight_raise, srb.GRAVITY * flight**2 / 8)
         self.flight_swing = plan.flight_swings(self.sched, FLIGHT_SWING) if self.p.flight_legs \
             else np.zeros((4, self.sched.T), dtype=bool)
+        self.v_cap = plan.stroke_speed(self.sched, self.p.max_stroke, FLIGHT_SWING)
 
     def _caught(self, i: int, k: int) -> bool:
         """True while leg i's shortened first swing is over and it stands until its scheduled touchdown."""
@@ -119,7 +120,7 @@ class MPCController:
 
     def _v_cmd(self) -> float:
         ramp = min(1.0, self.t / self.p.ramp_s) if self.p.ramp_s > 0 else 1.0
-        return self.sched.velocity * ramp
+        return float(np.clip(self.sched.velocity, -self.v_cap, self.v_cap)) * ramp
 
     # -- MPC ----------------------------------------------------------------------------------
     def solve_mpc(self, d, k: int) -> None:

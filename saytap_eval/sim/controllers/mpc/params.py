@@ -73,6 +73,13 @@ class MPCParams:
             teacher's pronk falls; the SRB model leaves the legs' inertia out). Off by default
             (2026-12-23; docs/controllers.md: on the card's nominal suites it trades the wide
             pronks' agreement for the paper bounds' falls).
+        max_stroke: a pronk (``plan.flight_swings``) tracks at most the speed at which its longest
+            stance covers this many metres (``plan.stroke_speed``; 0: no cap). At 1 m/s a pronk that
+            stands 0.3 s or more on four feet ends each stance with every leg at its full reach
+            (0.36 m hip to foot) at the standing height the fall rule leaves (App. C.3), and the
+            takeoff has no push left: 11 of the teacher's 21 training pronks at 1 m/s fell, 6 with
+            0.22 (docs/controllers.md). Off by default (2026-12-24); the teacher takes it by
+            ``--teacher-set``.
     """
 
     srb: srb.SRBParams = field(default_factory=srb.SRBParams)
@@ -97,6 +104,7 @@ class MPCParams:
     hold_heading: bool = True
     max_flight: int = 8
     flight_legs: bool = False
+    max_stroke: float = 0.0
 
     def __post_init__(self):
         check(self)

@@ -76,3 +76,17 @@ def flight_swings(sched: Schedule, share: float) -> np.ndarray:
     """
     flight = sched.flight_len[None, :]
     return (flight > 0) & (flight >= share * sched.run_len) & (sched.pattern == 0)
+
+
+def stroke_speed(sched: Schedule, max_stroke: float, share: float) -> float:
+    """The fastest speed (m/s) at which a pronk's longest stance covers ``max_stroke`` m (inf: no cap).
+
+    Only templates whose swings are flights (``flight_swings``: pronks) are capped, and 0 caps none.
+    While all four feet stand the com travels speed x stance time over them; on a pronk at 1 m/s a
+    stance of 0.3 m or more left every leg at its full reach (0.36 m hip to foot) at the standing
+    height the fall rule allows (App. C.3), with no push left for the takeoff.
+    """
+    if max_stroke <= 0 or not flight_swings(sched, share).any():
+        return np.inf
+    longest = max(int(sched.run_len[i][sched.pattern[i] == 1].max()) for i in range(4) if sched.pattern[i].any())
+    return max_stroke / (longest * CONTROL_DT)

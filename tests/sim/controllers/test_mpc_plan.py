@@ -1,0 +1,43 @@
+"""Template geometry of the MPC (``controllers.mpc.plan``) on hand-made patterns: which swings are
+flights, and the speed cap of a pronk's long stance (``MPCParams.max_stroke``)."""
+
+import numpy as np
+import pytest
+
+from saytap_eval.language.template import Template
+from saytap_eval.sim.a1 import CONTROL_DT
+from saytap_eval.sim.controllers.mpc import plan
+from saytap_eval.sim.controllers.mpc.controller import FLIGHT_SWING
+from saytap_eval.sim.controllers.mpc.schedule import Schedule
+
+# SayTap rows (FL, FR, RL, RR). A pronk at 1 m/s: 16 columns on all four feet (0.32 s), a 0.08 s flight.
+LONG_PRONK = ["11111111111111110000"] * 4
+# A bound: front pair then rear pair, a brief flight after each; its swings are mostly not flight.
+BOUND = ["11111000000000000000"] * 2 + ["00000000001111100000"] * 2
+TROT = ["1111100000"] * 2 + ["0000011111"] * 2
+TROT[1], TROT[2] = TROT[2], TROT[1]  # diagonal pairs: FL with RR, FR with RL
+
+
+def _schedule(rows, v=1.0):
+    return Schedule(Template.from_rows(rows, v), max_flight=8)
+
+
+def test_a_pronks_swings_are_flights_and_a_bounds_are_not():
+    assert plan.flight_swings(_schedule(LONG_PRONK), FLIGHT_SWING).any()
+    bound = _schedule(BOUND)
+    assert (~bound.pattern.any(axis=0)).any()  # it has flight columns
+    assert not plan.flight_swings(bound, FLIGHT_SWING).any()
+
+
+def test_the_stroke_cap_is_the_longest_stance_over_its_time():
+    cap = plan.stroke_speed(_schedule(LONG_PRONK), 0.22, FLIGHT_SWING)
+    assert cap == pytest.approx(0.22 / (16 * CONTROL_DT))  # 0.69 m/s: 0.22 m in 0.32 s
+
+
+@pytest.mark.parametrize("rows", [BOUND, TROT], ids=["bound", "trot"])
+def test_only_pronks_are_capped(rows):
+    assert plan.stroke_speed(_schedule(rows), 0.22, FLIGHT_SWING) == np.inf
+
+
+def test_a_cap_of_zero_caps_nothing():
+    assert plan.stroke_speed(_schedule(LONG_PRONK), 0.0, FLIGHT_SWING) == np.inf
