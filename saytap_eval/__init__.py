@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.2.0"
+__version__ = "0.2.0"  # the only place: pyproject.toml reads it ([tool.setuptools.dynamic])
 
 # name -> module that defines it; resolved on first access (PEP 562).
 _LAZY = {

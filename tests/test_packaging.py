@@ -65,6 +65,16 @@ def test_wheel_carries_the_data_and_nothing_generic_at_top_level(wheel):
     assert "saytap-eval = saytap_eval.cli.main:main" in entry
 
 
+def test_the_wheel_is_versioned_by_the_package(wheel):
+    """pyproject.toml takes the version from ``saytap_eval.__version__`` (one place): the wheel's
+    metadata, the name it is built under and every run record say the same."""
+    from saytap_eval import __version__
+
+    meta = zipfile.ZipFile(wheel).read(next(n for n in zipfile.ZipFile(wheel).namelist() if n.endswith("METADATA")))
+    assert f"Version: {__version__}\n" in meta.decode()
+    assert wheel.name.startswith(f"saytap_eval-{__version__}-")
+
+
 def test_installed_wheel_runs_from_an_empty_folder(wheel, tmp_path):
     target, cwd = tmp_path / "site", tmp_path / "work"
     cwd.mkdir()
