@@ -77,9 +77,9 @@ class MPCParams:
             stance covers this many metres (``plan.stroke_speed``; 0: no cap). At 1 m/s a pronk that
             stands 0.3 s or more on four feet ends each stance with every leg at its full reach
             (0.36 m hip to foot) at the standing height the fall rule leaves (App. C.3), and the
-            takeoff has no push left: 11 of the teacher's 21 training pronks at 1 m/s fell, 6 with
-            0.22 (docs/controllers.md). Off by default (2026-12-24); the teacher takes it by
-            ``--teacher-set``.
+            takeoff has no push left: 11 of the ``flight_legs`` teacher's 21 training pronks at
+            1 m/s fell, 6 with 0.22 (docs/controllers.md). Off by default (2026-12-24); the teacher
+            takes it by ``--teacher-set``.
     """
 
     srb: srb.SRBParams = field(default_factory=srb.SRBParams)
