@@ -14,8 +14,8 @@ from saytap_eval.sim.controllers.mpc.schedule import Schedule
 LONG_PRONK = ["11111111111111110000"] * 4
 # A bound: front pair then rear pair, a brief flight after each; its swings are mostly not flight.
 BOUND = ["11111000000000000000"] * 2 + ["00000000001111100000"] * 2
-TROT = ["1111100000"] * 2 + ["0000011111"] * 2
-TROT[1], TROT[2] = TROT[2], TROT[1]  # diagonal pairs: FL with RR, FR with RL
+# A trot at duty 0.4: diagonal pairs (FL with RR, FR with RL), a brief flight between them.
+TROT = ["1111000000", "0000011110", "0000011110", "1111000000"]
 
 
 def _schedule(rows, v=1.0):
@@ -36,6 +36,7 @@ def test_the_stroke_cap_is_the_longest_stance_over_its_time():
 
 @pytest.mark.parametrize("rows", [BOUND, TROT], ids=["bound", "trot"])
 def test_only_pronks_are_capped(rows):
+    assert (~_schedule(rows).pattern.any(axis=0)).any()  # flights, but inside longer swings
     assert plan.stroke_speed(_schedule(rows), 0.22, FLIGHT_SWING) == np.inf
 
 
