@@ -1,5 +1,5 @@
 """Template geometry of the MPC (``controllers.mpc.plan``) on hand-made patterns: which swings are
-flights, and the speed cap of a pronk's long stance (``MPCParams.max_stroke``)."""
+flights, and the speed cap of their templates' long stances (``MPCParams.max_stroke``)."""
 
 import numpy as np
 import pytest
@@ -35,10 +35,18 @@ def test_the_stroke_cap_is_the_longest_stance_over_its_time():
 
 
 @pytest.mark.parametrize("rows", [BOUND, TROT], ids=["bound", "trot"])
-def test_only_pronks_are_capped(rows):
+def test_brief_flights_inside_longer_swings_are_not_capped(rows):
     assert (~_schedule(rows).pattern.any(axis=0)).any()  # flights, but inside longer swings
     assert plan.stroke_speed(_schedule(rows), 0.22, FLIGHT_SWING) == np.inf
 
 
 def test_a_cap_of_zero_caps_nothing():
     assert plan.stroke_speed(_schedule(LONG_PRONK), 0.0, FLIGHT_SWING) == np.inf
+
+
+def test_a_bound_whose_long_flight_is_cut_is_capped_too():
+    """The cut (``max_flight`` 8) ends the flight on four feet, so the rear pair's swing is all flight."""
+    rows = ["111111111000000000000000"] * 2 + ["000011111111100000000000"] * 2  # an 11-column flight
+    sched = _schedule(rows)
+    assert plan.flight_swings(sched, FLIGHT_SWING)[2:].any() and not plan.flight_swings(sched, FLIGHT_SWING)[:2].any()
+    assert plan.stroke_speed(sched, 0.22, FLIGHT_SWING) == pytest.approx(0.22 / (12 * CONTROL_DT))  # the front pair's 12

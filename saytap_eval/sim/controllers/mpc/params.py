@@ -73,8 +73,10 @@ class MPCParams:
             teacher's pronk falls; the SRB model leaves the legs' inertia out). Off by default
             (2026-12-23; docs/controllers.md: on the card's nominal suites it trades the wide
             pronks' agreement for the paper bounds' falls).
-        max_stroke: a pronk (``plan.flight_swings``) tracks at most the speed at which its longest
-            stance covers this many metres (``plan.stroke_speed``; 0: no cap). At 1 m/s a pronk that
+        max_stroke: a template with a swing that is mostly flight (``plan.flight_swings``: a
+            pronk's, and the rear pair's of a bound whose long flight ``max_flight`` cuts) tracks at
+            most the speed at which its longest stance covers this many metres
+            (``plan.stroke_speed``; 0: no cap). At 1 m/s a pronk that
             stands 0.3 s or more on four feet ends each stance with every leg at its full reach
             (0.36 m hip to foot) at the standing height the fall rule leaves (App. C.3), and the
             takeoff has no push left: 11 of the ``flight_legs`` teacher's 21 training pronks at

@@ -79,9 +79,11 @@ def flight_swings(sched: Schedule, share: float) -> np.ndarray:
 
 
 def stroke_speed(sched: Schedule, max_stroke: float, share: float) -> float:
-    """The fastest speed (m/s) at which a pronk's longest stance covers ``max_stroke`` m (inf: no cap).
+    """The fastest speed (m/s) at which the longest stance covers ``max_stroke`` m (inf: no cap).
 
-    Only templates whose swings are flights (``flight_swings``: pronks) are capped, and 0 caps none.
+    Only templates with a swing that is mostly flight (``flight_swings``: a pronk's, and the rear
+    pair's of a bound whose long flight ``limit_flights`` cuts to four feet down) are capped; 0 caps
+    none.
     While all four feet stand the com travels speed x stance time over them; on a pronk at 1 m/s a
     stance of 0.3 m or more left every leg at its full reach (0.36 m hip to foot) at the standing
     height the fall rule allows (App. C.3), with no push left for the takeoff.
