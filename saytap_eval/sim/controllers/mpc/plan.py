@@ -70,7 +70,8 @@ def catch_plan(sched: Schedule, hips: np.ndarray, catch_offset: float) -> tuple[
 def flight_swings(sched: Schedule, share: float) -> np.ndarray:
     """(4, T) bool: the columns where a leg swings in a flight that is at least ``share`` of its swing.
 
-    A pronk's swings are (nearly) all flight; the brief flight inside a trot's or bound's longer
+    A pronk's swings are (nearly) all flight, and so is the rear pair's swing of a bound whose long
+    flight ``limit_flights`` ends on four feet; the brief flight inside a trot's or bound's longer
     swing is not one (``MPCParams.flight_legs`` acts only on these: on every flight it took those
     swings' lift away, 6 -> 24 falls of 60 training bounds, 0 -> 6 trots and 0 -> 10 paces).
     """
@@ -84,11 +85,12 @@ def stroke_speed(sched: Schedule, max_stroke: float, share: float) -> float:
     Only templates with a swing that is mostly flight (``flight_swings``: a pronk's, and the rear
     pair's of a bound whose long flight ``limit_flights`` cuts to four feet down) are capped; 0 caps
     none.
+
     While all four feet stand the com travels speed x stance time over them; on a pronk at 1 m/s a
     stance of 0.3 m or more left every leg at its full reach (0.36 m hip to foot) at the standing
     height the fall rule allows (App. C.3), with no push left for the takeoff.
     """
     if max_stroke <= 0 or not flight_swings(sched, share).any():
         return np.inf
-    longest = max(int(sched.run_len[i][sched.pattern[i] == 1].max()) for i in range(4) if sched.pattern[i].any())
+    longest = int(sched.run_len[sched.pattern == 1].max())  # any leg's longest stance, in columns
     return max_stroke / (longest * CONTROL_DT)
