@@ -70,7 +70,8 @@ def test_the_wheel_is_versioned_by_the_package(wheel):
     metadata, the name it is built under and every run record say the same."""
     from saytap_eval import __version__
 
-    meta = zipfile.ZipFile(wheel).read(next(n for n in zipfile.ZipFile(wheel).namelist() if n.endswith("METADATA")))
+    with zipfile.ZipFile(wheel) as z:
+        meta = z.read(next(n for n in z.namelist() if n.endswith(".dist-info/METADATA")))
     assert f"Version: {__version__}\n" in meta.decode()
     assert wheel.name.startswith(f"saytap_eval-{__version__}-")
 
