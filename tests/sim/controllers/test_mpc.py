@@ -237,3 +237,25 @@ def test_flight_legs_leave_a_trots_brief_flights_alone():
     plain = rollout([t], seconds=1.0, seed=0)
     legs = rollout([t], seconds=1.0, seed=0, params=MPCParams(flight_legs=True))
     assert np.array_equal(plain["pos"], legs["pos"], equal_nan=True)
+
+
+def test_flight_tuck_lands_a_low_pronk_on_schedule():
+    """The wide suite's T 20 pronk jumps lower than planned: with ``flight_legs`` alone its feet meet
+    the ground two columns early in every 10-column flight; shortening the legs along the com's
+    ballistic path (up to 3 cm) keeps them up until the last column. A jump far short of its flight
+    (``LONG_JUMP``) is not tucked for: it still lands early, on standing legs."""
+    from saytap_eval.sim.controllers.mpc.params import MPCParams
+
+    t = build("PRONK", 20, 0.5, 0.0)
+
+    def swing_recall(params):
+        r = rollout([t], seconds=2.0, seed=0, params=params)
+        assert r["status"][0] == "ok"
+        desired, realized = r["desired"][0][:, 25:].astype(bool), r["realized"][0][:, 25:].astype(bool)
+        return (~realized)[~desired].mean()
+
+    assert swing_recall(MPCParams(flight_legs=True)) == pytest.approx(0.8)
+    assert swing_recall(MPCParams(flight_legs=True, flight_tuck=0.03)) == pytest.approx(0.9)
+    tucked = rollout([LONG_JUMP], seconds=2.0, seed=0, params=MPCParams(flight_legs=True, flight_tuck=0.03))
+    assert tucked["status"][0] == "ok"
+    assert tucked["realized"][0, :, 9:25].all(axis=0).any()

@@ -32,6 +32,10 @@ FLIGHT_SWING = 0.75
 """``MPCParams.flight_legs`` acts on a swing whose flight is at least this share of it."""
 FLIGHT_TUCK = 0.02
 """``MPCParams.flight_legs``: at takeoff the leg is this much (m) shorter than standing, at landing 0."""
+FLIGHT_SHORT = 0.09
+"""``MPCParams.flight_tuck``: a jump whose com comes down this much (m) or more below the standing
+height by the scheduled landing is not tucked for: it lands early on standing legs, as without
+``flight_tuck`` (on the 60 training pronks, 4 falls with it, 7 tucking every jump)."""
 
 
 class MPCController:
@@ -270,12 +274,27 @@ class MPCController:
                         self._plan_foothold(d, i, k, v_w)
                     p_d, v_d, a_d = swing.foot_curve(t, dur, self.liftoff[i], self.footholds[i], sp)
                     if flight_swing[i]:  # the standing leg length below the com, tucked at takeoff
-                        p_d[2] = com_z - (self.height - sp.foot_z) + FLIGHT_TUCK * (1.0 - flight)
+                        p_d[2] = com_z - (self.height - sp.foot_z) + self._tuck(d, com_z, flight, k)
                         v_d[2], a_d[2] = d.qvel[2], 0.0
             tau[3 * i:3 * i + 3] = swing.swing_torque(J, M, bias, foot, vel, p_d, v_d, a_d, sp)
         if self.p.passive_comp:
             tau -= d.qfrc_passive[6:18]
         return np.clip(tau, -self.tau_lim, self.tau_lim)
+
+    def _tuck(self, d, com_z: float, flight: float | None, k: int) -> float:
+        """How much shorter than standing a flight swing's leg is (m): ``FLIGHT_TUCK`` at takeoff to 0
+        at the landing, or with ``flight_tuck`` at least what lands the foot at the scheduled time on
+        the com's ballistic path from now (up to ``flight_tuck``; none past ``FLIGHT_SHORT``)."""
+        if flight is None:
+            return 0.0
+        tuck = FLIGHT_TUCK * (1.0 - flight)
+        if self.p.flight_tuck > 0:
+            left = (1.0 - flight) * self.sched.flight_len[self.sched.column(k)] * CONTROL_DT
+            z_land = com_z + d.qvel[2] * left - srb.GRAVITY * left**2 / 2
+            need = self.height - z_land
+            if need <= FLIGHT_SHORT:  # a jump further short lands early, on standing legs
+                tuck = max(tuck, min(need, self.p.flight_tuck))
+        return tuck
 
     def _flight_share(self, k: int, sub: int) -> float | None:
         """How far physics substep ``sub`` of step k is into a flight phase (0 at takeoff, 1 at the

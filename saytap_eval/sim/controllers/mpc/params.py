@@ -82,6 +82,15 @@ class MPCParams:
             takeoff has no push left: 11 of the ``flight_legs`` teacher's 21 training pronks at
             1 m/s fell, 6 with 0.22 (docs/controllers.md). Off by default (2026-12-24); the teacher
             takes it by ``--teacher-set``.
+        flight_tuck: with ``flight_legs``, a flight swing's leg shortens by up to this much (m) so
+            that, on the com's ballistic path (its height and vertical speed now), the foot meets
+            the ground at the scheduled landing rather than when the com is back at standing
+            height (none for a jump short by ``controller.FLIGHT_SHORT`` or more: it lands early on
+            standing legs); 0: the fixed 2 cm tuck at takeoff (``controller.FLIGHT_TUCK``). A pronk
+            whose jump comes out lower than planned lands early without it: the ``flight_legs``
+            teacher realized 0.8 of the wide suite's T 20 pronk flights (agreement 0.87-0.90, under
+            the goal's 0.9), 0.9 with 0.03 (0.93-0.95). Off by default (2026-12-24); the teacher
+            takes it by ``--teacher-set``.
     """
 
     srb: srb.SRBParams = field(default_factory=srb.SRBParams)
@@ -107,6 +116,7 @@ class MPCParams:
     max_flight: int = 8
     flight_legs: bool = False
     max_stroke: float = 0.0
+    flight_tuck: float = 0.0
 
     def __post_init__(self):
         check(self)
