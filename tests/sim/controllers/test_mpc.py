@@ -242,7 +242,7 @@ def test_flight_legs_leave_a_trots_brief_flights_alone():
 def test_flight_tuck_lands_a_low_pronk_on_schedule():
     """The wide suite's T 20 pronk jumps lower than planned: with ``flight_legs`` alone its feet meet
     the ground two columns early in every 10-column flight; shortening the legs along the com's
-    ballistic path (up to 3 cm) keeps them up until the last column. A jump far short of its flight
+    ballistic path (up to 3 cm) keeps them up for nine of the ten. A jump far short of its flight
     (``LONG_JUMP``) is not tucked for: it still lands early, on standing legs."""
     from saytap_eval.sim.controllers.mpc.params import MPCParams
 
