@@ -230,6 +230,7 @@ class MPCController:
                 self.early |= touch & flight_swing
             contact |= self.early
         com_z = self._com(d)[2] if flight_swing.any() else None  # once per substep, not per leg
+        tuck = self._tuck(d, com_z, flight, k) if com_z is not None else 0.0
         tau = np.zeros(12)
         v_base = d.qvel[0:3]
         w_world = R @ d.qvel[3:6]
@@ -274,7 +275,7 @@ class MPCController:
                         self._plan_foothold(d, i, k, v_w)
                     p_d, v_d, a_d = swing.foot_curve(t, dur, self.liftoff[i], self.footholds[i], sp)
                     if flight_swing[i]:  # the standing leg length below the com, tucked at takeoff
-                        p_d[2] = com_z - (self.height - sp.foot_z) + self._tuck(d, com_z, flight, k)
+                        p_d[2] = com_z - (self.height - sp.foot_z) + tuck
                         v_d[2], a_d[2] = d.qvel[2], 0.0
             tau[3 * i:3 * i + 3] = swing.swing_torque(J, M, bias, foot, vel, p_d, v_d, a_d, sp)
         if self.p.passive_comp:
