@@ -11,6 +11,7 @@ from saytap_eval.errors import EXIT_OK, UsageError, number, require
 from saytap_eval.sim.a1 import SUBSTEPS
 from saytap_eval.sim.config import MAX_HEIGHT_FLOOR, MAX_LOW_HEIGHT, MAX_TERMINATION
 from saytap_eval.sim.controllers.mpc.params import HOLD_POSITIONS
+from saytap_eval.sim.dynamics import MAX_FRICTION_POWER
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
 from saytap_eval.sim.train.teacher import ROBOT
@@ -46,6 +47,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-latency", type=int, default=d.sim.randomization.max_latency_substeps, metavar="SUBSTEPS",
                    help="randomized actuation latency up to this many 5 ms substeps (0-4; default "
                    f"{d.sim.randomization.max_latency_substeps}); the teacher models it only with --teacher-latency")
+    p.add_argument("--friction-power", type=float, default=d.sim.randomization.friction_power, metavar="P",
+                   help="draw the randomized floors' friction as lo + (hi - lo) * u ** P (default "
+                        f"{d.sim.randomization.friction_power:g}: uniform; 2: a third at or below the slippery preset's 0.4)")
     p.add_argument("--family-boost", action="append", default=[], metavar="FAMILY=X",
                    help="multiply this family's share of the drawn templates by X (repeatable; e.g. BOUND=3 "
                         "for more bounds; the wide families: saytap_eval/sim/patterns.py)")
@@ -102,6 +106,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                         "height (not the paper's; default 0: none)")
     q.add_argument("--height-floor", type=float, default=f.height_floor, metavar="M",
                    help="the trunk height (m) the low-trunk penalty starts at (default 0.28, the reference's)")
+    q.add_argument("--friction-power", type=float, default=f.friction_power, metavar="P",
+                   help="the fine-tune's randomized floors draw their friction as lo + (hi - lo) * u ** P "
+                        "(default: the student's own, as distill's --friction-power)")
     q.add_argument("--learning-rate", type=float, default=f.learning_rate)
     q.add_argument("--seed", type=int, default=f.seed)
     q.add_argument("--torch-threads", type=int, default=2)
@@ -169,6 +176,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
     number(args.drop_before_fall, "--drop-before-fall", 0, 10**4, integer=True)
     number(args.max_latency, "--max-latency", 0, SUBSTEPS, integer=True)
     number(args.episode_steps, "--episode-steps", 10, 10**5, integer=True)
+    number(args.friction_power, "--friction-power", 0, MAX_FRICTION_POWER, lo_open=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
     if args.teacher_friction is not None:
@@ -181,7 +189,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
     d = default_config()
     sim = replace(d.sim, num_envs=args.envs, look_ahead=args.look_ahead, phase_input=not args.no_phase_input,
                   obs_history=args.history, episode_steps=args.episode_steps,
-                  randomization=replace(d.sim.randomization, max_latency_substeps=args.max_latency))
+                  randomization=replace(d.sim.randomization, max_latency_substeps=args.max_latency,
+                                        friction_power=args.friction_power))
     try:
         sim = replace(sim, family_boost=parse_boost(args.family_boost))
         cfg = replace(d, sim=sim, betas=parse_betas(args.betas), labels_per_round=args.labels_per_round,
@@ -215,6 +224,8 @@ def cmd_finetune(args: argparse.Namespace) -> int:
     number(args.low_height, "--low-height", -MAX_LOW_HEIGHT, 0)
     if args.height_floor is not None:
         number(args.height_floor, "--height-floor", MIN_HEIGHTS[0], MAX_HEIGHT_FLOOR, lo_open=True)
+    if args.friction_power is not None:
+        number(args.friction_power, "--friction-power", 0, MAX_FRICTION_POWER, lo_open=True)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
@@ -225,7 +236,7 @@ def cmd_finetune(args: argparse.Namespace) -> int:
     cfg = replace(ft_default(), iterations=args.iterations, num_envs=args.envs, cloning_coef=args.cloning_coef,
                   critic_warmup=args.critic_warmup, init_std=args.init_std, learning_rate=args.learning_rate,
                   termination=args.termination, min_height=args.min_height, low_height=args.low_height,
-                  height_floor=args.height_floor, seed=args.seed)
+                  height_floor=args.height_floor, friction_power=args.friction_power, seed=args.seed)
     finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
              say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes,
              labels_from=Path(args.labels_from) if args.labels_from else None)

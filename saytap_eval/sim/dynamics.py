@@ -153,6 +153,10 @@ def apply(m, dyn: Dynamics, kp: float, kd: float, torque_limit: float):
     return set_gains(m, kp, kd, dyn.motor_strength, torque_limit)
 
 
+MAX_FRICTION_POWER = 10.0
+"""The largest ``Randomization.friction_power`` the CLI takes (10: six floors in ten within 1% of the range's low end)."""
+
+
 @dataclass(frozen=True)
 class Randomization:
     """Training-time ranges (issue 9): each robot draws one model from a bank of ``bank`` variants.
@@ -165,12 +169,18 @@ class Randomization:
     nearly stalls a fast swing, and a first run that drew it uniformly (mean 1.25) lost the paper
     controller's gaits within 350 iterations (wide-suite agreement 0.83 -> 0.81, pace 0.86 -> 0.76)
     instead of learning the damped ones; power 2 keeps the whole range with a median of 0.6.
+
+    Friction is drawn likewise with ``friction_power`` (1: uniform, as every run before 2026-12-24
+    drew it, the same numbers from the same seed): power 2 puts a third of the randomized models at
+    or below the ``slippery`` preset's 0.4, against a tenth, where the students fell on a quarter of
+    the slippery runs (bench/RESULTS.md).
     """
 
     bank: int = 48
     damping: tuple[float, float] = (0.0, 2.5)
     damping_power: float = 2.0
     friction: tuple[float, float] = (0.3, 1.25)
+    friction_power: float = 1.0
     payload_kg: tuple[float, float] = (-1.0, 3.0)
     com_shift_m: float = 0.05
     motor_strength: tuple[float, float] = (0.9, 1.1)
@@ -218,8 +228,11 @@ def draw(rng: np.random.Generator, r: Randomization) -> Dynamics:
     """One random variant of the physics; the caller draws the servo gains (App. D ranges)."""
     lo, hi = r.damping
     d = float(lo + (hi - lo) * rng.uniform() ** r.damping_power)
+    f_lo, f_hi = r.friction
+    # power 1 keeps numpy's own uniform draw, so the banks of earlier runs are drawn digit for digit
+    friction = rng.uniform(f_lo, f_hi) if r.friction_power == 1 else f_lo + (f_hi - f_lo) * rng.uniform() ** r.friction_power
     return Dynamics(
-        name="random", joint_damping=(0.5 * d, d, d), friction=float(rng.uniform(*r.friction)),
+        name="random", joint_damping=(0.5 * d, d, d), friction=float(friction),
         payload_kg=float(rng.uniform(*r.payload_kg)),
         com_shift=tuple(float(x) for x in rng.uniform(-r.com_shift_m, r.com_shift_m, 3)),
         motor_strength=float(rng.uniform(*r.motor_strength)), push=r.push, push_interval_s=r.push_interval_s,

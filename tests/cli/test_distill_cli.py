@@ -20,6 +20,8 @@ from saytap_eval.cli.main import main
     (["--teacher-latency", "own"], "--teacher-latency: 'robot' or a number"),
     (["--max-latency", "5"], "--max-latency"),
     (["--episode-steps", "5"], "--episode-steps"),
+    (["--friction-power", "0"], "--friction-power"),
+    (["--friction-power", "11"], "--friction-power"),
     (["--family-boost", "BOUND"], "--family-boost: FAMILY=FACTOR"),
     (["--family-boost", "=3"], "--family-boost: FAMILY=FACTOR"),
     (["--family-boost", "HOP=2"], "no family 'HOP'"),
@@ -51,6 +53,7 @@ def test_an_unknown_teacher_position_is_an_argparse_error(tmp_path, capsys):
     (["--min-height", "0.5"], "--min-height"),  # above the standing trunk: every robot would have fallen
     (["--low-height", "5"], "--low-height"),  # a penalty: a reward for a low trunk is refused
     (["--height-floor", "0.5"], "--height-floor"),
+    (["--friction-power", "-1"], "--friction-power"),
     ([], "--student: no policy.pt"),
     (["--labels-from", "no/such/run"], "--labels-from: no such folder"),
 ])
@@ -82,6 +85,9 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     assert main(["distill", "--out", str(tmp_path / "d"), "--no-teacher-fit"]) == 0
     assert got["cfg"].teacher_fit is False and got["cfg"].teacher.fit is False
     assert got["cfg"].sim.family_boost == () and got["cfg"].sim.episode_steps == 400
+    assert got["cfg"].sim.randomization.friction_power == 1.0  # uniform, as before the option
+    assert main(["distill", "--out", str(tmp_path / "d"), "--friction-power", "2"]) == 0
+    assert got["cfg"].sim.randomization.friction_power == 2.0
     assert main(["distill", "--out", str(tmp_path / "d"), "--episode-steps", "100"]) == 0
     assert got["cfg"].sim.episode_steps == 100
     assert main(["distill", "--out", str(tmp_path / "d"), "--family-boost", "bound=3", "--family-boost", "LIMP=2"]) == 0

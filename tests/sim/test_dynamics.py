@@ -103,3 +103,20 @@ def test_randomized_bank_covers_the_issue_ranges_and_is_seeded():
     assert damp.min() == 0.0 and damp.max() > 1.5 and fric.min() < 0.5 and fric.max() > 1.0
     assert all(np.allclose(x.dof_damping, y.dof_damping) for x, y in zip(a._gain_models, b._gain_models))
     assert {v.latency_substeps for v in a._variants} >= {0, 4}
+
+
+def test_friction_power_one_draws_the_uniform_numbers_and_two_draws_lower_floors():
+    """Power 1 is numpy's own uniform draw (the banks of earlier runs, digit for digit); power 2 puts
+    a third of the floors at or below the slippery preset's 0.4, against a tenth."""
+    uniform, low = dyn.Randomization(), dyn.Randomization(friction_power=2.0)
+    a, b = np.random.default_rng(3), np.random.default_rng(3)
+    got = [dyn.draw(a, uniform) for _ in range(5)]
+    for g in got:  # the same rng calls in the same order: damping, friction, payload, ...
+        b.uniform()
+        assert g.friction == b.uniform(*uniform.friction)
+        b.uniform(size=4), b.uniform(), b.integers(0, 5)
+    rng = np.random.default_rng(0)
+    f1 = np.array([dyn.draw(rng, uniform).friction for _ in range(2000)])
+    f2 = np.array([dyn.draw(rng, low).friction for _ in range(2000)])
+    assert f1.min() >= 0.3 and f2.min() >= 0.3 and f1.max() <= 1.25 and f2.max() <= 1.25
+    assert 0.07 < (f1 <= 0.4).mean() < 0.14 and 0.28 < (f2 <= 0.4).mean() < 0.36

@@ -61,6 +61,8 @@ class FinetuneConfig:
             shortfall below ``height_floor``, 1 at the fall height; ``config.RewardScales``; 0: none).
             It replaces the student's own, as ``termination`` does.
         height_floor: where that penalty starts (``SimConfig.height_floor``, m; None: the default 0.28).
+        friction_power: the environment's ``Randomization.friction_power`` for the fine-tune (None:
+            the student's own).
         seed: environment and batch sampling.
     """
 
@@ -77,6 +79,7 @@ class FinetuneConfig:
     min_height: float | None = None
     low_height: float = 0.0
     height_floor: float | None = None
+    friction_power: float | None = None
     seed: int = 0
 
     def __post_init__(self):
@@ -91,6 +94,8 @@ class FinetuneConfig:
                              f"got {self.min_height:g}")
         if not -MAX_LOW_HEIGHT <= self.low_height <= 0:
             raise ValueError(f"low_height is a penalty in [-{MAX_LOW_HEIGHT:g}, 0], got {self.low_height:g}")
+        if self.friction_power is not None and not self.friction_power > 0:
+            raise ValueError(f"friction_power must be positive, got {self.friction_power:g}")
         if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= MAX_HEIGHT_FLOOR:
             raise ValueError(f"height_floor is a trunk height in ({MIN_HEIGHTS[0]:g}, {MAX_HEIGHT_FLOOR:g}] m, "
                              f"got {self.height_floor:g}")
@@ -193,6 +198,8 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
         sim = replace(sim, min_height=cfg.min_height)
     if cfg.height_floor is not None:
         sim = replace(sim, height_floor=cfg.height_floor)
+    if cfg.friction_power is not None:
+        sim = replace(sim, randomization=replace(sim.randomization, friction_power=cfg.friction_power))
     source = Path(labels_from) if labels_from is not None else student
     obs, act = labels if labels is not None else load_labels(source)
     if obs.shape[1] != sim.obs.dim:

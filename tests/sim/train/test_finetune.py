@@ -92,6 +92,18 @@ def test_a_low_trunk_penalty_reaches_the_environment_and_the_record(tmp_path):
         replace(TINY, height_floor=0.5)
 
 
+def test_a_friction_power_reaches_the_environment_and_the_default_keeps_the_students(tmp_path):
+    _, labels = _student(tmp_path / "s")
+    F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1, friction_power=2.0), torch_threads=1,
+               say=lambda m: None, labels=labels)
+    assert json.loads((tmp_path / "w" / "meta.json").read_text())["config"]["randomization"]["friction_power"] == 2.0
+    F.finetune(tmp_path / "d", tmp_path / "s", replace(TINY, iterations=1), torch_threads=1, say=lambda m: None,
+               labels=labels)
+    assert json.loads((tmp_path / "d" / "meta.json").read_text())["config"]["randomization"]["friction_power"] == 1.0
+    with pytest.raises(ValueError, match="friction_power must be positive"):
+        replace(TINY, friction_power=0.0)
+
+
 def test_after_warm_up_the_actor_moves_and_the_cloning_term_is_measured(tmp_path, monkeypatch):
     import torch
 
