@@ -9,10 +9,13 @@ agreement >= 0.9, |vx error| <= 0.1 m/s, no fall), in all and per cycle length, 
 as a ratio of the first setting's.
 
 A setting is ``NAME=FIELD=VALUE[,FIELD=VALUE...]`` over ``MPCParams`` (``srb.`` and ``swing.``
-prefixes reach its parts); ``NAME=`` alone is the defaults. Usage::
+prefixes reach its parts); ``NAME=`` alone is the defaults: the reference's, or with ``--base
+teacher`` the distillation teacher's (``TeacherSettings().params()``: the position held only on
+stands, the heading not held, as the students' labels are made). Each row also has the runs' mean
+contact agreement and swing recall (a pronk that lands early loses swing cells). Usage::
 
     python bench/mpc_params.py --family BOUND --T 26,30 --set base= --set h24=srb.horizon=24 \\
-        --set nl60=narrow_long=0.6 [--seeds 2] [--dynamics nominal]
+        --set nl60=narrow_long=0.6 [--seeds 2] [--dynamics nominal] [--base teacher]
 """
 
 from __future__ import annotations
@@ -39,17 +42,24 @@ def parse_setting(text: str) -> tuple[str, dict]:
         raise ValueError(f"--set {text!r}: {exc}") from None
 
 
-def params_from(fields: dict):
-    """``MPCParams`` with ``fields`` set (``params.override``: ValueError on an unknown field)."""
+BASES = ("reference", "teacher")
+"""``--base``: the params a setting's fields go over."""
+
+
+def params_from(fields: dict, base: str = "reference"):
+    """``MPCParams`` with ``fields`` set over the reference's defaults or the teacher's
+    (``params.override``: ValueError on an unknown field)."""
     from saytap_eval.sim.controllers.mpc.params import MPCParams, override
+    from saytap_eval.sim.train.teacher import TeacherSettings
 
-    return override(MPCParams(), fields)
+    return override(TeacherSettings().params() if base == "teacher" else MPCParams(), fields)
 
 
-def build_settings(texts: list[str]) -> list[tuple[str, object, dict]]:
+def build_settings(texts: list[str], base: str = "reference") -> list[tuple[str, object, dict]]:
     """``--set`` values as (name, ``MPCParams``, fields), the defaults alone when there are none;
     ValueError on a malformed setting or an unknown field."""
-    return [(name, params_from(fields), fields) for name, fields in (parse_setting(t) for t in (texts or ["defaults="]))]
+    return [(name, params_from(fields, base), fields)
+            for name, fields in (parse_setting(t) for t in (texts or ["defaults="]))]
 
 
 def falls_ratio(falls: int, first_falls: int | None) -> str:
@@ -98,11 +108,18 @@ def measure(family: str, cycle_lengths: list[int], seeds: int, seconds: float, d
         chosen = [c for c in wanted if c.seed == seed]
         for c, r in zip(chosen, simulate([c.template for c in chosen], MPCReference(params), seconds, seed, dynamics)):
             rows.append({"T": c.T, "duty": c.duty, "velocity": c.velocity, "fell": bool(r.fell),
-                         "contact_agreement": r.contact_agreement, "vx_error": r.vx_error})
+                         "contact_agreement": r.contact_agreement, "swing_recall": r.swing_recall,
+                         "vx_error": r.vx_error})
     if rows:
         met = goals_met(pd.DataFrame(rows))
         rows = [{**r, "goals_met": bool(ok)} for r, ok in zip(rows, met)]
     return rows
+
+
+def mean_of(rows: list[dict], key: str) -> str:
+    """The mean of ``key`` over the rows that have one, to 3 places ("-" where none has: a stand's swing recall)."""
+    values = [r[key] for r in rows if r.get(key) is not None]
+    return f"{sum(values) / len(values):.3f}" if values else "-"
 
 
 def summary(name: str, rows: list[dict], first_falls: int | None, seconds_taken: float) -> str:
@@ -111,7 +128,8 @@ def summary(name: str, rows: list[dict], first_falls: int | None, seconds_taken:
     by_t = ", ".join(f"T {t}: {sum(r['fell'] for r in rows if r['T'] == t)}"
                      for t in sorted({r["T"] for r in rows}))
     return (f"| {name} | {len(rows)} | {met} ({met / max(1, len(rows)):.0%}) | {falls} | "
-            f"{falls_ratio(falls, first_falls)} | {by_t} | {seconds_taken:.0f} |")
+            f"{falls_ratio(falls, first_falls)} | {mean_of(rows, 'contact_agreement')} | "
+            f"{mean_of(rows, 'swing_recall')} | {by_t} | {seconds_taken:.0f} |")
 
 
 def main() -> None:
@@ -124,12 +142,14 @@ def main() -> None:
                     help="N templates drawn as the training draws them instead of the suite's "
                          "(1 seed; duty: the share of down cells)")
     ap.add_argument("--draw-seed", type=int, default=0, help="the draws' random seed")
+    ap.add_argument("--base", default="reference", choices=BASES,
+                    help="the params the settings change: the reference's defaults or the distillation teacher's")
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--dynamics", default="nominal", help="a dynamics preset (saytap-eval simulate --dynamics list)")
     a = ap.parse_args()
     try:
-        built = build_settings(a.set)
+        built = build_settings(a.set, a.base)
         lengths = [int(t) for t in a.T.split(",") if t.strip()]
     except ValueError as exc:
         ap.error(str(exc))
@@ -138,9 +158,10 @@ def main() -> None:
     if a.draws:
         a.seeds = 1
     source = f"{a.draws} training draws (seed {a.draw_seed}) of" if a.draws else a.suite
-    print(f"{source} {a.family}, T {a.T or 'all'}, {a.seeds} seed(s) x {a.seconds:g} s, {a.dynamics}\n")
-    print("| setting | runs | goals met | falls | falls x first | falls by T | s |")
-    print("|---|---|---|---|---|---|---|")
+    print(f"{source} {a.family}, T {a.T or 'all'}, {a.seeds} seed(s) x {a.seconds:g} s, {a.dynamics}, "
+          f"over the {a.base}'s params\n")
+    print("| setting | runs | goals met | falls | falls x first | agreement | swing recall | falls by T | s |")
+    print("|---|---|---|---|---|---|---|---|---|")
     first = None
     for name, params, _fields in built:
         t0 = time.perf_counter()

@@ -16,6 +16,9 @@ def test_settings_parse_into_the_params_and_leave_the_defaults_alone(mod):
     from saytap_eval.sim.controllers.mpc import MPCParams
 
     assert MPCParams().srb.horizon == 16 and mod.parse_setting("base=") == ("base", {})
+    t = mod.params_from({"flight_tuck": 0.03}, "teacher")  # over the teacher's: its position and heading rules kept
+    assert (t.hold_position, t.hold_heading, t.flight_tuck) == ("standing", False, 0.03)
+    assert mod.params_from({}).hold_position == "always"
 
 
 @pytest.mark.parametrize("text, says", [
@@ -42,6 +45,14 @@ def test_a_short_run_counts_every_case_of_the_family(mod):
     assert [r["T"] for r in rows] == [20, 20, 20]  # the wide suite's pronks: three velocities
     assert all(isinstance(r["fell"], bool) and isinstance(r["goals_met"], bool) for r in rows)
     assert mod.summary("base", rows, None, 1.0).startswith("| base | 3 |")
+    assert all(0 <= r["contact_agreement"] <= 1 and 0 <= r["swing_recall"] <= 1 for r in rows)
+    cells = mod.summary("base", rows, None, 1.0).split(" | ")
+    assert float(cells[5]) == pytest.approx(sum(r["contact_agreement"] for r in rows) / 3, abs=5e-4)
+
+
+def test_a_mean_leaves_out_the_runs_without_a_value(mod):
+    rows = [{"swing_recall": 0.8}, {"swing_recall": None}, {"swing_recall": 0.9}]
+    assert mod.mean_of(rows, "swing_recall") == "0.850" and mod.mean_of(rows[1:2], "swing_recall") == "-"
 
 
 def test_the_paper_suite_gives_its_own_cases(mod):
