@@ -259,3 +259,35 @@ def test_flight_tuck_lands_a_low_pronk_on_schedule():
     tucked = rollout([LONG_JUMP], seconds=2.0, seed=0, params=MPCParams(flight_legs=True, flight_tuck=0.03))
     assert tucked["status"][0] == "ok"
     assert tucked["realized"][0, :, 9:25].all(axis=0).any()
+
+
+def test_the_flight_tuck_on_hand_made_states():
+    """``_tuck`` on a pronk's flight: the fixed 2 cm at takeoff, fading to 0 at the landing, without
+    ``flight_tuck``; with it, what lands the foot at the scheduled time on the com's ballistic path,
+    capped at ``flight_tuck``, never less than the fixed tuck, and none for a jump short by
+    ``FLIGHT_SHORT`` or more; outside a flight (no flight share) no tuck at all."""
+    from types import SimpleNamespace
+
+    from saytap_eval.sim.a1 import CONTROL_DT
+    from saytap_eval.sim.controllers.mpc.controller import FLIGHT_SHORT, FLIGHT_TUCK, MPCController
+    from saytap_eval.sim.controllers.mpc.params import MPCParams
+    from saytap_eval.sim.model import load_model
+
+    model, t = load_model(), build("PRONK", 20, 0.5, 0.0)
+    plain = MPCController(model, t, MPCParams(flight_legs=True))
+    tucked = MPCController(model, t, MPCParams(flight_legs=True, flight_tuck=0.03))
+    k = int(np.flatnonzero(tucked.sched.flight_len)[0])  # the first flight column
+    left = 0.5 * tucked.sched.flight_len[tucked.sched.column(k)] * CONTROL_DT  # half the flight to go
+
+    def state(need: float, vz: float = 0.0):
+        """A com height and vertical speed that land the com ``need`` below standing height on schedule."""
+        z = tucked.height - need - vz * left + srb.GRAVITY * left**2 / 2
+        return SimpleNamespace(qvel=np.array([0.0, 0.0, vz])), z
+
+    d, z = state(0.05)
+    assert plain._tuck(d, z, None, k) == 0.0 and tucked._tuck(d, z, None, k) == 0.0
+    assert plain._tuck(d, z, 0.0, k) == pytest.approx(FLIGHT_TUCK) and plain._tuck(d, z, 0.5, k) == pytest.approx(FLIGHT_TUCK / 2)
+    assert tucked._tuck(d, z, 0.5, k) == pytest.approx(0.03)  # 5 cm short: the cap
+    assert tucked._tuck(*state(0.02, vz=-0.4), 0.5, k) == pytest.approx(0.02)  # on its way down, 2 cm short
+    assert tucked._tuck(*state(-0.01), 0.5, k) == pytest.approx(FLIGHT_TUCK / 2)  # a high jump: the fixed tuck
+    assert tucked._tuck(*state(FLIGHT_SHORT + 0.01), 0.5, k) == pytest.approx(FLIGHT_TUCK / 2)  # far short: standing legs
