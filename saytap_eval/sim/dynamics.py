@@ -170,10 +170,10 @@ class Randomization:
     controller's gaits within 350 iterations (wide-suite agreement 0.83 -> 0.81, pace 0.86 -> 0.76)
     instead of learning the damped ones; power 2 keeps the whole range with a median of 0.6.
 
-    Friction is drawn likewise with ``friction_power`` (1: uniform, as every run before 2026-12-24
-    drew it, the same numbers from the same seed): power 2 puts a third of the randomized models at
-    or below the ``slippery`` preset's 0.4, against a tenth, where the students fell on a quarter of
-    the slippery runs (bench/RESULTS.md).
+    Friction is drawn likewise with ``friction_power`` (1, the default: uniform, as every run before
+    2026-12-24 drew it, the same numbers from the same seed): power 2 puts a third of the randomized
+    models at or below the ``slippery`` preset's 0.4, against a tenth. Measured 2026-12-24 (students
+    ``-dfp4-ft``, bench/RESULTS.md): their slippery runs stayed level (about a quarter fall).
     """
 
     bank: int = 48
