@@ -224,15 +224,18 @@ def parameters(dyn: Dynamics, model) -> np.ndarray:
                     dtype=float)
 
 
+def _powered(rng: np.random.Generator, bounds: tuple[float, float], power: float) -> float:
+    """lo + (hi - lo) * u ** power for one uniform u: with power 1, bit for bit numpy's
+    ``rng.uniform(lo, hi)`` (which computes lo + (hi - lo) * u), so banks drawn before a power existed stay the same."""
+    lo, hi = bounds
+    return float(lo + (hi - lo) * rng.uniform() ** power)
+
+
 def draw(rng: np.random.Generator, r: Randomization) -> Dynamics:
     """One random variant of the physics; the caller draws the servo gains (App. D ranges)."""
-    lo, hi = r.damping
-    d = float(lo + (hi - lo) * rng.uniform() ** r.damping_power)
-    f_lo, f_hi = r.friction
-    # power 1 keeps numpy's own uniform draw, so the banks of earlier runs are drawn digit for digit
-    friction = rng.uniform(f_lo, f_hi) if r.friction_power == 1 else f_lo + (f_hi - f_lo) * rng.uniform() ** r.friction_power
+    d = _powered(rng, r.damping, r.damping_power)
     return Dynamics(
-        name="random", joint_damping=(0.5 * d, d, d), friction=float(friction),
+        name="random", joint_damping=(0.5 * d, d, d), friction=_powered(rng, r.friction, r.friction_power),
         payload_kg=float(rng.uniform(*r.payload_kg)),
         com_shift=tuple(float(x) for x in rng.uniform(-r.com_shift_m, r.com_shift_m, 3)),
         motor_strength=float(rng.uniform(*r.motor_strength)), push=r.push, push_interval_s=r.push_interval_s,
