@@ -109,6 +109,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--friction-power", type=float, default=f.friction_power, metavar="P",
                    help="the fine-tune's randomized floors draw their friction as lo + (hi - lo) * u ** P "
                         "(default: the student's own, as distill's --friction-power)")
+    q.add_argument("--privileged-critic", action=argparse.BooleanOptionalAction, default=f.privileged_critic,
+                   help="the critic also sees each robot's dynamics, realized contacts and foot heights (the actor "
+                        "is unchanged; default: the student's own, off for a distillation)")
     q.add_argument("--learning-rate", type=float, default=f.learning_rate)
     q.add_argument("--seed", type=int, default=f.seed)
     q.add_argument("--torch-threads", type=int, default=2)
@@ -236,7 +239,8 @@ def cmd_finetune(args: argparse.Namespace) -> int:
     cfg = replace(ft_default(), iterations=args.iterations, num_envs=args.envs, cloning_coef=args.cloning_coef,
                   critic_warmup=args.critic_warmup, init_std=args.init_std, learning_rate=args.learning_rate,
                   termination=args.termination, min_height=args.min_height, low_height=args.low_height,
-                  height_floor=args.height_floor, friction_power=args.friction_power, seed=args.seed)
+                  height_floor=args.height_floor, friction_power=args.friction_power,
+                  privileged_critic=args.privileged_critic, seed=args.seed)
     finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
              say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes,
              labels_from=Path(args.labels_from) if args.labels_from else None)

@@ -95,6 +95,24 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     assert cfg.data_from == str(tmp_path / "other") and cfg.drop_before_fall == 0
 
 
+def test_finetune_options_reach_the_finetune_config(tmp_path, monkeypatch):
+    """--privileged-critic and --friction-power arrive; left out, the student's own (None) is kept."""
+    pytest.importorskip("rsl_rl")
+    from saytap_eval.sim.train import finetune as F
+
+    got = {}
+    monkeypatch.setattr(F, "finetune", lambda out, student, cfg, **kw: got.update(cfg=cfg))
+    (tmp_path / "s").mkdir()
+    (tmp_path / "s" / "policy.pt").write_bytes(b"")
+    base = ["finetune", "--student", str(tmp_path / "s"), "--out", str(tmp_path / "f")]
+    assert main(base) == 0
+    assert got["cfg"].privileged_critic is None and got["cfg"].friction_power is None
+    assert main([*base, "--privileged-critic", "--friction-power", "2"]) == 0
+    assert got["cfg"].privileged_critic is True and got["cfg"].friction_power == 2.0
+    assert main([*base, "--no-privileged-critic"]) == 0
+    assert got["cfg"].privileged_critic is False
+
+
 def test_teacher_set_options_go_over_the_default_fields():
     from saytap_eval.cli.distill import parse_teacher_set
     from saytap_eval.sim.train.distill import default_config

@@ -63,6 +63,9 @@ class FinetuneConfig:
         height_floor: where that penalty starts (``SimConfig.height_floor``, m; None: the default 0.28).
         friction_power: the environment's ``Randomization.friction_power`` for the fine-tune (None:
             the student's own).
+        privileged_critic: the fresh critic also sees each robot's dynamics parameters, realized foot
+            contacts and foot heights (``SimConfig.privileged_critic``, as v3 and v4 were trained;
+            the actor's observation is unchanged; None: the student's own, off for a distillation).
         seed: environment and batch sampling.
     """
 
@@ -80,6 +83,7 @@ class FinetuneConfig:
     low_height: float = 0.0
     height_floor: float | None = None
     friction_power: float | None = None
+    privileged_critic: bool | None = None
     seed: int = 0
 
     def __post_init__(self):
@@ -200,6 +204,8 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
         sim = replace(sim, height_floor=cfg.height_floor)
     if cfg.friction_power is not None:
         sim = replace(sim, randomization=replace(sim.randomization, friction_power=cfg.friction_power))
+    if cfg.privileged_critic is not None:
+        sim = replace(sim, privileged_critic=cfg.privileged_critic)
     source = Path(labels_from) if labels_from is not None else student
     obs, act = labels if labels is not None else load_labels(source)
     if obs.shape[1] != sim.obs.dim:
@@ -216,6 +222,7 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
         f"{cfg.num_envs} robots, critic warm-up {cfg.critic_warmup}"
         + (f", fall penalty {cfg.termination:g} x dt" if cfg.termination else "")
         + (f", falls below {cfg.min_height:g} m" if cfg.min_height is not None else "")
-        + (f", low-trunk penalty {cfg.low_height:g} x dt below {sim.height_floor:g} m" if cfg.low_height else ""))
+        + (f", low-trunk penalty {cfg.low_height:g} x dt below {sim.height_floor:g} m" if cfg.low_height else "")
+        + (", privileged critic" if sim.privileged_critic else ""))
     return train(Path(out), cfg.num_envs, cfg.iterations, resume=resume, torch_threads=torch_threads, sim=sim,
                  say=say, max_minutes=max_minutes, ppo=cfg.ppo(), prepare=prepare, checkpoint_every=10)

@@ -104,6 +104,26 @@ def test_a_friction_power_reaches_the_environment_and_the_default_keeps_the_stud
         replace(TINY, friction_power=0.0)
 
 
+def test_a_privileged_critic_widens_the_critic_only_and_the_default_keeps_the_students(tmp_path):
+    import torch
+
+    from saytap_eval.sim.obs import CRITIC_EXTRA, PRIVILEGED
+
+    _, labels = _student(tmp_path / "s")
+    F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1, privileged_critic=True), torch_threads=1,
+               say=lambda m: None, labels=labels)
+    meta = json.loads((tmp_path / "w" / "meta.json").read_text())
+    assert meta["config"]["privileged_critic"] is True and meta["init_from"]["finetune"]["privileged_critic"] is True
+    sim = sim_config_from(meta["config"])
+    state = torch.load(tmp_path / "w" / "checkpoint.pt", weights_only=False)
+    widths = {k: state[f"{k}_state_dict"]["mlp.0.weight"].shape[1] for k in ("actor", "critic")}
+    assert widths == {"actor": labels[0].shape[1], "critic": labels[0].shape[1] + CRITIC_EXTRA + len(PRIVILEGED)}
+    assert sim.obs.dim == labels[0].shape[1]  # the actor sees what the student saw
+    F.finetune(tmp_path / "d", tmp_path / "s", replace(TINY, iterations=1), torch_threads=1, say=lambda m: None,
+               labels=labels)
+    assert json.loads((tmp_path / "d" / "meta.json").read_text())["config"]["privileged_critic"] is False
+
+
 def test_after_warm_up_the_actor_moves_and_the_cloning_term_is_measured(tmp_path, monkeypatch):
     import torch
 
