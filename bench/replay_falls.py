@@ -11,11 +11,21 @@ could see it coming (a policy observes the tilt through gravity, not the height)
 template with its flights cut to K columns (``schedule.limit_flights``, pronks included) as a
 third question: whether the flight's length is what fells it.
 
+``--reference-falls`` adds the accepted trials the reference fell on in the same folders (a replay
+run with ``replay_controllers.py --reference`` records its verdict per trial), so that a fix for
+the reference's falls and one for the controller's are measured on one list. ``--set
+NAME=FIELD=VALUE[,...]`` walks the list with the reference at those ``MPCParams`` (over its defaults,
+or with ``--base teacher`` over the distillation teacher's, as ``bench/mpc_params.py``), the
+reference's own row; each walked controller ends with a count line (falls of the list, which).
+
 Usage::
 
     python bench/replay_falls.py /work/scratch/replay-final/dagger-keep-ppo-fitmf8-8r{,-structured} \\
         --policy 8r=bench/students/dagger-keep-ppo-fitmf8-8r/policy.pt --policy v4=policy/v4/policy.pt \\
         [--flight-cap 8 --flight-cap 4]
+    python bench/replay_controllers.py --out runs/replay-fall --policy student=policy/student/policy.pt --reference
+    python bench/replay_falls.py runs/replay-fall/student{,-structured} --reference-falls --base teacher \\
+        --set ms=flight_legs=True,max_stroke=0.22 --set ft=flight_legs=True,max_stroke=0.22,flight_tuck=0.03
 """
 
 from __future__ import annotations
@@ -28,17 +38,28 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _args import named_policies  # noqa: E402
+from mpc_params import BASES, build_settings  # noqa: E402  (the same settings)
 from replay_controllers import executed  # noqa: E402
 
 from saytap_eval.language.template import Template
 from saytap_eval.runs.folder import is_run_folder
 
 
-def fallen_accepted(folders: list[Path]) -> list[tuple[str, Template]]:
+def fallen_accepted(folders: list[Path], reference: bool = False) -> list[tuple[str, Template]]:
     """(label, template) of every checker-accepted trial the folders record as fallen, in file order
-    (read as the replay's tally reads them, ``replay_controllers.executed``)."""
-    return [(f"{r.interface} {r.command}/{r.trial}", Template.from_rows(r.template, r.velocity or 0.0))
-            for _, r in executed(folders) if r.verdict == "correct" and r.sim["status"] == "fell" and r.template]
+    (read as the replay's tally reads them, ``replay_controllers.executed``); with ``reference``, also
+    those the reference fell on (its verdict in the record's ``extra``), labelled with who fell."""
+    out = []
+    for fmt, r in executed(folders):
+        ref = bool(((r.extra or {}).get("reference") or {}).get("fell"))
+        own = r.sim["status"] == "fell"
+        if r.verdict != "correct" or not r.template or not (own or (reference and ref)):
+            continue
+        who = ("" if not reference else " (both fell)" if own and ref else " (the reference fell)" if ref
+               else " (the controller fell)")
+        out.append((f"{r.interface} {r.command}/{r.trial}{'' if fmt == 'free' else ' ' + fmt}{who}",
+                    Template.from_rows(r.template, r.velocity or 0.0)))
+    return out
 
 
 def cut_flights(template: Template, k: int) -> Template:
@@ -49,14 +70,15 @@ def cut_flights(template: Template, k: int) -> Template:
     return Template(limit_flights(template.pattern, k, pronks=True), template.velocity)
 
 
-def trace(policy, templates: list[Template], seconds: float = 10.0, seed: int = 0) -> dict:
+def trace(policy, templates: list[Template], seconds: float = 10.0, seed: int = 0, params=None) -> dict:
     """Per template: the fall step (-1: none), the trunk's height and its tilt (deg) per step,
     from the closed loop's own rollout (``sim.rollout.rollout``, nominal dynamics); ``policy`` None
-    is the reference (``controllers.mpc.rollout``, the same initial states and raw dict)."""
+    is the reference (``controllers.mpc.rollout``, the same initial states and raw dict) at
+    ``params`` (``MPCParams``; None: its defaults)."""
     if policy is None:
         from saytap_eval.sim.controllers.mpc.rollout import rollout as mpc_rollout
 
-        raw = mpc_rollout(templates, seconds, seed)
+        raw = mpc_rollout(templates, seconds, seed, params=params)
     else:
         from saytap_eval.sim.rollout import rollout
 
@@ -75,41 +97,64 @@ def rows(label_templates, name: str, t: dict, before: int) -> list[str]:
     return out
 
 
+def count_line(name: str, cases, t: dict) -> str:
+    """``name``'s falls on the list, with the trials it fell on."""
+    fell = [label for (label, _), k in zip(cases, t["fell"]) if k >= 0]
+    return f"- {name}: {len(fell)} of {len(cases)} fall" + (f" ({'; '.join(fell)})" if fell else "")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("folders", nargs="+", type=Path, help="replay run folders (bench/replay_controllers.py --out's)")
-    ap.add_argument("--policy", action="append", default=[], metavar="NAME=POLICY_PT", required=True)
+    ap.add_argument("--policy", action="append", default=[], metavar="NAME=POLICY_PT")
     ap.add_argument("--reference", action="store_true",
                     help="also walk them with the reference (mpc), as the controller named mpc")
+    ap.add_argument("--reference-falls", action="store_true",
+                    help="also list the accepted trials the reference fell on (a replay run with --reference)")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=FIELD=VALUE[,FIELD=VALUE...]",
+                    help="also walk them with the reference at these MPCParams, as the controller NAME (repeatable)")
+    ap.add_argument("--base", default="reference", choices=BASES,
+                    help="the params a --set changes: the reference's defaults or the distillation teacher's")
     ap.add_argument("--flight-cap", action="append", type=int, default=[], metavar="K",
                     help="also walk the templates with flights cut to K columns (repeatable)")
     ap.add_argument("--before", type=int, default=15, help="the tilt this many steps before the fall (default 15: 0.3 s)")
     a = ap.parse_args(argv)
     policies = named_policies(a.policy, ap.error)
+    try:
+        settings = build_settings(a.set, a.base) if a.set else []
+    except ValueError as exc:
+        ap.error(f"--set: {exc}")
+    if not (policies or a.reference or settings):
+        ap.error("nothing to walk: give --policy, --reference or --set")
     for f in a.folders:
         if not is_run_folder(f):
             ap.error(f"{f}: not a run folder")
     if any(k < 1 for k in a.flight_cap):
         ap.error("--flight-cap K: K is at least 1 column")
-    cases = fallen_accepted(a.folders)
+    cases = fallen_accepted(a.folders, a.reference_falls)
     if not cases:
         print("no accepted trial fell in these folders")
         return 0
     from saytap_eval.sim.controllers.policy import MLPPolicy
 
     print(f"{len(cases)} accepted trials fell; walked again 10 s, nominal, seed 0\n")
+    for name, _, fields in settings:
+        print(f"- {name}: {fields or 'the defaults'} over the {a.base}'s params")
     print(f"| trial | controller | fall step | lowest trunk (m) | largest tilt (deg) | tilt {a.before} steps before |")
     print("|---|---|---|---|---|---|")
-    caps = []
-    controllers = {name: MLPPolicy(path) for name, path in policies.items()}
+    counts, caps = [], []
+    controllers = [(name, MLPPolicy(path), None) for name, path in policies.items()]
     if a.reference:
-        controllers["mpc"] = None  # trace's reference
-    for name, policy in controllers.items():
-        print("\n".join(rows(cases, name, trace(policy, [t for _, t in cases]), a.before)), flush=True)
+        controllers.append(("mpc", None, None))  # trace's reference at its defaults
+    controllers += [(name, None, params) for name, params, _ in settings]
+    for name, policy, params in controllers:
+        t = trace(policy, [c for _, c in cases], params=params)
+        print("\n".join(rows(cases, name, t, a.before)), flush=True)
+        counts.append(count_line(name, cases, t))
         for k in a.flight_cap:
-            t = trace(policy, [cut_flights(c, k) for _, c in cases])
-            caps.append(f"- {name}, flights cut to {k} columns: {int((t['fell'] >= 0).sum())} of {len(cases)} fall")
-    print("\n".join([""] + caps) if caps else "")
+            t = trace(policy, [cut_flights(c, k) for _, c in cases], params=params)
+            caps.append(count_line(f"{name}, flights cut to {k} columns", cases, t))
+    print("\n".join(["", *counts, *caps]))
     return 0
 
 

@@ -12,9 +12,11 @@ def mod(bench_script):
     return bench_script("replay_falls")
 
 
-def _trial(k, verdict, status, rows=("1100", "1100", "0011", "0011")):
+def _trial(k, verdict, status, rows=("1100", "1100", "0011", "0011"), reference=None):
+    extra = {} if reference is None else {"reference": {"fell": reference == "fell"}}
     return TrialRecord.build(interface="ours", command=12, trial=k, status="ok", verdict=verdict,
-                             sim={"status": status, "fell": status == "fell"}, template=list(rows), velocity=1.0)
+                             sim={"status": status, "fell": status == "fell"}, template=list(rows), velocity=1.0,
+                             extra=extra)
 
 
 def test_takes_the_accepted_trials_that_fell_only(mod, tmp_path):
@@ -23,6 +25,19 @@ def test_takes_the_accepted_trials_that_fell_only(mod, tmp_path):
     got = mod.fallen_accepted([tmp_path])
     assert [label for label, _ in got] == ["ours 12/0", "ours 12/3"]
     assert got[0][1].velocity == 1.0 and got[1][1].pattern.all()
+
+
+def test_reference_falls_adds_the_accepted_trials_the_reference_fell_on_and_says_who_fell(mod, tmp_path):
+    write_trials(tmp_path, [_trial(0, "correct", "fell", reference="fell"), _trial(1, "correct", "ok", reference="fell"),
+                            _trial(2, "correct", "fell", reference="ok"), _trial(3, "correct", "ok", reference="ok"),
+                            _trial(4, "incorrect", "ok", reference="fell"), _trial(5, "correct", "ok")])
+    got = [label for label, _ in mod.fallen_accepted([tmp_path], reference=True)]
+    assert got == ["ours 12/0 (both fell)", "ours 12/1 (the reference fell)", "ours 12/2 (the controller fell)"]
+    assert [label for label, _ in mod.fallen_accepted([tmp_path])] == ["ours 12/0", "ours 12/2"]
+    t = {"fell": np.array([-1, 30, 5])}
+    cases = [(label, None) for label in got]
+    assert mod.count_line("x", cases, t) == "- x: 2 of 3 fall (ours 12/1 (the reference fell); ours 12/2 (the controller fell))"
+    assert mod.count_line("x", cases, {"fell": np.array([-1, -1, -1])}) == "- x: 0 of 3 fall"
 
 
 def test_cut_flights_cuts_a_bound_and_a_pronk(mod):
@@ -49,6 +64,12 @@ def test_bad_arguments_exit_2(mod, tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         mod.main([str(tmp_path), "--policy", "x=/no/such.pt"])
     assert exc.value.code == 2 and "NAME=POLICY_PT" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        mod.main([str(tmp_path)])
+    assert exc.value.code == 2 and "nothing to walk" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        mod.main([str(tmp_path), "--set", "x=no_such_field=1"])
+    assert exc.value.code == 2 and "--set" in capsys.readouterr().err
 
 
 def test_the_reference_stands_where_no_policy_sinks(mod):
