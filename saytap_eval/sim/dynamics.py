@@ -189,6 +189,31 @@ class Randomization:
     max_latency_substeps: int = 4
     nominal_share: float = 0.3
 
+    def __post_init__(self):
+        """Refuse a bank that cannot be drawn: a wrong-way or negative range, a power that is not
+        positive (friction's at most ``MAX_FRICTION_POWER``), a share outside [0, 1]: the CLI's
+        checks, here for every caller (Python, a stored config)."""
+        if isinstance(self.bank, bool) or int(self.bank) != self.bank or self.bank < 1:
+            raise ValueError(f"bank is a number of models, at least 1, got {self.bank!r}")
+        for name, floor, open_floor in (("damping", 0.0, False), ("friction", 0.0, True), ("payload_kg", None, False),
+                                        ("motor_strength", 0.0, True), ("push", 0.0, False),
+                                        ("push_interval_s", 0.0, True)):
+            lo, hi = (float(v) for v in getattr(self, name))
+            low_ok = floor is None or (lo > floor if open_floor else lo >= floor)
+            if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi and low_ok):
+                need = "" if floor is None else f", low {'>' if open_floor else '>='} {floor:g}"
+                raise ValueError(f"{name} is a range (low, high) with low <= high{need}, got {getattr(self, name)!r}")
+        if not self.damping_power > 0:
+            raise ValueError(f"damping_power must be positive, got {self.damping_power!r}")
+        if not 0 < self.friction_power <= MAX_FRICTION_POWER:
+            raise ValueError(f"friction_power must be in (0, {MAX_FRICTION_POWER:g}], got {self.friction_power!r}")
+        if not 0 <= self.com_shift_m < 1:
+            raise ValueError(f"com_shift_m is a shift in [0, 1) m, got {self.com_shift_m!r}")
+        if int(self.max_latency_substeps) != self.max_latency_substeps or self.max_latency_substeps < 0:
+            raise ValueError(f"max_latency_substeps is a whole number of substeps >= 0, got {self.max_latency_substeps!r}")
+        if not 0 <= self.nominal_share <= 1:
+            raise ValueError(f"nominal_share is a share in [0, 1], got {self.nominal_share!r}")
+
     def ranges(self) -> np.ndarray:
         """(8, 2): the (low, high) each of ``PARAMETERS`` is drawn from (damping: the thigh's and calf's)."""
         c = self.com_shift_m

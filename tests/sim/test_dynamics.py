@@ -120,3 +120,24 @@ def test_friction_power_one_draws_the_uniform_numbers_and_two_draws_lower_floors
     f2 = np.array([dyn.draw(rng, low).friction for _ in range(2000)])
     assert f1.min() >= 0.3 and f2.min() >= 0.3 and f1.max() <= 1.25 and f2.max() <= 1.25
     assert 0.07 < (f1 <= 0.4).mean() < 0.14 and 0.28 < (f2 <= 0.4).mean() < 0.36
+
+
+@pytest.mark.parametrize("field, value, says", [
+    ("bank", 0, "bank is a number of models"),
+    ("damping", (1.0, 0.5), "damping is a range"),
+    ("friction", (0.0, 1.0), "friction is a range"),
+    ("push_interval_s", (0.0, 2.0), "push_interval_s is a range"),
+    ("friction_power", 0.0, "friction_power must be in"),
+    ("friction_power", 11.0, "friction_power must be in"),
+    ("damping_power", -1.0, "damping_power must be positive"),
+    ("max_latency_substeps", 1.5, "max_latency_substeps is a whole number"),
+    ("nominal_share", 1.2, "nominal_share is a share"),
+])
+def test_a_randomization_that_cannot_be_drawn_is_refused(field, value, says):
+    """A bad field is refused where it is made, for every caller (a stored config, Python), not
+    only by the CLI's checks."""
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match=says):
+        replace(dyn.Randomization(), **{field: value})
+    assert replace(dyn.Randomization(), payload_kg=[-2.0, -1.0]).payload_kg == [-2.0, -1.0]  # a JSON list, negative
