@@ -11,8 +11,9 @@ could see it coming (a policy observes the tilt through gravity, not the height)
 template with its flights cut to K columns (``schedule.limit_flights``, pronks included) as a
 third question: whether the flight's length is what fells it.
 
-``--reference-falls`` adds the accepted trials the reference fell on in the same folders (a replay
-run with ``replay_controllers.py --reference`` records its verdict per trial), so that a fix for
+``--reference-falls`` adds the accepted trials the reference fell on in the same folders (``saytap-eval
+run`` records the reference's walk per trial unless ``--no-reference``; ``replay_controllers.py``
+folders have it with ``--reference``), so that a fix for
 the reference's falls and one for the controller's are measured on one list. ``--set
 NAME=FIELD=VALUE[,...]`` walks the list with the reference at those ``MPCParams`` (over its defaults,
 or with ``--base teacher`` over the distillation teacher's, as ``bench/mpc_params.py``), the
@@ -23,7 +24,8 @@ Usage::
     python bench/replay_falls.py /work/scratch/replay-final/dagger-keep-ppo-fitmf8-8r{,-structured} \\
         --policy 8r=bench/students/dagger-keep-ppo-fitmf8-8r/policy.pt --policy v4=policy/v4/policy.pt \\
         [--flight-cap 8 --flight-cap 4]
-    python bench/replay_controllers.py --out runs/replay-fall --policy student=policy/student/policy.pt --reference
+    saytap-eval run --model replay --interface all --answer-format both --controller student \\
+        --out runs/replay-fall/student --no-report --no-clips
     python bench/replay_falls.py runs/replay-fall/student{,-structured} --reference-falls --base teacher \\
         --set ms=flight_legs=True,max_stroke=0.22 --set ft=flight_legs=True,max_stroke=0.22,flight_tuck=0.03
 """
@@ -131,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"{f}: not a run folder")
     if any(k < 1 for k in a.flight_cap):
         ap.error("--flight-cap K: K is at least 1 column")
+    if a.reference_falls and not any((r.extra or {}).get("reference") for _, r in executed(a.folders)):
+        ap.error("--reference-falls: these folders hold no walk of the reference (run without --no-reference)")
     cases = fallen_accepted(a.folders, a.reference_falls)
     if not cases:
         print("no accepted trial fell in these folders")

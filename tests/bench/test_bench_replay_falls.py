@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from saytap_eval.language.template import Template
-from saytap_eval.runs.folder import TrialRecord, write_trials
+from saytap_eval.runs.folder import TrialRecord, write_config, write_trials
 
 
 @pytest.fixture
@@ -70,6 +70,11 @@ def test_bad_arguments_exit_2(mod, tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         mod.main([str(tmp_path), "--set", "x=no_such_field=1"])
     assert exc.value.code == 2 and "--set" in capsys.readouterr().err
+    write_config(tmp_path, {"identity": {}})
+    write_trials(tmp_path, [_trial(0, "correct", "fell")])  # a run folder without the reference's walk
+    with pytest.raises(SystemExit) as exc:
+        mod.main([str(tmp_path), "--reference", "--reference-falls"])
+    assert exc.value.code == 2 and "no walk of the reference" in capsys.readouterr().err
 
 
 def test_the_reference_stands_where_no_policy_sinks(mod):
