@@ -22,6 +22,11 @@ def _schedule(rows, v=1.0):
     return Schedule(Template.from_rows(rows, v), max_flight=8)
 
 
+def _cap(sched, max_stroke):
+    """The controller's cap: the stroke speed over the schedule's own flight swings."""
+    return plan.stroke_speed(sched, max_stroke, plan.flight_swings(sched, FLIGHT_SWING))
+
+
 def test_a_pronks_swings_are_flights_and_a_bounds_are_not():
     assert plan.flight_swings(_schedule(LONG_PRONK), FLIGHT_SWING).any()
     bound = _schedule(BOUND)
@@ -30,18 +35,18 @@ def test_a_pronks_swings_are_flights_and_a_bounds_are_not():
 
 
 def test_the_stroke_cap_is_the_longest_stance_over_its_time():
-    cap = plan.stroke_speed(_schedule(LONG_PRONK), 0.22, FLIGHT_SWING)
+    cap = _cap(_schedule(LONG_PRONK), 0.22)
     assert cap == pytest.approx(0.22 / (16 * CONTROL_DT))  # 0.69 m/s: 0.22 m in 0.32 s
 
 
 @pytest.mark.parametrize("rows", [BOUND, TROT], ids=["bound", "trot"])
 def test_brief_flights_inside_longer_swings_are_not_capped(rows):
     assert (~_schedule(rows).pattern.any(axis=0)).any()  # flights, but inside longer swings
-    assert plan.stroke_speed(_schedule(rows), 0.22, FLIGHT_SWING) == np.inf
+    assert _cap(_schedule(rows), 0.22) == np.inf
 
 
 def test_a_cap_of_zero_caps_nothing():
-    assert plan.stroke_speed(_schedule(LONG_PRONK), 0.0, FLIGHT_SWING) == np.inf
+    assert _cap(_schedule(LONG_PRONK), 0.0) == np.inf
 
 
 def test_a_bound_whose_long_flight_is_cut_is_capped_too():
@@ -49,4 +54,4 @@ def test_a_bound_whose_long_flight_is_cut_is_capped_too():
     rows = ["111111111000000000000000"] * 2 + ["000011111111100000000000"] * 2  # an 11-column flight
     sched = _schedule(rows)
     assert plan.flight_swings(sched, FLIGHT_SWING)[2:].any() and not plan.flight_swings(sched, FLIGHT_SWING)[:2].any()
-    assert plan.stroke_speed(sched, 0.22, FLIGHT_SWING) == pytest.approx(0.22 / (12 * CONTROL_DT))  # the front pair's 12
+    assert _cap(sched, 0.22) == pytest.approx(0.22 / (12 * CONTROL_DT))  # the front pair's 12

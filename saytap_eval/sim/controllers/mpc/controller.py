@@ -83,9 +83,9 @@ class MPCController:
         self.forces = np.zeros((4, 3))
         flight = self.sched.max_flight * CONTROL_DT
         self.height = self.p.com_height + min(self.p.flight_raise, srb.GRAVITY * flight**2 / 8)
-        self.flight_swing = plan.flight_swings(self.sched, FLIGHT_SWING) if self.p.flight_legs \
-            else np.zeros((4, self.sched.T), dtype=bool)
-        self.v_cap = plan.stroke_speed(self.sched, self.p.max_stroke, FLIGHT_SWING)
+        swings = plan.flight_swings(self.sched, FLIGHT_SWING)
+        self.flight_swing = swings if self.p.flight_legs else np.zeros_like(swings)
+        self.v_cap = plan.stroke_speed(self.sched, self.p.max_stroke, swings)
 
     def _caught(self, i: int, k: int) -> bool:
         """True while leg i's shortened first swing is over and it stands until its scheduled touchdown."""

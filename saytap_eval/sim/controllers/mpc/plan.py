@@ -79,18 +79,18 @@ def flight_swings(sched: Schedule, share: float) -> np.ndarray:
     return (flight > 0) & (flight >= share * sched.run_len) & (sched.pattern == 0)
 
 
-def stroke_speed(sched: Schedule, max_stroke: float, share: float) -> float:
+def stroke_speed(sched: Schedule, max_stroke: float, swings: np.ndarray) -> float:
     """The fastest speed (m/s) at which the longest stance covers ``max_stroke`` m (inf: no cap).
 
-    Only templates with a swing that is mostly flight (``flight_swings``: a pronk's, and the rear
-    pair's of a bound whose long flight ``limit_flights`` cuts to four feet down) are capped; 0 caps
-    none.
+    Only templates with a swing that is mostly flight (``swings``, the schedule's ``flight_swings``:
+    a pronk's, and the rear pair's of a bound whose long flight ``limit_flights`` cuts to four feet
+    down) are capped; 0 caps none.
 
     While all four feet stand the com travels speed x stance time over them; on a pronk at 1 m/s a
     stance of 0.3 m or more left every leg at its full reach (0.36 m hip to foot) at the standing
     height the fall rule allows (App. C.3), with no push left for the takeoff.
     """
-    if max_stroke <= 0 or not flight_swings(sched, share).any():
+    if max_stroke <= 0 or not np.asarray(swings).any():
         return np.inf
     longest = int(sched.run_len[sched.pattern == 1].max())  # any leg's longest stance, in columns
     return max_stroke / (longest * CONTROL_DT)
