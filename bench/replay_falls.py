@@ -16,8 +16,9 @@ run`` records the reference's walk per trial unless ``--no-reference``; ``replay
 folders have it with ``--reference``), so that a fix for
 the reference's falls and one for the controller's are measured on one list. ``--set
 NAME=FIELD=VALUE[,...]`` walks the list with the reference at those ``MPCParams`` (over its defaults,
-or with ``--base teacher`` over the distillation teacher's, as ``bench/mpc_params.py``), the
-reference's own row; each walked controller ends with a count line (falls of the list, which).
+or with ``--base teacher`` over the distillation teacher's, as ``bench/mpc_params.py``), each
+setting a controller of its own; every controller walked ends with a count line (how many of the
+list it fell on, and which).
 
 Usage::
 
