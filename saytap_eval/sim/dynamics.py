@@ -154,7 +154,7 @@ def apply(m, dyn: Dynamics, kp: float, kd: float, torque_limit: float):
 
 
 MAX_FRICTION_POWER = 10.0
-"""The largest ``Randomization.friction_power`` the CLI takes (10: six floors in ten within 1% of the range's low end)."""
+"""The largest ``Randomization.friction_power`` (10: six floors in ten within 1% of the range's low end)."""
 
 
 @dataclass(frozen=True)
@@ -206,7 +206,8 @@ class Randomization:
         if not self.damping_power > 0:
             raise ValueError(f"damping_power must be positive, got {self.damping_power!r}")
         if not 0 < self.friction_power <= MAX_FRICTION_POWER:
-            raise ValueError(f"friction_power must be in (0, {MAX_FRICTION_POWER:g}], got {self.friction_power!r}")
+            raise ValueError(f"friction_power must be positive and at most {MAX_FRICTION_POWER:g}, "
+                             f"got {self.friction_power!r}")
         if not 0 <= self.com_shift_m < 1:
             raise ValueError(f"com_shift_m is a shift in [0, 1) m, got {self.com_shift_m!r}")
         if int(self.max_latency_substeps) != self.max_latency_substeps or self.max_latency_substeps < 0:

@@ -29,6 +29,7 @@ import numpy as np
 
 from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import MAX_HEIGHT_FLOOR, MAX_LOW_HEIGHT, MAX_TERMINATION, PPOConfig, sim_config_from
+from saytap_eval.sim.dynamics import Randomization
 
 MIN_HEIGHTS = (0.15, 0.3)
 """The fall heights a fine-tune may train with (m): the A1's trunk stands at about 0.3 m."""
@@ -98,8 +99,8 @@ class FinetuneConfig:
                              f"got {self.min_height:g}")
         if not -MAX_LOW_HEIGHT <= self.low_height <= 0:
             raise ValueError(f"low_height is a penalty in [-{MAX_LOW_HEIGHT:g}, 0], got {self.low_height:g}")
-        if self.friction_power is not None and not self.friction_power > 0:
-            raise ValueError(f"friction_power must be positive, got {self.friction_power:g}")
+        if self.friction_power is not None:  # Randomization's own rule, refused before any simulation
+            replace(Randomization(), friction_power=self.friction_power)
         if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= MAX_HEIGHT_FLOOR:
             raise ValueError(f"height_floor is a trunk height in ({MIN_HEIGHTS[0]:g}, {MAX_HEIGHT_FLOOR:g}] m, "
                              f"got {self.height_floor:g}")
@@ -198,14 +199,11 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
     sim = sim_config_from(meta["config"])
     sim = replace(sim, num_envs=cfg.num_envs, seed=cfg.seed, nthread=min(2, torch_threads),
                   rewards=replace(sim.rewards, termination=cfg.termination, low_height=cfg.low_height))
-    if cfg.min_height is not None:
-        sim = replace(sim, min_height=cfg.min_height)
-    if cfg.height_floor is not None:
-        sim = replace(sim, height_floor=cfg.height_floor)
+    # the fine-tune's settings that are None keep the student's own
+    given = {"min_height": cfg.min_height, "height_floor": cfg.height_floor, "privileged_critic": cfg.privileged_critic}
+    sim = replace(sim, **{k: v for k, v in given.items() if v is not None})
     if cfg.friction_power is not None:
         sim = replace(sim, randomization=replace(sim.randomization, friction_power=cfg.friction_power))
-    if cfg.privileged_critic is not None:
-        sim = replace(sim, privileged_critic=cfg.privileged_critic)
     source = Path(labels_from) if labels_from is not None else student
     obs, act = labels if labels is not None else load_labels(source)
     if obs.shape[1] != sim.obs.dim:
