@@ -67,6 +67,11 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="the teacher first walks each episode's template alone on the nominal robot; where it "
                         "falls, it labels the episode standing still (the student learns to decline what its "
                         "teacher cannot walk; default off)")
+    p.add_argument("--mine-share", type=float, default=d.mine_share, metavar="S",
+                   help="hard draws: before each round with a student, walk --mine-draws training draws with it; "
+                        "a new episode gets one it fell on, of its family, with probability S (default 0: none)")
+    p.add_argument("--mine-draws", type=int, default=d.mine_draws, metavar="N",
+                   help=f"the draws each round's hard-draw screen walks (default {d.mine_draws})")
     p.add_argument("--teacher-position", choices=HOLD_POSITIONS, default=d.teacher_position,
                    help="the teacher's position hold: 'always' (the reference's: the xy reference integrates the "
                         "command, leashed to 0.1 m, so velocity errors are corrected), 'never' (velocity "
@@ -180,6 +185,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
     number(args.max_latency, "--max-latency", 0, SUBSTEPS, integer=True)
     number(args.episode_steps, "--episode-steps", 10, 10**5, integer=True)
     number(args.friction_power, "--friction-power", 0, MAX_FRICTION_POWER, lo_open=True)
+    number(args.mine_share, "--mine-share", 0, 1)
+    number(args.mine_draws, "--mine-draws", 1, 10**5, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
     if args.teacher_friction is not None:
@@ -201,7 +208,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
                       teacher_mu=args.teacher_friction, teacher_latency=latency,
                       teacher_position=args.teacher_position, teacher_fit=args.teacher_fit,
-                      teacher_decline=args.teacher_decline,
+                      teacher_decline=args.teacher_decline, mine_share=args.mine_share, mine_draws=args.mine_draws,
                       teacher_set=parse_teacher_set(args.teacher_set, d.teacher_set))
     except ValueError as exc:
         raise UsageError(str(exc)) from None

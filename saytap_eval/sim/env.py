@@ -122,6 +122,8 @@ class A1Env:
         self.since_resample = np.zeros(self.N, dtype=int)
         self.contact = np.zeros((self.N, 4), dtype=bool)
         self.fixed = fixed_templates
+        self._mined: dict[str, list[Template]] = {}  # mix_in's pool, by family
+        self._mined_share = 0.0
         self._hist = np.zeros((self.N, self.obs_opts.obs_history, len(PROPRIO)))  # most recent first
         self._hist_fresh = np.ones(self.N, dtype=bool)  # rows whose history restarts at the next observation
         self._proprio = np.zeros((self.N, len(PROPRIO)))  # the last observation's, as the robot saw it
@@ -184,7 +186,26 @@ class A1Env:
             least = np.flatnonzero(load == load.min())
             g = int(self.rng.choice(least))
             counts[g] += 1
-            self._assign(int(i), wide.draw(self.cfg.distribution, self.families[g], self.rng), g)
+            mined = self._mined.get(self.families[g]) if self._mined_share else None
+            if mined and self.rng.random() < self._mined_share:
+                t = mined[int(self.rng.integers(len(mined)))]
+            else:
+                t = wide.draw(self.cfg.distribution, self.families[g], self.rng)
+            self._assign(int(i), t, g)
+
+    def mix_in(self, pool: dict[str, list[Template]], share: float) -> None:
+        """From the next resample on, a robot whose drawn family has templates in ``pool`` gets one of
+        them (uniformly) with probability ``share``, a fresh draw otherwise: the families keep their
+        balance, and a family the pool lacks is drawn as before (``sim/train/mining.py``'s hard draws).
+        No effect in evaluation (fixed templates)."""
+        unknown = sorted(set(pool) - set(self.families))
+        if unknown:
+            raise ValueError(f"mix_in: no family {', '.join(unknown)} in the {self.cfg.distribution} distribution; "
+                             f"choose from {', '.join(self.families)}")
+        if not 0.0 <= share <= 1.0:
+            raise ValueError(f"mix_in: share must be in [0, 1], got {share!r}")
+        self._mined = {f: list(ts) for f, ts in pool.items() if ts}
+        self._mined_share = float(share)
 
     def _reset_rngs(self, idx: np.ndarray, *stream: int):
         """Initial-state noise (and, with ``stream`` 2, push schedules): one generator in training; per

@@ -22,6 +22,8 @@ from saytap_eval.cli.main import main
     (["--episode-steps", "5"], "--episode-steps"),
     (["--friction-power", "0"], "--friction-power"),
     (["--friction-power", "11"], "--friction-power"),
+    (["--mine-share", "1.5"], "--mine-share 1.5: must be in [0, 1]"),
+    (["--mine-draws", "0"], "--mine-draws 0: must be in [1, 100000]"),
     (["--family-boost", "BOUND"], "--family-boost: FAMILY=FACTOR"),
     (["--family-boost", "=3"], "--family-boost: FAMILY=FACTOR"),
     (["--family-boost", "HOP=2"], "no family 'HOP'"),
@@ -93,6 +95,9 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     assert main(["distill", "--out", str(tmp_path / "d"), "--family-boost", "bound=3", "--family-boost", "LIMP=2"]) == 0
     assert got["cfg"].sim.family_boost == (("BOUND", 3.0), ("LIMP", 2.0))
     assert cfg.data_from == str(tmp_path / "other") and cfg.drop_before_fall == 0
+    assert cfg.mine_share == 0.0  # no hard draws unless asked
+    assert main(["distill", "--out", str(tmp_path / "d"), "--mine-share", "0.3", "--mine-draws", "800"]) == 0
+    assert got["cfg"].mine_share == 0.3 and got["cfg"].mine_draws == 800
 
 
 def test_finetune_options_reach_the_finetune_config(tmp_path, monkeypatch):

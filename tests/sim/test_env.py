@@ -103,3 +103,28 @@ def test_low_trunk_penalty_lands_on_the_low_robot_only():
     np.testing.assert_allclose(r_pen - r_plain, -100.0 * 0.02 * info["terms"]["low_height"], atol=1e-6)
     with pytest.raises(ValueError, match="height_floor"):
         replace(penalised.cfg, height_floor=0.25)  # at the fall height the penalty would have no margin
+
+
+def test_mix_in_gives_a_pooled_family_its_pool_and_leaves_the_others_drawn():
+    """``A1Env.mix_in`` (hard draws): at share 1 every robot of a pooled family gets a pool template,
+    the family balance is kept, and the other families are fresh draws; bad pools are refused."""
+    from saytap_eval.sim import patterns
+
+    cfg = replace(default_config(), num_envs=40, seed=3)
+    env = A1Env(cfg)
+    hard = patterns.build("TROT", 17, 0.5, 1.0)
+    env.mix_in({"TROT": [hard]}, 1.0)
+    env.reset(np.arange(env.N))
+    trot = env.families.index("TROT")
+    counts = np.bincount(env.gait, minlength=len(env.families))
+    assert counts.max() - counts.min() <= 1  # the balance is the same as without a pool
+    assert all(env.T[i] == 17 and env.cmd_vx[i] == 1.0 for i in np.flatnonzero(env.gait == trot))
+    others = np.flatnonzero(env.gait != trot)
+    assert len({int(env.T[i]) for i in others}) > 3  # fresh draws: their periods vary
+    env.mix_in({"TROT": [hard]}, 0.0)  # share 0: fresh draws again
+    env.reset(np.arange(env.N))
+    assert {int(env.T[i]) for i in np.flatnonzero(env.gait == trot)} != {17}
+    with pytest.raises(ValueError, match="no family HOP"):
+        env.mix_in({"HOP": [hard]}, 0.5)
+    with pytest.raises(ValueError, match="share must be in"):
+        env.mix_in({"TROT": [hard]}, 1.5)

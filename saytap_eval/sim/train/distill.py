@@ -108,6 +108,11 @@ class DistillConfig:
             and 3 of 60 BOUNDs, ``bench/teacher_declines.py``). Off by default: its student was
             worse on the card (83% against 87% of the wide suite, every wide PRONK missed) and on
             the replay (18 falls on accepted trials against 8; bench/students/README.md, 2026-12-22).
+        mine_share: hard draws (``mining.py``): before each round that has a student, it walks
+            ``mine_draws`` fresh training draws for an episode on the nominal robot, and a new
+            episode of the round gets one of those it fell on, of the family drawn, with this
+            probability. 0 (the default): every episode is a fresh draw, as before 2026-12-24.
+        mine_draws: the draws each round's screen walks (about 60 s of the two cores for 1600).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -130,6 +135,8 @@ class DistillConfig:
     teacher_set: tuple[tuple[str, object], ...] = TEACHER_SET
     teacher_fit: bool = True
     teacher_decline: bool = False
+    mine_share: float = 0.0
+    mine_draws: int = 1600
     seed: int = 0
 
     def __post_init__(self):
@@ -140,6 +147,10 @@ class DistillConfig:
         if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
         check_latency(self.teacher_latency)
+        if not 0.0 <= self.mine_share <= 1.0:
+            raise ValueError(f"mine_share must be a share in [0, 1], got {self.mine_share!r}")
+        if not 1 <= self.mine_draws <= 10**5:
+            raise ValueError(f"mine_draws must be 1..100000 templates, got {self.mine_draws!r}")
         from saytap_eval.sim.controllers.mpc.params import stating_defaults
 
         # the fields whose reference default changed are always stated: a stored run keeps its meaning
@@ -214,6 +225,21 @@ def _save_student(mlp, path: Path, meta: dict) -> None:
     torch.save({"mlp": {k: v.detach().cpu() for k, v in mlp.state_dict().items()}, "hidden": list(meta["hidden"]),
                 "meta": meta}, tmp)
     os.replace(tmp, path)
+
+
+def _screen(mlp, cfg: DistillConfig, out: Path, r: int, say) -> dict:
+    """Round ``r``'s hard draws: ``mining.screen`` of the current student (written to a scratch file
+    for the rollout, then removed), on draws seeded by the run's seed and the round."""
+    from saytap_eval.sim.train.mining import describe, screen
+
+    path = out / "screen.pt"
+    _save_student(mlp, path, {"hidden": list(cfg.hidden), "config": asdict(cfg.sim)})
+    try:
+        pool = screen(path, cfg.sim, cfg.mine_draws, seed=cfg.seed * 1000 + r)
+    finally:
+        path.unlink(missing_ok=True)
+    say(f"round {r}: the student fell on {describe(pool)} of {cfg.mine_draws} screened draws")
+    return pool
 
 
 def _lock(out: Path) -> None:
@@ -359,7 +385,8 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         # round 0 of a fresh run has no student yet; a warm-started run's round 0 has one
         fresh = r == 0 and not cfg.init_from
         student = None if fresh else {k: v.detach().numpy().copy() for k, v in mlp.state_dict().items()}
-        got = collect_round(cfg, r, student)
+        mined = _screen(mlp, cfg, out, r, say) if cfg.mine_share and student is not None else None
+        got = collect_round(cfg, r, student, mined)
         np.savez(out / "data" / f"round_{r}.npz", obs=got["obs"], act=got["act"], beta=cfg.betas[r])
         obs_parts.append(got["obs"])
         act_parts.append(got["act"])
@@ -386,6 +413,7 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
                "rollout_falls": got["falls"], "rollout_episodes": got["episodes"], "dropped": got["dropped"],
                "teacher_failures": got["teacher_failures"],
                **({"teacher_screened": got["screened"], "teacher_declined": got["declined"]} if cfg.teacher_decline else {}),
+               **({"mined": sum(len(ts) for ts in (mined or {}).values())} if cfg.mine_share else {}),
                "fit_loss": round(loss, 4), **{k: round(v, 4) for k, v in ev.items()},
                "collect_s": round(t1 - t0, 1), "fit_s": round(t2 - t1, 1), "wall_s": round(wall, 1)}
         fields = fields or list(row)

@@ -31,11 +31,14 @@ DROP_BEFORE_FALL = 25
 
 # -- collection (one worker process) ------------------------------------------------------------
 def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict | None, hidden,
-            teacher: TeacherSettings | None = None, drop_before_fall: int = DROP_BEFORE_FALL) -> dict:
+            teacher: TeacherSettings | None = None, drop_before_fall: int = DROP_BEFORE_FALL,
+            mined: dict | None = None, mine_share: float = 0.0) -> dict:
     """Run one environment until ``labels`` states are labelled; the data and the rollout's stats.
 
     ``teacher``: the teacher's settings (None: ``TeacherSettings()``, the reference's params held
-    position on stands only; ``DistillConfig.teacher`` is the distillation's).
+    position on stands only; ``DistillConfig.teacher`` is the distillation's). ``mined``: hard
+    draws by family (``mining.screen``) that new episodes get with probability ``mine_share``
+    (``A1Env.mix_in``), the first episodes included.
     """
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
@@ -45,6 +48,9 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
     from saytap_eval.sim.env import A1Env
     torch.set_num_threads(1)
     env = A1Env(replace(sim, seed=seed))
+    if mined and mine_share:
+        env.mix_in(mined, mine_share)
+        env.reset(np.arange(env.N))  # the first episodes draw from the pool too
     teacher = (teacher or TeacherSettings()).build(sim.obs)
     teacher.bind(env)
     mlp = None
@@ -88,11 +94,12 @@ def _collect_job(args):
     return collect(*args)
 
 
-def collect_round(cfg: DistillConfig, r: int, student: dict | None) -> dict:
-    """One round's labels from ``cfg.workers`` processes (spawned: torch and fork do not mix)."""
+def collect_round(cfg: DistillConfig, r: int, student: dict | None, mined: dict | None = None) -> dict:
+    """One round's labels from ``cfg.workers`` processes (spawned: torch and fork do not mix);
+    ``mined``: the round's hard draws (``collect``)."""
     per = -(-cfg.labels_per_round // cfg.workers)
     jobs = [(cfg.sim, cfg.seed * 1000 + 10 * r + w, per, cfg.betas[r], student, cfg.hidden, cfg.teacher,
-             cfg.drop_before_fall) for w in range(cfg.workers)]
+             cfg.drop_before_fall, mined, cfg.mine_share) for w in range(cfg.workers)]
     if cfg.workers == 1:
         parts = [_collect_job(jobs[0])]
     else:

@@ -130,6 +130,10 @@ def test_bad_settings_are_value_errors(tiny_distill):
         tiny_distill(betas=(1.5,))
     with pytest.raises(ValueError, match="labels_per_round"):
         tiny_distill(labels_per_round=1)
+    with pytest.raises(ValueError, match="mine_share must be a share"):
+        tiny_distill(mine_share=1.5)
+    with pytest.raises(ValueError, match="mine_draws must be"):
+        tiny_distill(mine_draws=0)
 
 
 def test_starting_from_a_student_that_sees_more_says_what_is_dropped(tmp_path, tiny_distill):
@@ -212,3 +216,28 @@ def test_data_from_joins_another_runs_labels_and_checks_their_width(tmp_path, ti
     assert not (tmp_path / "c").exists()  # refused before the folder was made
     with pytest.raises(UsageError, match="no data/round"):
         D.distill(tmp_path / "d", tiny_distill(data_from=str(tmp_path / "b" / "rounds")), **TINY)
+
+
+def test_hard_draws_are_screened_with_the_current_student_and_reach_the_rounds_robots(tmp_path, tiny_distill,
+                                                                                     monkeypatch):
+    """``mine_share``: no screen before behaviour cloning (no student yet); before a DAgger round the
+    current student is screened (its scratch file removed after), the pool reaches the round's
+    environment (``A1Env.mix_in``) and its size the progress row."""
+    from saytap_eval.sim import env as env_mod
+    from saytap_eval.sim import patterns
+    from saytap_eval.sim.train import mining
+
+    hard = patterns.build("PRONK", 20, 0.5, 1.0)
+    screened, mixed = [], []
+    monkeypatch.setattr(mining, "screen", lambda path, sim, n, seed: screened.append(
+        (path.is_file(), MLPPolicy(path).obs.look_ahead, n, seed)) or {"PRONK": [hard] * 6})
+    real_mix = env_mod.A1Env.mix_in
+    monkeypatch.setattr(env_mod.A1Env, "mix_in", lambda self, pool, share: mixed.append(
+        (sorted(pool), len(pool["PRONK"]), share)) or real_mix(self, pool, share))
+    rows = D.distill(tmp_path, tiny_distill(mine_share=0.5, mine_draws=7, seed=1), **TINY)
+    assert screened == [(True, 16, 7, 1001)]  # round 1 only, the seed's and the round's draws
+    assert mixed == [(["PRONK"], 6, 0.5)]
+    assert "mined" in rows[0] and rows[0]["mined"] == 0 and rows[1]["mined"] == 6
+    assert not (tmp_path / "screen.pt").exists()
+    plain = D.distill(tmp_path / "plain", tiny_distill(), **TINY)
+    assert "mined" not in plain[1] and len(screened) == 1  # off by default: no screen, no column

@@ -1,0 +1,72 @@
+"""Hard draws for DAgger (issue 20): the training templates the current student falls on.
+
+DAgger relabels the states the student visits (Ross et al. 2011), but it visits them in proportion to
+how often the training distribution draws their templates. A region the student cannot walk yet and
+the distribution seldom draws stays rare in the aggregated data however many rounds run: on
+2026-12-24 the student ``-dfp4-ftpc`` fell on 11 of 15 forward bounds at 1 m/s whose front and rear
+pairs land close together (T 22-28, duty 0.3-0.4, the rear pair a quarter cycle or less behind: a
+flight of about a third of the cycle) that its teacher and v4 walk without a fall; the wide
+distribution draws about 1 in 230 of its bounds there.
+
+Before a round, :func:`screen` walks the current student on ``draws`` fresh training draws (the
+distribution's families at their shares, nominal robot, one episode each) and keeps, by family, the
+templates it fell on (a family with at least ``MIN_POOL`` of them); the round's environments then
+give a new episode one of them with probability ``DistillConfig.mine_share`` (``A1Env.mix_in``),
+with the robot's dynamics, pushes and initial state randomized as for any draw. The teacher labels
+those episodes as every other one. The screen uses the training distribution only, never the
+replayed answers or a card's suites.
+
+mujoco and torch are imported where the screen runs (the student's rollout), not at import.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from saytap_eval.language.template import Template
+from saytap_eval.sim import patterns
+from saytap_eval.sim.config import SimConfig
+
+
+def draws_for(sim: SimConfig, n: int, seed: int) -> tuple[list[str], list[Template]]:
+    """``n`` training draws of ``sim``'s distribution, each family at its share (``family_weights``)."""
+    rng = np.random.default_rng([seed, 17])
+    fams = patterns.families(sim.distribution)
+    w = patterns.family_weights(sim.distribution, sim.paper_share, sim.family_boost)
+    picks = rng.choice(len(fams), size=n, p=w)
+    return [fams[g] for g in picks], [patterns.draw(sim.distribution, fams[g], rng) for g in picks]
+
+
+MIN_POOL = 5
+"""A family needs at least this many hard draws to get any (``by_family``): with fewer, its share of
+the round's episodes would go to one or two templates, a weight no single failure has earned."""
+
+
+def by_family(families: list[str], templates: list[Template], fell) -> dict[str, list[Template]]:
+    """The templates whose ``fell`` is true, grouped by their family; a family with fewer than
+    ``MIN_POOL`` of them is left out."""
+    out: dict[str, list[Template]] = {}
+    for f, t, down in zip(families, templates, np.asarray(fell, dtype=bool)):
+        if down:
+            out.setdefault(f, []).append(t)
+    return {f: ts for f, ts in out.items() if len(ts) >= MIN_POOL}
+
+
+def screen(student: Path, sim: SimConfig, n: int, seed: int) -> dict[str, list[Template]]:
+    """The draws of :func:`draws_for` that the student (a ``policy.pt``) falls on, by family: one episode
+    (``sim.episode_steps``) each on the nominal robot, all in one batch (``sim.rollout.rollout``)."""
+    from saytap_eval.sim.a1 import CONTROL_DT
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+    from saytap_eval.sim.rollout import rollout
+
+    families, templates = draws_for(sim, n, seed)
+    raw = rollout(templates, MLPPolicy(student), sim.episode_steps * CONTROL_DT, seed)
+    return by_family(families, templates, raw["status"] != "ok")
+
+
+def describe(pool: dict[str, list[Template]]) -> str:
+    """``BOUND 12, PRONK 9`` (most first), or ``none``."""
+    parts = sorted(pool.items(), key=lambda kv: (-len(kv[1]), kv[0]))
+    return ", ".join(f"{f} {len(ts)}" for f, ts in parts) or "none"

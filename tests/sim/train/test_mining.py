@@ -1,0 +1,56 @@
+"""Hard draws for DAgger (``sim/train/mining.py``, issue 20): the draws, their grouping, the screen."""
+
+import numpy as np
+import pytest
+
+from saytap_eval.sim import patterns
+from saytap_eval.sim.config import SimConfig
+from saytap_eval.sim.train import mining
+
+
+def test_draws_follow_the_family_shares_and_the_seed():
+    sim = SimConfig(distribution="wide", paper_share=0.4, family_boost=(("BOUND", 3.0),))
+    fams, temps = mining.draws_for(sim, 2000, seed=5)
+    assert len(temps) == 2000 and set(fams) <= set(patterns.families("wide"))
+    w = dict(zip(patterns.families("wide"), patterns.family_weights("wide", 0.4, (("BOUND", 3.0),))))
+    for f in ("PAPER", "BOUND", "TROT"):
+        assert abs(fams.count(f) / 2000 - w[f]) < 0.03
+    again, temps2 = mining.draws_for(sim, 2000, seed=5)
+    assert again == fams and all(np.array_equal(a.pattern, b.pattern) for a, b in zip(temps, temps2))
+    assert mining.draws_for(sim, 50, seed=6)[0] != fams[:50]
+
+
+def test_the_fallen_draws_are_grouped_and_small_groups_left_out():
+    trot, bound = patterns.build("TROT", 20, 0.5, 0.5), patterns.build("BOUND", 20, 0.4, 1.0)
+    fams = ["TROT"] * mining.MIN_POOL + ["BOUND"] * (mining.MIN_POOL - 1) + ["TROT"]
+    temps = [trot] * mining.MIN_POOL + [bound] * (mining.MIN_POOL - 1) + [trot]
+    fell = [True] * (2 * mining.MIN_POOL - 1) + [False]
+    pool = mining.by_family(fams, temps, fell)
+    assert list(pool) == ["TROT"] and len(pool["TROT"]) == mining.MIN_POOL  # BOUND has one too few
+    assert mining.describe(pool) == f"TROT {mining.MIN_POOL}"
+    assert mining.describe({}) == "none"
+
+
+def test_the_screen_keeps_what_the_student_fell_on(tmp_path, monkeypatch):
+    """The screen's own logic on its real draws, the student's rollout replaced by one in which
+    every PRONK falls (a fake behind ``sim.rollout.rollout``'s interface: statuses per template)."""
+    pytest.importorskip("torch")
+    from saytap_eval.sim import rollout as ro
+    from saytap_eval.sim.controllers import policy
+
+    seen = {}
+
+    def fake_rollout(templates, controller, seconds, seed):
+        seen.update(n=len(templates), seconds=seconds)
+        fams = mining.draws_for(sim, len(templates), seed=9)[0]
+        return {"status": np.array(["fell" if f == "PRONK" else "ok" for f in fams])}
+
+    monkeypatch.setattr(ro, "rollout", fake_rollout)
+    monkeypatch.setattr(policy, "MLPPolicy", lambda path: path)
+    sim = SimConfig(distribution="wide", paper_share=0.4, episode_steps=100)
+    pool = mining.screen(tmp_path / "student.pt", sim, 200, seed=9)
+    fams, temps = mining.draws_for(sim, 200, seed=9)
+    assert seen == {"n": 200, "seconds": 2.0}  # one episode each
+    assert list(pool) == ["PRONK"] and len(pool["PRONK"]) == fams.count("PRONK")
+    pronks = [t for f, t in zip(fams, temps) if f == "PRONK"]
+    assert all(np.array_equal(a.pattern, b.pattern) for a, b in zip(pool["PRONK"], pronks))
