@@ -29,6 +29,22 @@ def test_draws_are_seeded_training_bounds(mod):
     assert [t.pattern.tolist() for t in mod.draws(20, 4)] != [t.pattern.tolist() for t in a]
 
 
+def test_close_pairs_stay_in_their_corner(mod):
+    ts = mod.close_pairs(60, 1)
+    assert [t.pattern.tolist() for t in ts] == [t.pattern.tolist() for t in mod.close_pairs(60, 1)]
+    assert all(22 <= t.T <= 28 and t.velocity in (1.0, -1.0, 0.5) for t in ts)
+    for t in ts:
+        front, rear = t.pattern[0], t.pattern[2]
+        assert 0.29 <= front.mean() <= 0.41 and np.array_equal(t.pattern[0], t.pattern[1])
+        lag = next(k for k in range(t.T) if np.array_equal(np.roll(front, k), rear))
+        assert lag <= round(0.25 * t.T) + 1  # the rear pair a quarter cycle behind at most
+
+
+def test_falls_by_velocity_fastest_forward_first(mod):
+    line = mod.by_velocity("x", np.array([True, False, True, True]), np.array([1.0, 1.0, -1.0, 0.5]))
+    assert line == "- x: falls by velocity: +1 m/s 1 of 2, +0.5 m/s 1 of 1, -1 m/s 1 of 1"
+
+
 def test_row_counts_falls_per_group(mod):
     fell = np.array([True, False, True, False])
     agreement = np.array([0.2, 0.8, 0.5, 0.9])
