@@ -117,6 +117,11 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--privileged-critic", action=argparse.BooleanOptionalAction, default=f.privileged_critic,
                    help="the critic also sees each robot's dynamics, realized contacts and foot heights (the actor "
                         "is unchanged; default: the student's own, off for a distillation)")
+    q.add_argument("--mine-share", type=float, default=f.mine_share, metavar="S",
+                   help="hard draws: walk --mine-draws training draws with the student first; a new episode gets "
+                        "one it fell on, of its family, with probability S (default 0: none)")
+    q.add_argument("--mine-draws", type=int, default=f.mine_draws, metavar="N",
+                   help=f"the draws the hard-draw screen walks (default {f.mine_draws})")
     q.add_argument("--learning-rate", type=float, default=f.learning_rate)
     q.add_argument("--seed", type=int, default=f.seed)
     q.add_argument("--torch-threads", type=int, default=2)
@@ -236,6 +241,8 @@ def cmd_finetune(args: argparse.Namespace) -> int:
         number(args.height_floor, "--height-floor", MIN_HEIGHTS[0], MAX_HEIGHT_FLOOR, lo_open=True)
     if args.friction_power is not None:
         number(args.friction_power, "--friction-power", 0, MAX_FRICTION_POWER, lo_open=True)
+    number(args.mine_share, "--mine-share", 0, 1)
+    number(args.mine_draws, "--mine-draws", 1, 10**5, integer=True)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
@@ -247,7 +254,8 @@ def cmd_finetune(args: argparse.Namespace) -> int:
                   critic_warmup=args.critic_warmup, init_std=args.init_std, learning_rate=args.learning_rate,
                   termination=args.termination, min_height=args.min_height, low_height=args.low_height,
                   height_floor=args.height_floor, friction_power=args.friction_power,
-                  privileged_critic=args.privileged_critic, seed=args.seed)
+                  privileged_critic=args.privileged_critic, mine_share=args.mine_share, mine_draws=args.mine_draws,
+                  seed=args.seed)
     finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
              say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes,
              labels_from=Path(args.labels_from) if args.labels_from else None)

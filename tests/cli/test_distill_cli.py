@@ -58,6 +58,7 @@ def test_an_unknown_teacher_position_is_an_argparse_error(tmp_path, capsys):
     (["--friction-power", "-1"], "--friction-power"),
     ([], "--student: no policy.pt"),
     (["--labels-from", "no/such/run"], "--labels-from: no such folder"),
+    (["--mine-share", "2"], "--mine-share 2.0: must be in [0, 1]"),
 ])
 def test_finetune_bad_arguments_exit_2(argv, says, tmp_path, capsys):
     pytest.importorskip("rsl_rl")
@@ -116,6 +117,9 @@ def test_finetune_options_reach_the_finetune_config(tmp_path, monkeypatch):
     assert got["cfg"].privileged_critic is True and got["cfg"].friction_power == 2.0
     assert main([*base, "--no-privileged-critic"]) == 0
     assert got["cfg"].privileged_critic is False
+    assert got["cfg"].mine_share == 0.0
+    assert main([*base, "--mine-share", "0.3", "--mine-draws", "400"]) == 0
+    assert got["cfg"].mine_share == 0.3 and got["cfg"].mine_draws == 400
 
 
 def test_teacher_set_options_go_over_the_default_fields():

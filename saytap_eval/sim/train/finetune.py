@@ -67,7 +67,13 @@ class FinetuneConfig:
         privileged_critic: the fresh critic also sees each robot's dynamics parameters, realized foot
             contacts and foot heights (``SimConfig.privileged_critic``, as v3 and v4 were trained;
             the actor's observation is unchanged; None: the student's own, off for a distillation).
-        seed: environment and batch sampling.
+        mine_share: hard draws (``mining.py``): the student is first walked on ``mine_draws``
+            fresh training draws (one nominal episode each), and a new episode of the fine-tune gets
+            one of those it fell on, of the family drawn, with this probability (prioritized replay
+            of the templates it fails, as DAgger's ``mine_share``; the pool is screened once, from
+            the starting student). 0 (the default): every episode a fresh draw.
+        mine_draws: the draws the screen walks.
+        seed: environment and batch sampling (and the screen's draws).
     """
 
     iterations: int = 400
@@ -85,6 +91,8 @@ class FinetuneConfig:
     height_floor: float | None = None
     friction_power: float | None = None
     privileged_critic: bool | None = None
+    mine_share: float = 0.0
+    mine_draws: int = 1600
     seed: int = 0
 
     def __post_init__(self):
@@ -99,6 +107,9 @@ class FinetuneConfig:
                              f"got {self.min_height:g}")
         if not -MAX_LOW_HEIGHT <= self.low_height <= 0:
             raise ValueError(f"low_height is a penalty in [-{MAX_LOW_HEIGHT:g}, 0], got {self.low_height:g}")
+        if not 0.0 <= self.mine_share <= 1.0 or not 1 <= self.mine_draws <= 10**5:
+            raise ValueError(f"mine_share must be a share in [0, 1] and mine_draws 1..100000, got "
+                             f"{self.mine_share!r} and {self.mine_draws!r}")
         if self.friction_power is not None:  # Randomization's own rule, refused before any simulation
             replace(Randomization(), friction_power=self.friction_power)
         if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= MAX_HEIGHT_FLOOR:
@@ -209,11 +220,21 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
     if obs.shape[1] != sim.obs.dim:
         raise UsageError(f"{source}: its labels have {obs.shape[1]} inputs, the student {sim.obs.dim}")
 
+    pool = {}
+    if cfg.mine_share:  # the starting student's, so a resumed run gets the same pool
+        from saytap_eval.sim.train.mining import describe, screen
+
+        pool = screen(student / "policy.pt", sim, cfg.mine_draws, seed=cfg.seed)
+        say(f"hard draws: the student fell on {describe(pool)} of {cfg.mine_draws} screened draws")
+
     def prepare(runner, done: int, resumed: bool):
         if not resumed:
             runner.alg.actor.mlp.load_state_dict({k: torch.as_tensor(v) for k, v in saved["mlp"].items()})
         CloningTerm(obs, act, cfg, done).attach(runner.alg)
+        if pool:
+            runner.env.env.mix_in(pool, cfg.mine_share)
         got = {"student": str(student), "labels": int(len(obs)), "finetune": asdict(cfg)}
+        got |= {"mined": {f: len(ts) for f, ts in pool.items()}} if cfg.mine_share else {}
         return got | ({"labels_from": str(source)} if labels_from is not None else {})
 
     say(f"fine-tuning {student} with PPO + cloning on {len(obs):,} labels: {cfg.iterations} iterations x "

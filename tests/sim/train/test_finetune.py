@@ -190,3 +190,29 @@ def test_sim_config_round_trips_through_meta_and_refuses_unknown_fields():
     assert sim_config_from({"look_ahead": 8}).look_ahead == 8
     with pytest.raises(ValueError, match="unknown SimConfig field"):
         sim_config_from({"warp": 9})
+
+
+def test_hard_draws_screen_the_starting_student_once_and_reach_the_environment(tmp_path, monkeypatch):
+    """``mine_share``: the starting student is screened (``mining.screen``, faked here: a pool), the
+    fine-tune's environment gets the pool (``A1Env.mix_in``) and the record its sizes; off by default."""
+    from saytap_eval.sim import env as env_mod
+    from saytap_eval.sim import patterns
+    from saytap_eval.sim.train import mining
+
+    _, labels = _student(tmp_path / "s")
+    hard = patterns.build("BOUND", 24, 0.35, 1.0, rear_shift=0.2)
+    screened, mixed = [], []
+    monkeypatch.setattr(mining, "screen", lambda path, sim, n, seed: screened.append((path, n, seed)) or {"BOUND": [hard] * 5})
+    real_mix = env_mod.A1Env.mix_in
+    monkeypatch.setattr(env_mod.A1Env, "mix_in", lambda self, pool, share: mixed.append(share) or real_mix(self, pool, share))
+    F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1, mine_share=0.4, mine_draws=9, seed=3),
+               torch_threads=1, say=lambda m: None, labels=labels)
+    assert screened == [(tmp_path / "s" / "policy.pt", 9, 3)] and mixed == [0.4]
+    meta = json.loads((tmp_path / "w" / "meta.json").read_text())
+    assert meta["init_from"]["mined"] == {"BOUND": 5} and meta["init_from"]["finetune"]["mine_share"] == 0.4
+    F.finetune(tmp_path / "d", tmp_path / "s", replace(TINY, iterations=1), torch_threads=1, say=lambda m: None,
+               labels=labels)
+    assert len(screened) == 1 and mixed == [0.4]
+    assert "mined" not in json.loads((tmp_path / "d" / "meta.json").read_text())["init_from"]
+    with pytest.raises(ValueError, match="mine_share must be a share"):
+        replace(TINY, mine_share=-0.1)
