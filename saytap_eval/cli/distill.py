@@ -14,6 +14,7 @@ from saytap_eval.sim.controllers.mpc.params import HOLD_POSITIONS
 from saytap_eval.sim.dynamics import MAX_FRICTION_POWER
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
+from saytap_eval.sim.train.mining import MAX_DRAWS
 from saytap_eval.sim.train.teacher import ROBOT
 
 
@@ -191,7 +192,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
     number(args.episode_steps, "--episode-steps", 10, 10**5, integer=True)
     number(args.friction_power, "--friction-power", 0, MAX_FRICTION_POWER, lo_open=True)
     number(args.mine_share, "--mine-share", 0, 1)
-    number(args.mine_draws, "--mine-draws", 1, 10**5, integer=True)
+    number(args.mine_draws, "--mine-draws", 1, MAX_DRAWS, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)
     if args.teacher_friction is not None:
@@ -242,7 +243,7 @@ def cmd_finetune(args: argparse.Namespace) -> int:
     if args.friction_power is not None:
         number(args.friction_power, "--friction-power", 0, MAX_FRICTION_POWER, lo_open=True)
     number(args.mine_share, "--mine-share", 0, 1)
-    number(args.mine_draws, "--mine-draws", 1, 10**5, integer=True)
+    number(args.mine_draws, "--mine-draws", 1, MAX_DRAWS, integer=True)
     number(args.torch_threads, "--torch-threads", 1, 256, integer=True)
     if args.max_minutes is not None:
         number(args.max_minutes, "--max-minutes", 0, 10**6, lo_open=True)

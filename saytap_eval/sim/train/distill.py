@@ -33,6 +33,7 @@ from saytap_eval.errors import UsageError
 from saytap_eval.sim.a1 import CONTROL_DT
 from saytap_eval.sim.config import SimConfig
 from saytap_eval.sim.patterns import family_weights
+from saytap_eval.sim.train import mining
 from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
 from saytap_eval.sim.train.ppo import plain_dict
 from saytap_eval.sim.train.teacher import ROBOT, TeacherSettings, check_latency
@@ -112,7 +113,7 @@ class DistillConfig:
             ``mine_draws`` fresh training draws for an episode on the nominal robot, and a new
             episode of the round gets one of those it fell on, of the family drawn, with this
             probability. 0 (the default): every episode is a fresh draw, as before 2026-12-24.
-        mine_draws: the draws each round's screen walks (about 60 s of the two cores for 1600).
+        mine_draws: the draws each round's screen walks (1600: about 80 s of the two cores).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -147,10 +148,7 @@ class DistillConfig:
         if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
         check_latency(self.teacher_latency)
-        if not 0.0 <= self.mine_share <= 1.0:
-            raise ValueError(f"mine_share must be a share in [0, 1], got {self.mine_share!r}")
-        if not 1 <= self.mine_draws <= 10**5:
-            raise ValueError(f"mine_draws must be 1..100000 templates, got {self.mine_draws!r}")
+        mining.check(self.mine_share, self.mine_draws)
         from saytap_eval.sim.controllers.mpc.params import stating_defaults
 
         # the fields whose reference default changed are always stated: a stored run keeps its meaning
@@ -230,15 +228,13 @@ def _save_student(mlp, path: Path, meta: dict) -> None:
 def _screen(mlp, cfg: DistillConfig, out: Path, r: int, say) -> dict:
     """Round ``r``'s hard draws: ``mining.screen`` of the current student (written to a scratch file
     for the rollout, then removed), on draws seeded by the run's seed and the round."""
-    from saytap_eval.sim.train.mining import describe, screen
-
     path = out / "screen.pt"
     _save_student(mlp, path, {"hidden": list(cfg.hidden), "config": asdict(cfg.sim)})
     try:
-        pool = screen(path, cfg.sim, cfg.mine_draws, seed=cfg.seed * 1000 + r)
+        pool = mining.screen(path, cfg.sim, cfg.mine_draws, seed=cfg.seed * 1000 + r)
     finally:
         path.unlink(missing_ok=True)
-    say(f"round {r}: the student fell on {describe(pool)} of {cfg.mine_draws} screened draws")
+    say(f"round {r}: the student fell on {mining.describe(pool)} of {cfg.mine_draws} screened draws")
     return pool
 
 

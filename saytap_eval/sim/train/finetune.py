@@ -107,9 +107,9 @@ class FinetuneConfig:
                              f"got {self.min_height:g}")
         if not -MAX_LOW_HEIGHT <= self.low_height <= 0:
             raise ValueError(f"low_height is a penalty in [-{MAX_LOW_HEIGHT:g}, 0], got {self.low_height:g}")
-        if not 0.0 <= self.mine_share <= 1.0 or not 1 <= self.mine_draws <= 10**5:
-            raise ValueError(f"mine_share must be a share in [0, 1] and mine_draws 1..100000, got "
-                             f"{self.mine_share!r} and {self.mine_draws!r}")
+        from saytap_eval.sim.train.mining import check
+
+        check(self.mine_share, self.mine_draws)  # the distillation's rule
         if self.friction_power is not None:  # Randomization's own rule, refused before any simulation
             replace(Randomization(), friction_power=self.friction_power)
         if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= MAX_HEIGHT_FLOOR:

@@ -1,4 +1,4 @@
-"""Hard draws for DAgger (issue 20): the training templates the current student falls on.
+"""Hard draws for distillation (issue 20): the training templates the current student falls on.
 
 DAgger relabels the states the student visits (Ross et al. 2011), but it visits them in proportion to
 how often the training distribution draws their templates. A region the student cannot walk yet and
@@ -37,6 +37,18 @@ def draws_for(sim: SimConfig, n: int, seed: int) -> tuple[list[str], list[Templa
     w = patterns.family_weights(sim.distribution, sim.paper_share, sim.family_boost)
     picks = rng.choice(len(fams), size=n, p=w)
     return [fams[g] for g in picks], [patterns.draw(sim.distribution, fams[g], rng) for g in picks]
+
+
+MAX_DRAWS = 10**5
+"""The most draws one screen walks (``DistillConfig.mine_draws``, ``FinetuneConfig.mine_draws``)."""
+
+
+def check(share: float, draws: int) -> None:
+    """A ValueError unless ``share`` is in [0, 1] and ``draws`` a whole number in 1..``MAX_DRAWS``."""
+    if not 0.0 <= share <= 1.0:
+        raise ValueError(f"mine_share must be a share in [0, 1], got {share!r}")
+    if draws != int(draws) or not 1 <= draws <= MAX_DRAWS:
+        raise ValueError(f"mine_draws must be 1..{MAX_DRAWS} templates, got {draws!r}")
 
 
 MIN_POOL = 5

@@ -54,3 +54,13 @@ def test_the_screen_keeps_what_the_student_fell_on(tmp_path, monkeypatch):
     assert list(pool) == ["PRONK"] and len(pool["PRONK"]) == fams.count("PRONK")
     pronks = [t for f, t in zip(fams, temps) if f == "PRONK"]
     assert all(np.array_equal(a.pattern, b.pattern) for a, b in zip(pool["PRONK"], pronks))
+
+
+@pytest.mark.parametrize("share, draws, says", [(1.5, 10, "mine_share must be a share"), (-0.1, 10, "mine_share"),
+                                                (0.3, 0, "mine_draws must be"), (0.3, 2.5, "mine_draws"),
+                                                (0.3, mining.MAX_DRAWS + 1, "mine_draws")])
+def test_settings_out_of_range_are_refused(share, draws, says):
+    with pytest.raises(ValueError, match=says):
+        mining.check(share, draws)
+    mining.check(0.0, 1)  # the edges are allowed
+    mining.check(1.0, mining.MAX_DRAWS)
