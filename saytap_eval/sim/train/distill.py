@@ -113,7 +113,8 @@ class DistillConfig:
             ``mine_draws`` fresh training draws for an episode on the nominal robot, and a new
             episode of the round gets one of those it fell on, of the family drawn, with this
             probability. 0 (the default): every episode is a fresh draw, as before 2026-12-24.
-        mine_draws: the draws each round's screen walks (1600: about 80 s of the two cores).
+        mine_draws: the draws each round's screen walks (1600: roughly 80 s, scaled from 200 draws of
+            6 s in 7.5 s).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
