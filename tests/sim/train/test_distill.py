@@ -171,9 +171,9 @@ def test_a_history_student_starts_from_a_plain_one_and_acts_as_it_did(tmp_path, 
     seen = []
     collect_round = D.collect_round
 
-    def spy(cfg, r, student):
+    def spy(cfg, r, student, mined=None):
         seen.append(student is not None)
-        return collect_round(cfg, r, student)
+        return collect_round(cfg, r, student, mined)
 
     monkeypatch.setattr(D, "collect_round", spy)
     rows = D.distill(tmp_path / "hist", cfg, **TINY)
