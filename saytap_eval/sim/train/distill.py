@@ -34,6 +34,7 @@ from saytap_eval.sim.a1 import CONTROL_DT
 from saytap_eval.sim.config import SimConfig
 from saytap_eval.sim.patterns import family_weights
 from saytap_eval.sim.train import mining
+from saytap_eval.sim.train.fitting import fit, quick_eval
 from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
 from saytap_eval.sim.train.ppo import plain_dict
 from saytap_eval.sim.train.teacher import ROBOT, TeacherSettings, check_latency
@@ -172,48 +173,6 @@ class DistillConfig:
 
 def default_config() -> DistillConfig:
     return DistillConfig()
-
-
-# -- fitting ------------------------------------------------------------------------------------
-def fit(mlp, optim, obs: np.ndarray, act: np.ndarray, cfg: DistillConfig, rng: np.random.Generator) -> float:
-    """``cfg.epochs`` passes of Adam on the MSE between the double pass and the labels; the last epoch's loss."""
-    import torch
-
-    from saytap_eval.sim.controllers.policy import double_pass
-
-    x_all = torch.as_tensor(obs)
-    y_all = torch.as_tensor(np.clip(act, -cfg.max_label, cfg.max_label))
-    loss_sum = 0.0
-    for _ in range(cfg.epochs):
-        order = torch.as_tensor(rng.permutation(len(obs)))
-        loss_sum, n = 0.0, 0
-        for start in range(0, len(order), cfg.batch_size):
-            idx = order[start:start + cfg.batch_size]
-            loss = torch.nn.functional.mse_loss(double_pass(mlp, x_all[idx], cfg.sim.obs.actor), y_all[idx])
-            optim.zero_grad()
-            loss.backward()
-            optim.step()
-            loss_sum += loss.item() * len(idx)
-            n += len(idx)
-        loss_sum /= max(1, n)
-    return loss_sum
-
-
-def quick_eval(student_path: Path, seconds: float = 5.0, per_family: int = 4) -> dict:
-    """The student on a few fixed draws of every wide family (nominal, seed 0): agreement and falls."""
-    from saytap_eval.sim import patterns
-    from saytap_eval.sim.controllers.policy import MLPPolicy
-    from saytap_eval.sim.rollout import simulate
-
-    rng = np.random.default_rng(12345)
-    fams = [f for f in patterns.families("wide") for _ in range(per_family)]
-    temps = [patterns.draw("wide", f, rng) for f in fams]
-    res = simulate(temps, MLPPolicy(student_path), seconds=seconds, seed=0)
-    out = {"eval_agreement": float(np.mean([r.contact_agreement for r in res])),
-           "eval_falls": float(np.mean([r.fell for r in res]))}
-    for f in dict.fromkeys(fams):
-        out[f"eval_{f.lower()}"] = float(np.mean([r.contact_agreement for r, g in zip(res, fams) if g == f]))
-    return out
 
 
 # -- the run ------------------------------------------------------------------------------------
