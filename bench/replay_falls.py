@@ -48,13 +48,13 @@ from saytap_eval.language.template import Template
 from saytap_eval.runs.folder import is_run_folder
 
 
-def fallen_accepted(folders: list[Path], reference: bool = False, trials=None) -> list[tuple[str, Template]]:
-    """(label, template) of every checker-accepted trial the folders record as fallen, in file order
-    (read as the replay's tally reads them, ``replay_controllers.executed``, unless ``trials`` holds
-    what it read); with ``reference``, also those the reference fell on (its verdict in the record's
-    ``extra``), labelled with who fell."""
+def fallen_accepted(trials, reference: bool = False) -> list[tuple[str, Template]]:
+    """(label, template) of every checker-accepted trial of ``trials`` (the run folders as the
+    replay's tally reads them, ``replay_controllers.executed``) recorded as fallen, in file order;
+    with ``reference``, also those the reference fell on (its verdict in the record's ``extra``),
+    labelled with who fell."""
     out = []
-    for fmt, r in (executed(folders) if trials is None else trials):
+    for fmt, r in trials:
         ref = bool(((r.extra or {}).get("reference") or {}).get("fell"))
         own = r.sim["status"] == "fell"
         if r.verdict != "correct" or not r.template or not (own or (reference and ref)):
@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     trials = executed(a.folders)
     if a.reference_falls and not any((r.extra or {}).get("reference") for _, r in trials):
         ap.error("--reference-falls: these folders hold no walk of the reference (run without --no-reference)")
-    cases = fallen_accepted(a.folders, a.reference_falls, trials)
+    cases = fallen_accepted(trials, a.reference_falls)
     if not cases:
         print("no accepted trial fell in these folders")
         return 0

@@ -22,7 +22,7 @@ def _trial(k, verdict, status, rows=("1100", "1100", "0011", "0011"), reference=
 def test_takes_the_accepted_trials_that_fell_only(mod, tmp_path):
     write_trials(tmp_path, [_trial(0, "correct", "fell"), _trial(1, "correct", "ok"), _trial(2, "incorrect", "fell"),
                             _trial(3, "correct", "fell", rows=("1111",) * 4)])
-    got = mod.fallen_accepted([tmp_path])
+    got = mod.fallen_accepted(mod.executed([tmp_path]))
     assert [label for label, _ in got] == ["ours 12/0", "ours 12/3"]
     assert got[0][1].velocity == 1.0 and got[1][1].pattern.all()
 
@@ -31,9 +31,9 @@ def test_reference_falls_adds_the_accepted_trials_the_reference_fell_on_and_says
     write_trials(tmp_path, [_trial(0, "correct", "fell", reference="fell"), _trial(1, "correct", "ok", reference="fell"),
                             _trial(2, "correct", "fell", reference="ok"), _trial(3, "correct", "ok", reference="ok"),
                             _trial(4, "incorrect", "ok", reference="fell"), _trial(5, "correct", "ok")])
-    got = [label for label, _ in mod.fallen_accepted([tmp_path], reference=True)]
+    got = [label for label, _ in mod.fallen_accepted(mod.executed([tmp_path]), reference=True)]
     assert got == ["ours 12/0 (both fell)", "ours 12/1 (the reference fell)", "ours 12/2 (the controller fell)"]
-    assert [label for label, _ in mod.fallen_accepted([tmp_path])] == ["ours 12/0", "ours 12/2"]
+    assert [label for label, _ in mod.fallen_accepted(mod.executed([tmp_path]))] == ["ours 12/0", "ours 12/2"]
     t = {"fell": np.array([-1, 30, 5])}
     cases = [(label, None) for label in got]
     assert mod.count_line("x", cases, t) == "- x: 2 of 3 fall (ours 12/1 (the reference fell); ours 12/2 (the controller fell))"

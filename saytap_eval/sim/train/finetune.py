@@ -30,6 +30,7 @@ import numpy as np
 from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import MAX_HEIGHT_FLOOR, MAX_LOW_HEIGHT, MAX_TERMINATION, PPOConfig, sim_config_from
 from saytap_eval.sim.dynamics import Randomization
+from saytap_eval.sim.train import mining
 
 MIN_HEIGHTS = (0.15, 0.3)
 """The fall heights a fine-tune may train with (m): the A1's trunk stands at about 0.3 m."""
@@ -107,9 +108,7 @@ class FinetuneConfig:
                              f"got {self.min_height:g}")
         if not -MAX_LOW_HEIGHT <= self.low_height <= 0:
             raise ValueError(f"low_height is a penalty in [-{MAX_LOW_HEIGHT:g}, 0], got {self.low_height:g}")
-        from saytap_eval.sim.train.mining import check
-
-        check(self.mine_share, self.mine_draws)  # the distillation's rule
+        mining.check(self.mine_share, self.mine_draws)  # the distillation's rule
         if self.friction_power is not None:  # Randomization's own rule, refused before any simulation
             replace(Randomization(), friction_power=self.friction_power)
         if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= MAX_HEIGHT_FLOOR:
@@ -222,10 +221,8 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
 
     pool = {}
     if cfg.mine_share:  # the starting student's, so a resumed run gets the same pool
-        from saytap_eval.sim.train.mining import describe, screen
-
-        pool = screen(student / "policy.pt", sim, cfg.mine_draws, seed=cfg.seed)
-        say(f"hard draws: the student fell on {describe(pool)} of {cfg.mine_draws} screened draws")
+        pool = mining.screen(student / "policy.pt", sim, cfg.mine_draws, seed=cfg.seed)
+        say(f"hard draws: the student fell on {mining.describe(pool)} of {cfg.mine_draws} screened draws")
 
     def prepare(runner, done: int, resumed: bool):
         if not resumed:
