@@ -1,0 +1,152 @@
+"""Where controllers fall on the training draws, by what a template shows (issue 20).
+
+Every moving ``wide`` family is drawn ``--draws`` times as the training draws it
+(``patterns.sample``, one rng over the families in order, as ``teacher_declines.py`` draws them).
+Each ``--policy`` walks all of them at once on the nominal robot (``sim.rollout.rollout``,
+``--seconds``, seed 0); ``--teacher`` adds the distillation teacher, alone, for its 8 s episode (as
+``teacher_declines.py``: the slow part, about 15 min for 120 draws per family on two cores). The
+falls are counted per cell of what a controller can see in a template: the commanded speed |v|,
+whether the cycle has a flight (a column with no foot down), and its shape (``pronk``: the four
+feet in step; ``3legs``: a foot never down; ``other``).
+
+``--replay NAME=DIR`` applies a decline rule to a policy's stored replayed experiment
+(``bench/replay_controllers.py --out DIR``: DIR/NAME and DIR/NAME-structured): every accepted trial
+whose cell the policy fell on in at least ``--decline-above`` of its training draws is counted as
+declined (the robot would stand: not realized, not a fall). The rule is read from the training
+draws only; the replay's counts with and without it are printed beside each other.
+
+Usage::
+
+    python bench/fall_cells.py --policy NAME=POLICY_PT [...] [--teacher [distill's --teacher-* options]]
+        [--draws 120] [--draw-seed 11] [--seconds 10] [--replay NAME=DIR ...] [--decline-above 0.25]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _args import add_teacher_options, named_policies, teacher_settings  # noqa: E402
+from bound_flights import longest_flight  # noqa: E402
+
+TEACHER_SECONDS = 8.0  # distill's episode, the length teacher_declines.py walks the teacher for
+
+
+def cell(pattern, velocity: float) -> tuple[float, bool, str]:
+    """(|v|, has a flight, shape) of a template: what the cells are counted by."""
+    p = np.asarray(pattern, dtype=bool)
+    shape = "pronk" if (p == p[0]).all() else "3legs" if (~p.any(axis=1)).any() else "other"
+    return (abs(float(velocity)), longest_flight(p) > 0, shape)
+
+
+def draws(n: int, seed: int) -> list:
+    """``n`` draws of every moving ``wide`` family, family by family, from ``default_rng(seed)``."""
+    from saytap_eval.sim import patterns
+
+    rng = np.random.default_rng(seed)
+    return [patterns.sample(f, rng) for f in patterns.WIDE_FAMILIES if f not in patterns.STANDS for _ in range(n)]
+
+
+def cell_falls(templates: list, fell) -> dict[tuple, tuple[int, int]]:
+    """cell -> (falls, draws)."""
+    cells = [cell(t.pattern, t.velocity) for t in templates]
+    n, f = Counter(cells), Counter(c for c, down in zip(cells, np.asarray(fell, dtype=bool)) if down)
+    return {c: (f[c], n[c]) for c in sorted(n)}
+
+
+def declined_cells(falls: dict[tuple, tuple[int, int]], above: float) -> set[tuple]:
+    """The cells a controller fell on in at least ``above`` of their draws."""
+    return {c for c, (f, n) in falls.items() if n and f / n >= above}
+
+
+def replay_counts(trials, declined: set[tuple]) -> dict[str, int]:
+    """Accepted trials, realized and falls, and the same with the ``declined`` cells standing instead."""
+    acc = [r for _, r in trials if r.verdict == "correct"]
+    kept = [r for r in acc if cell([[int(c) for c in row] for row in r.template], r.velocity) not in declined]
+    real = lambda rs: sum(r.sim.get("realized_verdict") == "correct" for r in rs)  # noqa: E731
+    fall = lambda rs: sum(r.sim.get("status") == "fell" for r in rs)  # noqa: E731
+    return {"accepted": len(acc), "realized": real(acc), "falls": fall(acc), "declined": len(acc) - len(kept),
+            "realized_gated": real(kept), "falls_gated": fall(kept)}
+
+
+def _name(c: tuple) -> str:
+    return f"{c[0]:g} m/s, {'flight' if c[1] else 'no flight'}, {c[2]}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--policy", action="append", default=[], metavar="NAME=POLICY_PT")
+    ap.add_argument("--teacher", action="store_true", help="also walk the distillation teacher (slow)")
+    ap.add_argument("--draws", type=int, default=120, help="templates per moving family (default 120)")
+    ap.add_argument("--draw-seed", type=int, default=11)
+    ap.add_argument("--seconds", type=float, default=10.0, help="the policies' horizon (default 10: the replay's)")
+    ap.add_argument("--replay", action="append", default=[], metavar="NAME=DIR",
+                    help="a --policy NAME's replayed experiment (bench/replay_controllers.py --out DIR)")
+    ap.add_argument("--decline-above", type=float, default=0.25, help="the decline rule's fall share (default 0.25)")
+    ap.add_argument("--processes", type=int, default=2, help="the teacher's processes (default 2)")
+    add_teacher_options(ap)
+    a = ap.parse_args(argv)
+    if a.draws < 1 or not 0 < a.seconds <= 600 or a.processes < 1 or not 0 < a.decline_above <= 1:
+        ap.error("--draws and --processes are at least 1, --seconds in (0, 600], --decline-above in (0, 1]")
+    policies = named_policies(a.policy, ap.error)
+    replays = {}
+    for text in a.replay:
+        name, _, folder = text.partition("=")
+        if name not in policies or not (Path(folder) / name).is_dir():
+            ap.error(f"--replay {text}: expected NAME=DIR with NAME a --policy and DIR/NAME a replayed run folder")
+        replays[name] = Path(folder)
+    if not policies and not a.teacher:
+        ap.error("give at least one --policy NAME=POLICY_PT or --teacher")
+    params = teacher_settings(a, ap.error).params() if a.teacher else None
+    return run(policies, params, replays, a)
+
+
+def run(policies: dict[str, str], params, replays: dict[str, Path], a) -> int:
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+    from saytap_eval.sim.rollout import rollout
+
+    t0 = time.time()
+    temps = draws(a.draws, a.draw_seed)
+    table: dict[str, dict] = {}
+    if params is not None:
+        from saytap_eval.sim.controllers.mpc.rollout import rollout as mpc_rollout
+
+        raw = mpc_rollout(temps, TEACHER_SECONDS, 0, params=params, processes=a.processes)
+        table[f"teacher ({TEACHER_SECONDS:g} s)"] = cell_falls(temps, raw["status"] != "ok")
+    for name, path in policies.items():
+        table[name] = cell_falls(temps, rollout(temps, MLPPolicy(path), a.seconds, 0)["status"] != "ok")
+    print(f"{a.draws} draws of each moving wide family (draw seed {a.draw_seed}), nominal, seed 0; "
+          f"policies {a.seconds:g} s: falls / draws per cell\n")
+    names = list(table)
+    print("| cell | " + " | ".join(names) + " |")
+    print("|---|" + "---|" * len(names))
+    cells = list(next(iter(table.values())))
+    for c in cells:
+        print(f"| {_name(c)} | " + " | ".join(f"{table[n][c][0]} / {table[n][c][1]}" for n in names) + " |")
+    print("| all | " + " | ".join(f"{sum(f for f, _ in table[n].values())} / {len(temps)}" for n in names) + " |")
+    if replays:
+        import replay_controllers
+
+        print(f"\nThe replayed experiment, accepted trials, with the cells each policy fell on in >= "
+              f"{a.decline_above:g} of its training draws declined (standing: not realized, no fall)\n")
+        print("| policy | declined cells | accepted | realized | falls | declined trials | realized, gated | falls, gated |")
+        print("|---|---|---|---|---|---|---|---|")
+        for name, folder in replays.items():
+            dec = declined_cells(table[name], a.decline_above)
+            runs = [f for f in (folder / name, folder / f"{name}-structured") if f.is_dir()]
+            trials = replay_controllers.executed(runs)
+            k = replay_counts(trials, dec)
+            print(f"| {name} | {'; '.join(_name(c) for c in sorted(dec)) or 'none'} | {k['accepted']} | {k['realized']} | "
+                  f"{k['falls']} | {k['declined']} | {k['realized_gated']} | {k['falls_gated']} |")
+    print(f"\n{time.time() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
