@@ -12,13 +12,14 @@ feet in step; ``3legs``: a foot never down; ``other``).
 ``--replay NAME=DIR`` applies a decline rule to a policy's stored replayed experiment
 (``bench/replay_controllers.py --out DIR``: DIR/NAME and DIR/NAME-structured): every accepted trial
 whose cell the policy fell on in at least ``--decline-above`` of its training draws is counted as
-declined (the robot would stand: not realized, not a fall). The rule is read from the training
-draws only; the replay's counts with and without it are printed beside each other.
+declined (the robot would stand: not realized, not a fall; one table per share given). The rule is
+read from the training draws only; the replay's counts with and without it are printed beside each
+other.
 
 Usage::
 
     python bench/fall_cells.py --policy NAME=POLICY_PT [...] [--teacher [distill's --teacher-* options]]
-        [--draws 120] [--draw-seed 11] [--seconds 10] [--replay NAME=DIR ...] [--decline-above 0.25]
+        [--draws 120] [--draw-seed 11] [--seconds 10] [--replay NAME=DIR ...] [--decline-above 0.25 ...]
 """
 
 from __future__ import annotations
@@ -88,11 +89,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=10.0, help="the policies' horizon (default 10: the replay's)")
     ap.add_argument("--replay", action="append", default=[], metavar="NAME=DIR",
                     help="a --policy NAME's replayed experiment (bench/replay_controllers.py --out DIR)")
-    ap.add_argument("--decline-above", type=float, default=0.25, help="the decline rule's fall share (default 0.25)")
+    ap.add_argument("--decline-above", type=float, action="append", default=[],
+                    help="the decline rule's fall share (repeatable; default 0.25)")
     ap.add_argument("--processes", type=int, default=2, help="the teacher's processes (default 2)")
     add_teacher_options(ap)
     a = ap.parse_args(argv)
-    if a.draws < 1 or not 0 < a.seconds <= 600 or a.processes < 1 or not 0 < a.decline_above <= 1:
+    a.decline_above = a.decline_above or [0.25]
+    if a.draws < 1 or not 0 < a.seconds <= 600 or a.processes < 1 or not all(0 < x <= 1 for x in a.decline_above):
         ap.error("--draws and --processes are at least 1, --seconds in (0, 600], --decline-above in (0, 1]")
     policies = named_policies(a.policy, ap.error)
     replays = {}
@@ -130,18 +133,18 @@ def run(policies: dict[str, str], params, replays: dict[str, Path], a) -> int:
     for c in cells:
         print(f"| {_name(c)} | " + " | ".join(f"{table[n][c][0]} / {table[n][c][1]}" for n in names) + " |")
     print("| all | " + " | ".join(f"{sum(f for f, _ in table[n].values())} / {len(temps)}" for n in names) + " |")
-    if replays:
-        import replay_controllers
+    import replay_controllers
 
+    trials = {name: replay_controllers.executed([f for f in (folder / name, folder / f"{name}-structured") if f.is_dir()])
+              for name, folder in replays.items()}
+    for above in a.decline_above if replays else []:
         print(f"\nThe replayed experiment, accepted trials, with the cells each policy fell on in >= "
-              f"{a.decline_above:g} of its training draws declined (standing: not realized, no fall)\n")
+              f"{above:g} of its training draws declined (standing: not realized, no fall)\n")
         print("| policy | declined cells | accepted | realized | falls | declined trials | realized, gated | falls, gated |")
         print("|---|---|---|---|---|---|---|---|")
-        for name, folder in replays.items():
-            dec = declined_cells(table[name], a.decline_above)
-            runs = [f for f in (folder / name, folder / f"{name}-structured") if f.is_dir()]
-            trials = replay_controllers.executed(runs)
-            k = replay_counts(trials, dec)
+        for name in replays:
+            dec = declined_cells(table[name], above)
+            k = replay_counts(trials[name], dec)
             print(f"| {name} | {'; '.join(_name(c) for c in sorted(dec)) or 'none'} | {k['accepted']} | {k['realized']} | "
                   f"{k['falls']} | {k['declined']} | {k['realized_gated']} | {k['falls_gated']} |")
     print(f"\n{time.time() - t0:.0f} s")
