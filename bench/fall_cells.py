@@ -14,12 +14,15 @@ feet in step; ``3legs``: a foot never down; ``other``).
 whose cell the policy fell on in at least ``--decline-above`` of its training draws is counted as
 declined (the robot would stand: not realized, not a fall; one table per share given). The rule is
 read from the training draws only; the replay's counts with and without it are printed beside each
-other.
+other. ``--card NAME=DIR`` does the same on a policy's card (DIR/benchmark.csv, the rows of
+``python -m saytap_eval.sim.benchmark.card DIR``): the wide suite's runs whose template is in a
+declined cell count as standing (the goals not met, no fall), per dynamics preset.
 
 Usage::
 
     python bench/fall_cells.py --policy NAME=POLICY_PT [...] [--teacher [distill's --teacher-* options]]
-        [--draws 120] [--draw-seed 11] [--seconds 10] [--replay NAME=DIR ...] [--decline-above 0.25 ...]
+        [--draws 120] [--draw-seed 11] [--seconds 10] [--replay NAME=DIR ...] [--card NAME=DIR ...]
+        [--decline-above 0.25 ...]
 """
 
 from __future__ import annotations
@@ -76,6 +79,26 @@ def replay_counts(trials, declined: set[tuple]) -> dict[str, int]:
             "realized_gated": real(kept), "falls_gated": fall(kept)}
 
 
+def card_counts(csv: Path, declined: set[tuple]) -> dict[str, dict[str, int]]:
+    """Per dynamics preset of a card's wide suite: runs, goals met and falls, and the same with the
+    runs of the ``declined`` cells standing instead (the wide templates are the same for every seed)."""
+    import pandas as pd
+
+    from saytap_eval.sim.benchmark.suites import wide_cases
+
+    cells = {(c.family, c.name, c.velocity): cell(c.template.pattern, c.velocity) for c in wide_cases(0)}
+    rows = pd.read_csv(csv)
+    rows = rows[rows["suite"] == "wide"]
+    out = {}
+    for dyn, g in rows.groupby("dynamics", sort=False):
+        met, fell = g["goals_met"].astype(bool), g["fell"].astype(bool)
+        dec = [cells[(f, n, float(v))] in declined for f, n, v in zip(g["family"], g["case"], g["velocity"])]
+        keep = ~np.array(dec, dtype=bool)
+        out[str(dyn)] = {"runs": len(g), "met": int(met.sum()), "falls": int(fell.sum()), "declined": int((~keep).sum()),
+                         "met_gated": int(met[keep].sum()), "falls_gated": int(fell[keep].sum())}
+    return out
+
+
 def _name(c: tuple) -> str:
     return f"{c[0]:g} m/s, {'flight' if c[1] else 'no flight'}, {c[2]}"
 
@@ -89,6 +112,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=10.0, help="the policies' horizon (default 10: the replay's)")
     ap.add_argument("--replay", action="append", default=[], metavar="NAME=DIR",
                     help="a --policy NAME's replayed experiment (bench/replay_controllers.py --out DIR)")
+    ap.add_argument("--card", action="append", default=[], metavar="NAME=DIR",
+                    help="a --policy NAME's card folder (DIR/benchmark.csv)")
     ap.add_argument("--decline-above", type=float, action="append", default=[],
                     help="the decline rule's fall share (repeatable; default 0.25)")
     ap.add_argument("--processes", type=int, default=2, help="the teacher's processes (default 2)")
@@ -104,6 +129,13 @@ def main(argv: list[str] | None = None) -> int:
         if name not in policies or not (Path(folder) / name).is_dir():
             ap.error(f"--replay {text}: expected NAME=DIR with NAME a --policy and DIR/NAME a replayed run folder")
         replays[name] = Path(folder)
+    cards = {}
+    for text in a.card:
+        name, _, folder = text.partition("=")
+        if name not in policies or not (Path(folder) / "benchmark.csv").is_file():
+            ap.error(f"--card {text}: expected NAME=DIR with NAME a --policy and DIR/benchmark.csv a card's rows")
+        cards[name] = Path(folder) / "benchmark.csv"
+    a.cards = cards
     if not policies and not a.teacher:
         ap.error("give at least one --policy NAME=POLICY_PT or --teacher")
     params = teacher_settings(a, ap.error).params() if a.teacher else None
@@ -147,6 +179,15 @@ def run(policies: dict[str, str], params, replays: dict[str, Path], a) -> int:
             k = replay_counts(trials[name], dec)
             print(f"| {name} | {'; '.join(_name(c) for c in sorted(dec)) or 'none'} | {k['accepted']} | {k['realized']} | "
                   f"{k['falls']} | {k['declined']} | {k['realized_gated']} | {k['falls_gated']} |")
+    for above in a.decline_above if a.cards else []:
+        print(f"\nThe card's wide suite, with the cells each policy fell on in >= {above:g} of its training "
+              f"draws declined (standing: the goals not met, no fall)\n")
+        print("| policy | dynamics | runs | goals met | falls | declined runs | goals met, gated | falls, gated |")
+        print("|---|---|---|---|---|---|---|---|")
+        for name, csv in a.cards.items():
+            for dyn, k in card_counts(csv, declined_cells(table[name], above)).items():
+                print(f"| {name} | {dyn} | {k['runs']} | {k['met']} | {k['falls']} | {k['declined']} | "
+                      f"{k['met_gated']} | {k['falls_gated']} |")
     print(f"\n{time.time() - t0:.0f} s")
     return 0
 

@@ -61,6 +61,9 @@ def test_cli_refuses_bad_counts_pairs_and_replays(mod, capsys, tmp_path):
         mod.main(["--policy", f"s={weights}", "--replay", f"s={tmp_path}"])
     assert "replayed run folder" in capsys.readouterr().err
     with pytest.raises(SystemExit):
+        mod.main(["--policy", f"s={weights}", "--card", f"s={tmp_path}"])
+    assert "a card's rows" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
         mod.main(["--policy", f"s={weights}", "--decline-above", "0"])
     assert "--decline-above" in capsys.readouterr().err
 
@@ -76,3 +79,18 @@ def test_a_policy_s_table_covers_every_draw(mod, capsys):
     rows = [line for line in out.splitlines() if line.startswith("| ") and " m/s" in line]
     assert sum(int(r.split("|")[2].split("/")[1]) for r in rows) == len(mod.draws(1, 11)) == 8
     assert "| all | 0 / 8 |" in out  # 0.2 s from the standing start: nobody falls yet
+
+
+def test_a_card_s_wide_runs_in_declined_cells_count_as_standing(mod, tmp_path):
+    from saytap_eval.sim.benchmark.suites import wide_cases
+
+    cases = {c.name: c for c in wide_cases(0) if c.velocity == 1.0 and c.family in ("PRONK", "TROT")}
+    pronk, trot = cases["PRONK T=20 duty=0.5"], next(c for n, c in cases.items() if n.startswith("TROT"))
+    head = "suite,dynamics,family,case,velocity,fell,goals_met\n"
+    rows = [f"wide,nominal,{c.family},{c.name},{c.velocity},{fell},{met}\n"
+            for c, fell, met in [(pronk, True, False), (pronk, False, True), (trot, False, True)]]
+    csv = tmp_path / "benchmark.csv"
+    csv.write_text(head + "".join(rows) + "paper,nominal,TROT,TROT,1.0,True,False\n")
+    assert mod.cell(pronk.template.pattern, 1.0) == (1.0, True, "pronk")
+    k = mod.card_counts(csv, {(1.0, True, "pronk")})
+    assert k == {"nominal": {"runs": 3, "met": 2, "falls": 1, "declined": 2, "met_gated": 1, "falls_gated": 0}}
