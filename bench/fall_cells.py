@@ -73,8 +73,13 @@ def replay_counts(trials, declined: set[tuple]) -> dict[str, int]:
     """Accepted trials, realized and falls, and the same with the ``declined`` cells standing instead."""
     acc = [r for _, r in trials if r.verdict == "correct"]
     kept = [r for r in acc if cell([[int(c) for c in row] for row in r.template], r.velocity) not in declined]
-    real = lambda rs: sum(r.sim.get("realized_verdict") == "correct" for r in rs)  # noqa: E731
-    fall = lambda rs: sum(r.sim.get("status") == "fell" for r in rs)  # noqa: E731
+
+    def real(rs):
+        return sum(r.sim.get("realized_verdict") == "correct" for r in rs)
+
+    def fall(rs):
+        return sum(r.sim.get("status") == "fell" for r in rs)
+
     return {"accepted": len(acc), "realized": real(acc), "falls": fall(acc), "declined": len(acc) - len(kept),
             "realized_gated": real(kept), "falls_gated": fall(kept)}
 
