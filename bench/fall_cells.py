@@ -140,14 +140,14 @@ def main(argv: list[str] | None = None) -> int:
         if name not in policies or not (Path(folder) / "benchmark.csv").is_file():
             ap.error(f"--card {text}: expected NAME=DIR with NAME a --policy and DIR/benchmark.csv a card's rows")
         cards[name] = Path(folder) / "benchmark.csv"
-    a.cards = cards
     if not policies and not a.teacher:
         ap.error("give at least one --policy NAME=POLICY_PT or --teacher")
     params = teacher_settings(a, ap.error).params() if a.teacher else None
-    return run(policies, params, replays, a)
+    return run(policies, params, replays, cards, a)
 
 
-def run(policies: dict[str, str], params, replays: dict[str, Path], a) -> int:
+def run(policies: dict[str, str], params, replays: dict[str, Path], cards: dict[str, Path], a) -> int:
+    """Walk the draws, print the cells' table and, for ``replays`` and ``cards``, the decline rule's."""
     from saytap_eval.sim.controllers.policy import MLPPolicy
     from saytap_eval.sim.rollout import rollout
 
@@ -184,12 +184,12 @@ def run(policies: dict[str, str], params, replays: dict[str, Path], a) -> int:
             k = replay_counts(trials[name], dec)
             print(f"| {name} | {'; '.join(_name(c) for c in sorted(dec)) or 'none'} | {k['accepted']} | {k['realized']} | "
                   f"{k['falls']} | {k['declined']} | {k['realized_gated']} | {k['falls_gated']} |")
-    for above in a.decline_above if a.cards else []:
+    for above in a.decline_above if cards else []:
         print(f"\nThe card's wide suite, with the cells each policy fell on in >= {above:g} of its training "
               f"draws declined (standing: the goals not met, no fall)\n")
         print("| policy | dynamics | runs | goals met | falls | declined runs | goals met, gated | falls, gated |")
         print("|---|---|---|---|---|---|---|---|")
-        for name, csv in a.cards.items():
+        for name, csv in cards.items():
             for dyn, k in card_counts(csv, declined_cells(table[name], above)).items():
                 print(f"| {name} | {dyn} | {k['runs']} | {k['met']} | {k['falls']} | {k['declined']} | "
                       f"{k['met_gated']} | {k['falls_gated']} |")
