@@ -39,7 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _args import add_teacher_options, named_policies, teacher_settings  # noqa: E402
 from bound_flights import longest_flight  # noqa: E402
 
-TEACHER_SECONDS = 8.0  # distill's episode, the length teacher_declines.py walks the teacher for
+from saytap_eval.language.template import Template  # noqa: E402
 
 
 def cell(pattern, velocity: float) -> tuple[float, bool, str]:
@@ -72,7 +72,7 @@ def declined_cells(falls: dict[tuple, tuple[int, int]], above: float) -> set[tup
 def replay_counts(trials, declined: set[tuple]) -> dict[str, int]:
     """Accepted trials, realized and falls, and the same with the ``declined`` cells standing instead."""
     acc = [r for _, r in trials if r.verdict == "correct"]
-    kept = [r for r in acc if cell([[int(c) for c in row] for row in r.template], r.velocity) not in declined]
+    kept = [r for r in acc if cell(Template.from_rows(r.template).pattern, r.velocity) not in declined]
 
     def real(rs):
         return sum(r.sim.get("realized_verdict") == "correct" for r in rs)
@@ -155,10 +155,13 @@ def run(policies: dict[str, str], params, replays: dict[str, Path], cards: dict[
     temps = draws(a.draws, a.draw_seed)
     table: dict[str, dict] = {}
     if params is not None:
+        from saytap_eval.sim.a1 import CONTROL_DT
         from saytap_eval.sim.controllers.mpc.rollout import rollout as mpc_rollout
+        from saytap_eval.sim.train.distill import default_config
 
-        raw = mpc_rollout(temps, TEACHER_SECONDS, 0, params=params, processes=a.processes)
-        table[f"teacher ({TEACHER_SECONDS:g} s)"] = cell_falls(temps, raw["status"] != "ok")
+        seconds = default_config().sim.episode_steps * CONTROL_DT  # distill's episode, as teacher_declines.py walks it
+        raw = mpc_rollout(temps, seconds, 0, params=params, processes=a.processes)
+        table[f"teacher ({seconds:g} s)"] = cell_falls(temps, raw["status"] != "ok")
     for name, path in policies.items():
         table[name] = cell_falls(temps, rollout(temps, MLPPolicy(path), a.seconds, 0)["status"] != "ok")
     print(f"{a.draws} draws of each moving wide family (draw seed {a.draw_seed}), nominal, seed 0; "
@@ -172,7 +175,7 @@ def run(policies: dict[str, str], params, replays: dict[str, Path], cards: dict[
     print("| all | " + " | ".join(f"{sum(f for f, _ in table[n].values())} / {len(temps)}" for n in names) + " |")
     import replay_controllers
 
-    trials = {name: replay_controllers.executed([f for f in (folder / name, folder / f"{name}-structured") if f.is_dir()])
+    trials = {name: replay_controllers.executed([f for f in replay_controllers.folders(folder, name) if f.is_dir()])
               for name, folder in replays.items()}
     for above in a.decline_above if replays else []:
         print(f"\nThe replayed experiment, accepted trials, with the cells each policy fell on in >= "

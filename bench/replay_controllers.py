@@ -38,27 +38,32 @@ class StaleRun(Exception):
     """A reused run folder holds another controller's run."""
 
 
+def folders(out: Path, name: str) -> list[Path]:
+    """The replayed experiment's two run folders for controller ``name`` under ``out``: free and structured."""
+    return [out / name, out / f"{name}-structured"]
+
+
 def run(name: str, policy: str, out: Path, seconds: float, reference: bool = False) -> list[Path]:
     """The replayed experiment with ``policy`` into ``out/name`` (and its ``-structured`` twin).
 
     A finished pair is reused when it was run with the same weights path and rollout length;
     one run with others raises StaleRun (remove it or use another ``--out``).
     """
-    folder = out / name
-    folders = [folder, folder.with_name(name + "-structured")]
-    for f in folders:
+    pair = folders(out, name)
+    folder = pair[0]
+    for f in pair:
         if is_run_folder(f):
             ident = read_config(f).get("identity", {})
             if (ident.get("sim_policy"), ident.get("sim_seconds")) != (policy, seconds):
                 raise StaleRun(f"{f} holds a run of {ident.get('sim_policy') or 'the default controller'} "
                                f"({ident.get('sim_seconds')} s), not {policy} ({seconds:g} s); remove it or use "
                                "another --out")
-    if not all(is_run_folder(f) and (f / "summary.json").exists() for f in folders):
+    if not all(is_run_folder(f) and (f / "summary.json").exists() for f in pair):
         cmd = [sys.executable, "-m", "saytap_eval", "run", "--interface", "all", "--answer-format", "both",
                "--policy", policy, "--out", str(folder), "--no-report", "--quiet", "--sim-seconds", str(seconds),
                "--no-clips"] + ([] if reference else ["--no-reference"])
         subprocess.run(cmd, check=True)
-    return folders
+    return pair
 
 
 def _empty() -> dict[str, int]:
