@@ -30,38 +30,19 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections import Counter
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _args import add_teacher_options, named_policies, teacher_settings  # noqa: E402
-from bound_flights import longest_flight  # noqa: E402
 
 from saytap_eval.language.template import Template  # noqa: E402
 
-
-def cell(pattern, velocity: float) -> tuple[float, bool, str]:
-    """(|v|, has a flight, shape) of a template: what the cells are counted by."""
-    p = np.asarray(pattern, dtype=bool)
-    shape = "pronk" if (p == p[0]).all() else "3legs" if (~p.any(axis=1)).any() else "other"
-    return (abs(float(velocity)), longest_flight(p) > 0, shape)
-
-
-def draws(n: int, seed: int) -> list:
-    """``n`` draws of every moving ``wide`` family, family by family, from ``default_rng(seed)``."""
-    from saytap_eval.sim import patterns
-
-    rng = np.random.default_rng(seed)
-    return [patterns.sample(f, rng) for f in patterns.WIDE_FAMILIES if f not in patterns.STANDS for _ in range(n)]
-
-
-def cell_falls(templates: list, fell) -> dict[tuple, tuple[int, int]]:
-    """cell -> (falls, draws)."""
-    cells = [cell(t.pattern, t.velocity) for t in templates]
-    n, f = Counter(cells), Counter(c for c, down in zip(cells, np.asarray(fell, dtype=bool)) if down)
-    return {c: (f[c], n[c]) for c in sorted(n)}
+# the envelope's cells and draws (controllers/envelope.py, benchmark/envelope.py): one definition
+from saytap_eval.sim.benchmark.envelope import cell_falls  # noqa: E402
+from saytap_eval.sim.benchmark.envelope import training_draws as draws  # noqa: E402
+from saytap_eval.sim.controllers.envelope import cell  # noqa: E402
 
 
 def declined_cells(falls: dict[tuple, tuple[int, int]], above: float) -> set[tuple]:
@@ -163,7 +144,8 @@ def run(policies: dict[str, str], params, replays: dict[str, Path], cards: dict[
         raw = mpc_rollout(temps, seconds, 0, params=params, processes=a.processes)
         table[f"teacher ({seconds:g} s)"] = cell_falls(temps, raw["status"] != "ok")
     for name, path in policies.items():
-        table[name] = cell_falls(temps, rollout(temps, MLPPolicy(path), a.seconds, 0)["status"] != "ok")
+        policy = MLPPolicy(path, envelope=False)  # its own falls, not an envelope's
+        table[name] = cell_falls(temps, rollout(temps, policy, a.seconds, 0)["status"] != "ok")
     print(f"{a.draws} draws of each moving wide family (draw seed {a.draw_seed}), nominal, seed 0; "
           f"policies {a.seconds:g} s: falls / draws per cell\n")
     names = list(table)

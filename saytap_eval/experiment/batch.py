@@ -79,4 +79,6 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
         r["controller"] = {k: meta.get(k) for k in ("policy", "path", "iterations", "env_steps")}
         if meta.get("settings_id"):  # the reference as the run's controller: which settings
             r["controller"]["settings_id"] = meta["settings_id"]
+        if meta.get("declines"):  # a controller with an envelope: the cells it stands on
+            r["controller"]["declines"] = meta["declines"]
     return out_records

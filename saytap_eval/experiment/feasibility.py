@@ -7,6 +7,7 @@ failed; a template the reference does not walk either is labelled unwalkable (by
 measure: its model and force limits, see its card). Per trial ``feasibility`` is one of:
 
 - ``walked``: the learned controller realized it (realized verdict correct);
+- ``declined``: the learned controller stood on it by its envelope (``sim/controllers/envelope.py``);
 - ``controller_failed``: the reference realized it, the learned controller did not;
 - ``unwalkable``: neither did.
 
@@ -23,14 +24,16 @@ from saytap_eval.language.template import Template
 from saytap_eval.sim.controllers.base import Controller
 from saytap_eval.sim.rollout import simulate
 
-WALKED, CONTROLLER_FAILED, UNWALKABLE = "walked", "controller_failed", "unwalkable"
+WALKED, CONTROLLER_FAILED, UNWALKABLE, DECLINED = "walked", "controller_failed", "unwalkable", "declined"
 REFERENCE_FIELDS = ("status", "fell", "contact_agreement", "contact_kappa", "mean_vx", "vx_error")
 
 
-def label(learned_verdict: str | None, reference_verdict: str | None) -> str:
+def label(learned_verdict: str | None, reference_verdict: str | None, declined: bool = False) -> str:
     """The feasibility label of one accepted trial from its two realized verdicts."""
     if learned_verdict == "correct":
         return WALKED
+    if declined:
+        return DECLINED
     return CONTROLLER_FAILED if reference_verdict == "correct" else UNWALKABLE
 
 
@@ -68,5 +71,6 @@ def add_reference(records: list[dict], seconds: float, reference: Controller, dy
         # the settings' id (the full settings are in summary.json's "controller_settings"): a run's reference
         # columns name what walked them, whatever the reference's defaults are when it is read
         out[i]["reference"] = dict(ref, controller=meta.get("policy"), settings_id=meta.get("settings_id"), **real)
-        out[i]["feasibility"] = label(records[i]["sim"].get("realized_verdict"), real["realized_verdict"])
+        out[i]["feasibility"] = label(records[i]["sim"].get("realized_verdict"), real["realized_verdict"],
+                                      bool(records[i]["sim"].get("declined")))
     return out

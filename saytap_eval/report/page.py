@@ -156,7 +156,8 @@ def _glance(run: RunData) -> list[dict]:
         rows.append({"interface": iface, "accuracy": b.get("accuracy"), "ci": b.get("ci95") or [None, None],
                      "realized": b.get("realized_accuracy"), "realized_ci": b.get("realized_ci95") or [None, None],
                      "executed": cl.get("executed"), "falls": cl.get("falls"), "accepted_executed": acl.get("executed"),
-                     "accepted_falls": acl.get("falls"), "feasible": ref.get("feasible_share"),
+                     "accepted_falls": acl.get("falls"), "declined": cl.get("declined") or 0,
+                     "feasible": ref.get("feasible_share"),
                      "controller": controller_name(ctrl), "paper": paper.OVERALL.get(iface)})
     return rows
 

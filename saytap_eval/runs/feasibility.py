@@ -14,7 +14,7 @@ import math
 
 import pandas as pd
 
-LABELS = ("walked", "controller_failed", "unwalkable")
+LABELS = ("walked", "controller_failed", "unwalkable", "declined")
 
 
 def _num(x: float) -> float | None:
@@ -56,10 +56,10 @@ def format_reference(summary: dict) -> str:
         return ""
     fmt = lambda x: "-" if x is None else f"{x:.3f}"  # noqa: E731
     lines = [f"{'interface':<10} {'feasible':>8} {'distinct':>8} {'realized':>8} {'ref real':>8} "
-             f"{'walked':>6} {'ctl fail':>8} {'unwalk':>6}"]
+             f"{'walked':>6} {'ctl fail':>8} {'unwalk':>6} {'declined':>8}"]
     for name, ref, basic in rows:
         lab = ref["labels"]
         lines.append(f"{name:<10} {fmt(ref['feasible_share']):>8} {fmt(ref['feasible_share_distinct']):>8} "
                      f"{fmt(basic.get('realized_accuracy')):>8} {fmt(ref.get('basic', {}).get('realized_accuracy')):>8} "
-                     f"{lab['walked']:>6} {lab['controller_failed']:>8} {lab['unwalkable']:>6}")
+                     f"{lab['walked']:>6} {lab['controller_failed']:>8} {lab['unwalkable']:>6} {lab.get('declined', 0):>8}")
     return "\n".join(lines)

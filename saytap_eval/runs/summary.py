@@ -61,7 +61,8 @@ REALIZED_COLUMNS = ["realized_verdict", "realized_reason", "realized_template", 
 SIM_COLUMNS += REALIZED_COLUMNS  # what the robot did, judged by the command's checker (saytap_eval/language/realized.py)
 # chance-corrected contact metrics, falls and drift (saytap_eval/sim/metrics.py; issue 8)
 METRIC_COLUMNS = ["chance_agreement", "best_constant_agreement", "contact_kappa", "stance_recall", "swing_recall", "fall_time_s",
-                  "heading_drift_deg", "lateral_drift_m", "dynamics"]
+                  "heading_drift_deg", "lateral_drift_m", "dynamics",
+                  "declined"]  # the envelope's cell a controller stood on instead (sim/controllers/envelope.py)
 SIM_COLUMNS += METRIC_COLUMNS
 # tokens, model, answer form and whether the request carried a JSON schema (issue 12)
 LANGUAGE_COLUMNS = ["model", "input_tokens", "output_tokens", "structured", "answer_format"]
@@ -107,7 +108,9 @@ def closed_loop(df: pd.DataFrame) -> dict | None:
                 "stance_recall": mean(d, "stance_recall"), "swing_recall": mean(d, "swing_recall"),
                 "vx_error": mean(d, "vx_error"), "abs_heading_drift_deg": mean(d, "heading_drift_deg", True),
                 "abs_lateral_drift_m": mean(d, "lateral_drift_m", True),
-                "falls": int(d["fell"].astype(bool).sum())}
+                "falls": int(d["fell"].astype(bool).sum()),
+                # stood on by the controller's envelope: neither realized nor fallen
+                "declined": int(d["declined"].notna().sum()) if "declined" in d else 0}
 
     return {"accepted": stats(ran[ran["correct"]]), "all": stats(ran)}
 
@@ -205,7 +208,8 @@ def _closed_loop_cells(cl: dict | None) -> str:
         return f" {'-':>11} {'-':>6} {'-':>7}"
     a = cl["all"]
     fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
-    return f" {fmt(a['contact_agreement']):>11} {fmt(a['vx_error']):>6} {str(a['falls']) + '/' + str(a['executed']):>7}"
+    declined = f" ({a['declined']} declined)" if a.get("declined") else ""  # stood on by the envelope
+    return f" {fmt(a['contact_agreement']):>11} {fmt(a['vx_error']):>6} {str(a['falls']) + '/' + str(a['executed']):>7}{declined}"
 
 
 # --- issue 12: pass^k / pass@k, tokens, answer forms, cost, paired comparison -------------------

@@ -6,6 +6,9 @@ A robot stops being measured at its first fall or non-finite state; the metrics 
 still cover the whole requested horizon, counting the cells after a fall as mismatches.
 The environment observes what the policy was trained to see (``Policy.obs``: look-ahead and phase
 input, obs.py); a policy without the attribute gets the paper's observation.
+A policy with an envelope (``controllers/envelope.py``) declines some templates: those robots walk a
+stand instead (``walked``), their desired series stays the asked-for template's, so the metrics
+measure what standing did with it, and the raw dict's ``declined`` names the cell ("" elsewhere).
 """
 
 from __future__ import annotations
@@ -59,6 +62,7 @@ class SimResult:
     stance_recall_per_foot: dict[str, float | None] = field(default_factory=dict)
     swing_recall_per_foot: dict[str, float | None] = field(default_factory=dict)
     chance_agreement: float = 0.0
+    declined: str | None = None
     heading_drift_deg: float | None = None
     lateral_drift_m: float | None = None
     dynamics: str = "nominal"
@@ -129,10 +133,25 @@ def rollout(templates: list[Template], policy: Controller, seconds: float = 10.0
         return _rollout(templates, policy, seconds, seed, dynamics, progress)
 
 
+def walked(templates: list[Template], policy: Controller) -> tuple[list[Template], np.ndarray]:
+    """The templates the robots walk and, per template, the declined cell's name ("" when walked as asked).
+
+    A declined template is walked as a stand (``envelope.stand_for``); a controller without
+    ``declines`` walks every template as asked.
+    """
+    from saytap_eval.sim.controllers.envelope import stand_for
+
+    declines = getattr(policy, "declines", None)
+    cells = np.array([(declines(t) or "") if declines else "" for t in templates], dtype=object)
+    return [stand_for(t) if c else t for t, c in zip(templates, cells)], cells
+
+
 def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: int, dynamics, progress=None) -> dict:
     preset = dyn.resolve(dynamics)
     n, H = len(templates), int(round(seconds * CONTROL_HZ))
-    env = _make_env(policy_eval_config(policy, n, seed), list(templates), preset)
+    walks, declined = walked(list(templates), policy)
+    asked = declined == ""
+    env = _make_env(policy_eval_config(policy, n, seed), walks, preset)
     if hasattr(policy, "bind"):  # a policy that reads the simulator's state (the MPC teacher, train/teacher.py)
         policy.bind(env)
     rec = RawRecorder(templates, H)
@@ -144,14 +163,16 @@ def _rollout(templates: list[Template], policy: Policy, seconds: float, seed: in
             act = policy.act(obs)
         act = np.where(np.isfinite(act), act, 0.0)
         obs, _, _, _, info = env.step(act)
-        # the env's phase bookkeeping and ours must agree, or every contact metric is shifted
-        assert (info["desired"][live][:, TO_SAYTAP] == rec.desired[live, :, k]).all(), "desired contact series out of phase"
+        # the env's phase bookkeeping and ours must agree, or every contact metric is shifted (a declined
+        # robot walks a stand, measured against the template it was asked for)
+        same = info["desired"][live][:, TO_SAYTAP] == rec.desired[live, :, k]
+        assert same[asked[live]].all(), "desired contact series out of phase"
         rec.after_step(k, live, info["v_base"][live, 0], info["contact"][live], info["fell"][live], info["unstable"][live])
         if progress is not None and ((k + 1) % CONTROL_HZ == 0 or k + 1 == H):
             progress(k + 1, H)
         if not rec.any_alive():
             break
-    return rec.as_dict()
+    return {**rec.as_dict(), "declined": declined}
 
 
 def measure(raw: dict, templates: list[Template], dynamics_name: str = dyn.NOMINAL) -> list[SimResult]:
@@ -170,6 +191,7 @@ def measure(raw: dict, templates: list[Template], dynamics_name: str = dyn.NOMIN
     heading = M.heading_drift_deg(raw["yaw"], valid, SETTLE)
     lateral = M.lateral_drift_m(raw["pos"], raw["yaw"], valid)
     t_fall = M.fall_time_s(steps, fell, DT)
+    declined = raw.get("declined", [""] * len(templates))  # a reference controller declines nothing
     out = []
     for i, t in enumerate(templates):
         m = int(steps[i])
@@ -179,7 +201,8 @@ def measure(raw: dict, templates: list[Template], dynamics_name: str = dyn.NOMIN
             command_vx=t.velocity, steps=m, horizon_steps=int(H), fall_time_s=_num(t_fall[i], 2),
             contact_kappa=_num(kappa[i]), stance_recall=_num(st[i]), swing_recall=_num(sw[i]),
             stance_recall_per_foot=_feet(st_f[i]), swing_recall_per_foot=_feet(sw_f[i]),
-            chance_agreement=_num(chance[i]), heading_drift_deg=_num(heading[i], 2), lateral_drift_m=_num(lateral[i], 3),
+            chance_agreement=_num(chance[i]), declined=str(declined[i]) or None,
+            heading_drift_deg=_num(heading[i], 2), lateral_drift_m=_num(lateral[i], 3),
             dynamics=dynamics_name, vx=raw["vx"][i, :m], desired=d[i, :, :m], realized=r[i, :, :m],
             pos=raw["pos"][i, :m], yaw=raw["yaw"][i, :m]))
     return out

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from saytap_eval.experiment.feasibility import CONTROLLER_FAILED, UNWALKABLE, WALKED, add_reference, label
+from saytap_eval.experiment.feasibility import CONTROLLER_FAILED, DECLINED, UNWALKABLE, WALKED, add_reference, label
 from saytap_eval.language.constants import CONTROL_HZ
 from saytap_eval.runs.feasibility import format_reference, reference_summary
 from saytap_eval.runs.summary import clustered_interval, scores_frame, summarize
@@ -44,6 +44,8 @@ def test_labels():
     assert label("correct", "incorrect") == WALKED
     assert label("incorrect", "correct") == CONTROLLER_FAILED
     assert label("incorrect", "incorrect") == UNWALKABLE and label(None, None) == UNWALKABLE
+    # stood on by the learned controller's envelope: not its failure to walk, and not unwalkable
+    assert label("incorrect", "correct", declined=True) == DECLINED == label("incorrect", "incorrect", declined=True)
 
 
 @pytest.mark.parametrize("perfect,expected", [(True, CONTROLLER_FAILED), (False, UNWALKABLE)])
@@ -68,7 +70,7 @@ def test_the_summary_counts_labels_and_the_references_realized_accuracy():
     assert ref["accepted_trials"] == 3 and ref["reference_walks"] == 2
     assert ref["feasible_share"] == pytest.approx(2 / 3, abs=1e-4)
     assert ref["feasible_share_distinct"] == 0.5  # templates a (walked) and b (not)
-    assert ref["labels"] == {WALKED: 1, CONTROLLER_FAILED: 1, UNWALKABLE: 1}
+    assert ref["labels"] == {WALKED: 1, CONTROLLER_FAILED: 1, UNWALKABLE: 1, DECLINED: 0}
     assert ref["basic"]["realized_accuracy"] == 0.5  # 2 of 4 trials: accepted and walked by the reference
     assert reference_summary(frame.assign(feasibility=None), clustered_interval) is None
 

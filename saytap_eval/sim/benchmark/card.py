@@ -24,6 +24,7 @@ import pandas as pd
 
 from saytap_eval.sim.benchmark import demands, distill_card
 from saytap_eval.sim.benchmark.compare import comparison as compare_cards
+from saytap_eval.sim.benchmark.envelope import section as envelope_section
 from saytap_eval.sim.benchmark.goals import ISSUE9, ISSUE19, ISSUE20, all_goals, teacher_shares
 from saytap_eval.sim.benchmark.goals import markdown as goals_markdown
 from saytap_eval.sim.benchmark.run import (
@@ -36,6 +37,7 @@ from saytap_eval.sim.benchmark.run import (
     summary_row,
 )
 from saytap_eval.sim.config import MACHINE_FIELDS, PPOConfig, default_config
+from saytap_eval.sim.controllers import envelope as envelopes
 from saytap_eval.sim.controllers.policy import MLPPolicy
 from saytap_eval.sim.dynamics import get_preset, preset_names
 from saytap_eval.sim.obs import ObsOptions
@@ -239,6 +241,9 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         "examples, stands with a lifted leg, a four-beat walk, a pronk, three-legged walks and limps "
         "(`saytap_eval/sim/benchmark/suites.py`). Dynamics presets: `saytap-eval simulate --dynamics list`.", "",
         "### Overview", "", _overview(frames), ""]
+    env = None if reference else envelopes.beside(folder / "policy.pt") if (folder / "policy.pt").is_file() else None
+    if env is not None:
+        parts += ["### Envelope", "", envelope_section(env, frames), ""]
     if skipped:
         parts += ["Not run: " + "; ".join(f"`{k}` ({v})" for k, v in skipped.items()) + ".", ""]
     goal_set = ISSUE19 if reference else ISSUE20 if student else ISSUE9

@@ -23,6 +23,13 @@ METRICS = ("contact_agreement", "chance_agreement", "contact_kappa", "stance_rec
            "vx_error", "heading_drift_deg", "lateral_drift_m", "fall_time_s", "steps", "fell", "status")
 
 
+def declined(df: pd.DataFrame) -> pd.Series:
+    """Per run: stood on by the controller's envelope (``declined`` names the cell; empty or NaN: walked)."""
+    if "declined" not in df:
+        return pd.Series(False, index=df.index)
+    return df["declined"].map(lambda c: isinstance(c, str) and c != "")
+
+
 def goals_met(df: pd.DataFrame) -> pd.Series:
     """Per run: agreement, velocity and no-fall goals all met (a missing velocity error fails)."""
     vx_ok = df["vx_error"].astype(float).le(GOAL_VX)  # NaN compares False
@@ -54,7 +61,7 @@ def run_suites(policy: Policy, suites=("paper", "wide"), seeds: int = 3, seconds
             d = r.as_dict()
             rows[s].append({"suite": s, "dynamics": dyn_name, "family": c.family, "case": c.name, "T": c.T,
                             "duty": c.duty, "velocity": c.velocity, "seed": seed, "seconds": seconds,
-                            **{k: d[k] for k in METRICS}})
+                            **{k: d[k] for k in METRICS}, "declined": d["declined"] or ""})
     out = {}
     for s in suites:
         df = pd.DataFrame(rows[s])

@@ -113,12 +113,19 @@ def load_weights(path: Path) -> dict:
 
 
 class MLPPolicy(Policy):
-    """A trained controller's MLP (``policy/<name>/policy.pt``; None: the default, policy/default.toml)."""
+    """A trained controller's MLP (``policy/<name>/policy.pt``; None: the default, policy/default.toml).
+
+    An ``envelope.json`` beside the weights (``envelope.py``) makes it decline the templates of the
+    cells it names: :meth:`declines` says which, and the rollout walks them as a stand.
+    ``envelope=False`` ignores the file (to measure the controller's own falls, as the envelope's writer does).
+    """
 
     name = "mlp"
 
-    def __init__(self, path: str | Path | None = None):
+    def __init__(self, path: str | Path | None = None, envelope: bool = True):
         import torch
+
+        from saytap_eval.sim.controllers import envelope as envelopes
 
         self.path = Path(path) if path else default_policy_path()
         if not self.path.exists():
@@ -134,6 +141,11 @@ class MLPPolicy(Policy):
                                   f"({str(exc).splitlines()[0][:200]})") from None
         self.mlp.eval()
         self._torch = torch
+        self.envelope = envelopes.beside(self.path) if envelope else None
+
+    def declines(self, template) -> str | None:
+        """The envelope's cell ``template`` falls in when it is declined, else None (no envelope: None)."""
+        return self.envelope.declines(template) if self.envelope is not None else None
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         torch = self._torch
@@ -145,6 +157,8 @@ class MLPPolicy(Policy):
         out = {"policy": self.name, "path": str(self.path), **{k: v for k, v in self.meta.items() if k != "config"}}
         if not self.obs.is_paper:  # the paper's observation goes unsaid, as it did before the options existed
             out["obs"] = self.obs.as_dict()
+        if self.envelope is not None:
+            out["declines"] = sorted(c.name for c in self.envelope.declined)
         return out
 
 

@@ -18,7 +18,7 @@ from saytap_eval.language.template import Template
 from saytap_eval.sim import dynamics as dyn
 from saytap_eval.sim.controllers.base import Controller, Policy
 from saytap_eval.sim.env import A1Env
-from saytap_eval.sim.rollout import TO_SAYTAP, _one_torch_thread, policy_eval_config
+from saytap_eval.sim.rollout import TO_SAYTAP, _one_torch_thread, policy_eval_config, walked
 
 
 @dataclass
@@ -60,7 +60,8 @@ def replay(templates: list[Template], policy: Controller, seconds: float, seed: 
         return []
     need = np.minimum(np.asarray(max_steps if max_steps is not None else [H] * n, dtype=int), H)
     with _one_torch_thread():
-        env = A1Env(policy_eval_config(policy, n, seed), list(templates), dyn.resolve(dynamics))
+        walks, _ = walked(list(templates), policy)  # a declined template is filmed as the stand it was walked as
+        env = A1Env(policy_eval_config(policy, n, seed), walks, dyn.resolve(dynamics))
         nq = env.nq
         qpos = np.full((n, H + 1, nq), np.nan)
         realized = np.zeros((n, 4, H), dtype=np.uint8)

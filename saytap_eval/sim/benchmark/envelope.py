@@ -1,0 +1,158 @@
+"""Write a learned controller's envelope from its own falls on training draws, and its card section (issue 20).
+
+The controller walks ``draws`` templates of every moving ``wide`` family, drawn as the training
+draws them (``patterns.sample``, one rng over the families in order, seed ``draw_seed``), on the
+nominal robot for ``seconds`` with its envelope ignored; the falls per cell
+(``controllers/envelope.py``) and the rule give the declined cells. The same walk on new draws
+(``check_seed``) is the envelope's check, written into the file: falls without and with the
+envelope, and how many draws it declines, so a reader sees what the envelope does on templates it
+was not read from. Usage::
+
+    python -m saytap_eval.sim.benchmark.envelope POLICY_DIR [--draws 120] [--draw-seed 11]
+        [--check-seed 12] [--seconds 10] [--fall-bound 0.02]
+
+POLICY_DIR holds ``policy.pt``; ``envelope.json`` is written beside it (about 2 minutes on two cores).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections import Counter
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from saytap_eval.sim.controllers import envelope as E
+
+
+@dataclass(frozen=True)
+class EnvelopeConfig:
+    """How an envelope is measured (``default_config()``; overrides make a copy with ``replace``).
+
+    Attributes:
+        draws: templates per moving ``wide`` family (8 families: 960 draws).
+        draw_seed: the draws the counts are read from.
+        check_seed: the new draws of the check.
+        seconds: the walk (10 s: the replayed experiment's and the card's horizon).
+        fall_bound: the rule's share (issue 20: falls <= 2% on every preset).
+        z: the Wilson interval's quantile (1.96: 95%).
+    """
+
+    draws: int = 120
+    draw_seed: int = 11
+    check_seed: int = 12
+    seconds: float = 10.0
+    fall_bound: float = 0.02
+    z: float = 1.96
+
+
+def default_config() -> EnvelopeConfig:
+    return EnvelopeConfig()
+
+
+def training_draws(n: int, seed: int) -> list:
+    """``n`` draws of every moving ``wide`` family, family by family, from ``default_rng(seed)``."""
+    from saytap_eval.sim import patterns
+
+    rng = np.random.default_rng(seed)
+    return [patterns.sample(f, rng) for f in patterns.WIDE_FAMILIES if f not in patterns.STANDS for _ in range(n)]
+
+
+def cell_falls(templates: list, fell) -> dict:
+    """cell -> (falls, draws), cells sorted."""
+    cells = [E.cell(t.pattern, t.velocity) for t in templates]
+    n, f = Counter(cells), Counter(c for c, down in zip(cells, np.asarray(fell, dtype=bool)) if down)
+    return {c: (f[c], n[c]) for c in sorted(n)}
+
+
+def check(templates: list, fell, declined: frozenset) -> dict:
+    """Falls of ``templates`` without and with the ``declined`` cells standing (a declined draw does not fall)."""
+    fell = np.asarray(fell, dtype=bool)
+    dec = np.array([E.cell(t.pattern, t.velocity) in declined for t in templates], dtype=bool)
+    return {"draws": len(templates), "falls": int(fell.sum()), "declined": int(dec.sum()),
+            "falls_with_envelope": int((fell & ~dec).sum())}
+
+
+def measure(weights: Path, cfg: EnvelopeConfig | None = None, say=print) -> E.Envelope:
+    """The envelope of the controller in ``weights``: counts on the draws, the rule, the check on new draws."""
+    from saytap_eval.sim.controllers.policy import MLPPolicy
+    from saytap_eval.sim.rollout import rollout
+
+    cfg = cfg or default_config()
+    policy = MLPPolicy(weights, envelope=False)  # its own falls, not those of an envelope it may have
+    t0 = time.time()
+    fit = training_draws(cfg.draws, cfg.draw_seed)
+    counts = cell_falls(fit, rollout(fit, policy, cfg.seconds, 0)["status"] != "ok")
+    env = E.Envelope(counts, cfg.fall_bound, cfg.z, E.sha256(weights))
+    say(f"envelope: {len(fit)} draws walked in {time.time() - t0:.0f} s; declines {len(env.declined)} cells")
+    new = training_draws(cfg.draws, cfg.check_seed)
+    got = check(new, rollout(new, policy, cfg.seconds, 0)["status"] != "ok", env.declined)
+    source = {"draws_per_family": cfg.draws, "draw_seed": cfg.draw_seed, "seconds": cfg.seconds, "dynamics": "nominal",
+              "sim_seed": 0, "config": asdict(cfg),
+              "command": command(Path(weights).parent, cfg)}
+    return replace(env, source=source, check={"draw_seed": cfg.check_seed, **got})
+
+
+def command(folder: Path, cfg: EnvelopeConfig) -> str:
+    """The command line that writes this envelope again (the options that differ from the defaults)."""
+    d, opts = default_config(), []
+    for name in ("draws", "draw_seed", "check_seed", "seconds", "fall_bound"):
+        if getattr(cfg, name) != getattr(d, name):
+            opts.append(f"--{name.replace('_', '-')} {getattr(cfg, name):g}")
+    return " ".join(["python -m saytap_eval.sim.benchmark.envelope", str(folder), *opts])
+
+
+def section(env: E.Envelope, frames: dict) -> str:
+    """The card's envelope section: the declined cells with their counts, the check, declines per preset."""
+    from saytap_eval.sim.benchmark.run import declined
+
+    lines = [f"This controller has an envelope (`envelope.json`, written by `{env.source.get('command', '?')}`): it "
+             f"stands instead of walking a template of a cell where it fell, on {env.source.get('draws_per_family')} "
+             f"training draws per moving `wide` family, more often than {env.fall_bound:.0%} with 95% confidence "
+             "(Wilson lower bound). A declined run is neither a fall nor a met goal.", "",
+             "| declined cell | falls / draws |", "|---|---|"]
+    lines += [f"| {c.name} | {env.counts[c][0]} / {env.counts[c][1]} |" for c in sorted(env.declined)] or ["| none | |"]
+    ck = env.check
+    if ck:
+        lines += ["", f"On {ck['draws']} new draws (seed {ck['draw_seed']}) it falls on {ck['falls']} without the "
+                      f"envelope and {ck['falls_with_envelope']} with it, declining {ck['declined']}."]
+    lines += ["", "| suite | dynamics | runs | declined |", "|---|---|---|---|"]
+    lines += [f"| {s} | {d} | {len(df)} | {int(declined(df).sum())} |" for (s, d), df in frames.items() if len(df)]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("folder", type=Path, help="a learned controller's folder (policy.pt)")
+    d = default_config()
+    ap.add_argument("--draws", type=int, default=d.draws)
+    ap.add_argument("--draw-seed", type=int, default=d.draw_seed)
+    ap.add_argument("--check-seed", type=int, default=d.check_seed)
+    ap.add_argument("--seconds", type=float, default=d.seconds)
+    ap.add_argument("--fall-bound", type=float, default=d.fall_bound)
+    a = ap.parse_args(argv)
+    if not (a.folder / "policy.pt").is_file():
+        ap.error(f"{a.folder}: no policy.pt there")
+    if a.draws < 1 or not 0 < a.seconds <= 600 or not 0 < a.fall_bound < 1 or a.draw_seed == a.check_seed:
+        ap.error("--draws >= 1, --seconds in (0, 600], --fall-bound in (0, 1), and the two seeds differ")
+    import torch
+
+    torch.set_num_threads(1)
+    cfg = replace(d, draws=a.draws, draw_seed=a.draw_seed, check_seed=a.check_seed, seconds=a.seconds,
+                  fall_bound=a.fall_bound)
+    env = measure(a.folder / "policy.pt", cfg)
+    path = env.write(a.folder)
+    for c in sorted(env.counts):
+        f, n = env.counts[c]
+        print(f"{c.name:<32} {f:>3} / {n:<3} lower {E.wilson_lower(f, n, env.z):.3f}"
+              + ("  declined" if c in env.declined else ""))
+    print(f"check on new draws: {env.check}")
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

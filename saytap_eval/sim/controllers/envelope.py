@@ -1,0 +1,182 @@
+"""A learned controller's envelope: the kinds of template it declines to walk, read from its own falls.
+
+A student distilled from the reference falls far more often than its teacher on a few kinds of
+template (``bench/RESULTS.md``, "Where the students fall on the training draws"). A controller
+that knows where it fails can stand instead: a declined template is walked as a stand (all feet
+down, 0 m/s, ``stand_for``), the trial's closed-loop record says ``declined`` with the cell, and the
+summary and cards count declines apart from falls and realized trials (a declined trial is neither).
+
+Cells are what a controller can see in a template (:func:`cell`): the commanded speed band, whether
+the cycle has a flight (a column with no foot down) and its shape (``pronk``: the four feet in step;
+``3legs``: a foot never down; ``other``). The envelope is ``envelope.json`` beside the weights,
+written by ``python -m saytap_eval.sim.benchmark.envelope`` from the controller's own falls on
+training draws, never by hand: a cell is declined when the 95% Wilson lower bound of its fall share
+is above ``fall_bound`` (issue 20's goal: falls <= 2%), so a cell is declined only when the falls
+show, with confidence, more than the goal allows. The file names the weights' sha256; it is refused
+for other weights, and a declined list that does not follow from its counts is refused as edited.
+
+Imports: numpy and the language core only.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from saytap_eval.errors import UsageError
+from saytap_eval.language.constants import VELOCITIES
+from saytap_eval.language.template import Template
+
+FILE = "envelope.json"
+SCHEMA_VERSION = 1
+SPEEDS = tuple(sorted({abs(v) for v in VELOCITIES}))  # the bands: the training draws' speeds (0, 0.5, 1 m/s)
+SHAPES = ("pronk", "3legs", "other")
+
+
+class EnvelopeError(UsageError):
+    """An ``envelope.json`` that cannot be used (exit 2; the message names the file)."""
+
+
+class Cell(NamedTuple):
+    """What a controller sees in a template: speed band (m/s), a flight in the cycle, its shape."""
+
+    speed: float
+    flight: bool
+    shape: str
+
+    @property
+    def name(self) -> str:
+        return f"{self.speed:g} m/s, {'flight' if self.flight else 'no flight'}, {self.shape}"
+
+
+def speed_band(velocity: float) -> float:
+    """|v| to the nearest training speed (``VELOCITIES``); faster than the fastest is the fastest's band."""
+    s = abs(float(velocity))
+    return min(SPEEDS, key=lambda b: (abs(b - s), -b))  # a tie goes to the faster band
+
+
+def cell(pattern, velocity: float) -> Cell:
+    """The cell of a template's pattern (4 x T, 1 = foot down) and velocity."""
+    p = np.asarray(pattern, dtype=bool)
+    shape = "pronk" if (p == p[0]).all() else "3legs" if (~p.any(axis=1)).any() else "other"
+    return Cell(speed_band(velocity), bool((~p.any(axis=0)).any()), shape)
+
+
+def stand_for(template: Template) -> Template:
+    """What a declined template is walked as: all feet down for its cycle length, 0 m/s."""
+    return Template(np.ones((4, template.T), dtype=np.uint8), 0.0)
+
+
+def wilson_lower(falls: int, draws: int, z: float = 1.96) -> float:
+    """The Wilson score interval's lower bound of a share ``falls / draws`` (0 for no draws)."""
+    if draws <= 0:
+        return 0.0
+    p = falls / draws
+    centre = p + z * z / (2 * draws)
+    spread = z * math.sqrt(p * (1 - p) / draws + z * z / (4 * draws * draws))
+    return max(0.0, (centre - spread) / (1 + z * z / draws))
+
+
+def declined_by_rule(counts: dict[Cell, tuple[int, int]], fall_bound: float, z: float = 1.96) -> frozenset[Cell]:
+    """The cells whose fall share's Wilson lower bound is above ``fall_bound``."""
+    return frozenset(c for c, (f, n) in counts.items() if wilson_lower(f, n, z) > fall_bound)
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """The cells a controller declines and the counts they follow from.
+
+    Attributes:
+        counts: cell -> (falls, draws) on the training draws the envelope was read from.
+        fall_bound: a cell is declined when its falls' Wilson lower bound (``z``) is above this share.
+        z: the interval's normal quantile (1.96: 95%).
+        weights_sha256: the weights file the counts were measured with.
+        source: how the counts were made (draws, seeds, seconds, dynamics, command), for the reader.
+        check: the same controller on held-out draws, without and with the envelope (for the reader).
+    """
+
+    counts: dict
+    fall_bound: float = 0.02
+    z: float = 1.96
+    weights_sha256: str = ""
+    source: dict = field(default_factory=dict)
+    check: dict = field(default_factory=dict)
+
+    @property
+    def declined(self) -> frozenset[Cell]:
+        return declined_by_rule(self.counts, self.fall_bound, self.z)
+
+    def declines(self, template: Template) -> str | None:
+        """The declined cell's name when ``template`` is in one, else None."""
+        c = cell(template.pattern, template.velocity)
+        return c.name if c in self.declined else None
+
+    def as_dict(self) -> dict:
+        return {"schema_version": SCHEMA_VERSION, "rule": {"fall_bound": self.fall_bound, "z": self.z},
+                "weights_sha256": self.weights_sha256,
+                "declined": sorted(c.name for c in self.declined),
+                "counts": [{"speed": c.speed, "flight": c.flight, "shape": c.shape, "falls": f, "draws": n}
+                           for c, (f, n) in sorted(self.counts.items())],
+                "source": self.source, "check": self.check}
+
+    def write(self, folder: Path) -> Path:
+        path = Path(folder) / FILE
+        path.write_text(json.dumps(self.as_dict(), indent=1) + "\n")
+        return path
+
+
+def from_dict(d: dict, where: str = FILE) -> Envelope:
+    """An envelope from its JSON body; anything malformed is one EnvelopeError naming ``where``."""
+    if not isinstance(d, dict):
+        raise EnvelopeError(f"{where}: not an envelope (expected a JSON object)")
+    version = d.get("schema_version")
+    if version != SCHEMA_VERSION:
+        raise EnvelopeError(f"{where}: schema_version {version!r}; this version reads {SCHEMA_VERSION}")
+    try:
+        rule = d["rule"]
+        counts = {}
+        for row in d["counts"]:
+            c = Cell(float(row["speed"]), bool(row["flight"]), str(row["shape"]))
+            f, n = int(row["falls"]), int(row["draws"])
+            if c.speed not in SPEEDS or c.shape not in SHAPES or not 0 <= f <= n or c in counts:
+                raise ValueError(f"bad or repeated cell {row!r}")
+            counts[c] = (f, n)
+        env = Envelope(counts, float(rule["fall_bound"]), float(rule["z"]), str(d["weights_sha256"]),
+                       dict(d.get("source") or {}), dict(d.get("check") or {}))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise EnvelopeError(f"{where}: malformed envelope ({type(exc).__name__}: {exc})") from None
+    if not 0 < env.fall_bound < 1 or env.z <= 0:
+        raise EnvelopeError(f"{where}: rule fall_bound must be in (0, 1) and z > 0, found {rule!r}")
+    if sorted(d.get("declined") or []) != sorted(c.name for c in env.declined):
+        raise EnvelopeError(f"{where}: its declined cells do not follow from its counts and rule "
+                            "(edited by hand? write it with `python -m saytap_eval.sim.benchmark.envelope`)")
+    return env
+
+
+def read(path: Path, weights: Path | None = None) -> Envelope:
+    """Read ``path``; with ``weights``, refuse an envelope measured with other weights."""
+    try:
+        body = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise EnvelopeError(f"{path}: cannot be read as JSON ({exc})") from None
+    env = from_dict(body, str(path))
+    if weights is not None and env.weights_sha256 != sha256(weights):
+        raise EnvelopeError(f"{path}: measured with other weights than {weights} (sha256 differs); "
+                            "write it again for these weights")
+    return env
+
+
+def beside(weights: Path) -> Envelope | None:
+    """The envelope next to a weights file, or None when there is none."""
+    path = Path(weights).with_name(FILE)
+    return read(path, weights) if path.is_file() else None

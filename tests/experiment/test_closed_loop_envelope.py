@@ -1,0 +1,40 @@
+"""A controller with an envelope stands on its declined cells in a real run: the records name the cell,
+the summary counts declines apart from falls, and the feasibility label says declined."""
+
+import json
+import shutil
+
+import pandas as pd
+import pytest
+
+from saytap_eval.cli.main import main
+from saytap_eval.paths import policy_dir
+from saytap_eval.sim.controllers import envelope as E
+
+pytestmark = pytest.mark.skipif(not (policy_dir() / "default.toml").exists(), reason="no shipped controller in policy/")
+
+
+def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
+    pytest.importorskip("mujoco")
+    from saytap_eval.sim.controllers.default import default_policy_path
+
+    weights = tmp_path / "ctl" / "policy.pt"
+    weights.parent.mkdir()
+    shutil.copy(default_policy_path(), weights)
+    # made here for the test, not measured: every moving cell "fell" on all its draws, so all are declined
+    counts = {E.Cell(s, f, shape): (10, 10) for s in E.SPEEDS if s > 0 for f in (False, True) for shape in E.SHAPES}
+    E.Envelope(counts, weights_sha256=E.sha256(weights), source={"note": "made by hand in a test"}).write(weights.parent)
+    out = tmp_path / "run"
+    assert main(["run", "--interface", "ours", "--commands", "1,10", "--sim-seconds", "2", "--quiet", "--out", str(out),
+                 "--no-report", "--policy", str(weights)]) == 0
+    recs = [json.loads(line) for line in (out / "responses.jsonl").read_text().splitlines()]
+    ran = [r for r in recs if r.get("sim")]
+    moving = [r for r in ran if abs(float(r["velocity"])) > 0.2]
+    assert moving, "commands 1 and 10 ask for motion"
+    assert all(r["sim"]["declined"] for r in moving) and all(not r["sim"]["fell"] for r in moving)
+    assert all(r["sim"]["realized_verdict"] != "correct" for r in moving)  # standing does not trot
+    assert all(r["controller"]["declines"] == sorted(c.name for c in counts) for r in ran)
+    cl = json.loads((out / "summary.json").read_text())["interfaces"]["ours"]["closed_loop"]["all"]
+    assert cl["declined"] == len(moving)
+    scores = pd.read_csv(out / "scores.csv")
+    assert scores["declined"].notna().sum() == len(moving)

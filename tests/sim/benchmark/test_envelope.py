@@ -1,0 +1,60 @@
+"""The envelope's writer: counts per cell, the check on new draws, its command line and its card section,
+on hand-made templates and falls (the real walk is ``python -m saytap_eval.sim.benchmark.envelope``)."""
+
+import pandas as pd
+import pytest
+
+from saytap_eval.language.template import Template
+from saytap_eval.sim.benchmark import envelope as B
+from saytap_eval.sim.controllers import envelope as E
+
+PRONK, TROT = ["1100"] * 4, ["1001", "0110", "0110", "1001"]
+
+
+def _temps():
+    return [Template.from_rows(PRONK, 1.0), Template.from_rows(PRONK, -1.0), Template.from_rows(TROT, 1.0),
+            Template.from_rows(TROT, 0.5)]
+
+
+def test_cell_falls_and_the_check():
+    temps = _temps()
+    counts = B.cell_falls(temps, [True, True, False, True])
+    assert counts == {E.Cell(0.5, False, "other"): (1, 1), E.Cell(1.0, False, "other"): (0, 1),
+                      E.Cell(1.0, True, "pronk"): (2, 2)}
+    got = B.check(temps, [True, False, True, True], frozenset({E.Cell(1.0, True, "pronk")}))
+    assert got == {"draws": 4, "falls": 3, "declined": 2, "falls_with_envelope": 2}
+
+
+def test_training_draws_are_every_moving_family_from_one_seed():
+    a, b = B.training_draws(3, 11), B.training_draws(3, 11)
+    assert len(a) == 3 * 8 and [t.rows() for t in a] == [t.rows() for t in b]
+    assert [t.rows() for t in B.training_draws(3, 12)] != [t.rows() for t in a]
+
+
+def test_the_command_names_only_options_off_their_defaults():
+    cfg = B.default_config()
+    assert B.command("policy/x", cfg) == "python -m saytap_eval.sim.benchmark.envelope policy/x"
+    from dataclasses import replace
+
+    assert B.command("p", replace(cfg, draws=40, fall_bound=0.05)).endswith("p --draws 40 --fall-bound 0.05")
+
+
+def test_the_card_section_lists_declined_cells_the_check_and_declines_per_preset():
+    env = E.Envelope({E.Cell(1.0, True, "pronk"): (11, 24), E.Cell(0.5, False, "other"): (0, 50)},
+                     source={"command": "python -m saytap_eval.sim.benchmark.envelope policy/x", "draws_per_family": 120},
+                     check={"draw_seed": 12, "draws": 960, "falls": 70, "declined": 24, "falls_with_envelope": 60})
+    frames = {("wide", "nominal"): pd.DataFrame({"declined": ["1 m/s, flight, pronk", None, ""]}),
+              ("wide", "push"): pd.DataFrame({"declined": [float("nan")] * 2})}
+    text = B.section(env, frames)
+    assert "| 1 m/s, flight, pronk | 11 / 24 |" in text and "0.5 m/s, no flight" not in text
+    assert "falls on 70 without the envelope and 60 with it, declining 24" in text
+    assert "| wide | nominal | 3 | 1 |" in text and "| wide | push | 2 | 0 |" in text
+
+
+@pytest.mark.parametrize("argv, word", [(["nowhere"], "no policy.pt"),
+                                        (["{d}", "--draw-seed", "3", "--check-seed", "3"], "seeds differ")])
+def test_bad_arguments_exit_2(tmp_path, capsys, argv, word):
+    (tmp_path / "policy.pt").write_bytes(b"x")
+    with pytest.raises(SystemExit) as exc:
+        B.main([a.format(d=tmp_path) for a in argv])
+    assert exc.value.code == 2 and word in capsys.readouterr().err
