@@ -136,6 +136,22 @@ def reference_falls(trials: list[tuple[str, TrialRecord]]) -> dict[str, int]:
     return out
 
 
+def declines(trials: list[tuple[str, TrialRecord]]) -> dict:
+    """Trials a controller stood on by its envelope (``sim.declined``, controllers/envelope.py): all, accepted,
+    accepted ones the reference walks, and the accepted ones per declined cell."""
+    out = dict(all=0, accepted=0, reference_walks=0, cells={})
+    for _, r in trials:
+        cell = r.sim.get("declined")
+        if not cell:
+            continue
+        out["all"] += 1
+        if r.verdict == "correct":
+            out["accepted"] += 1
+            out["reference_walks"] += (r.extra or {}).get("reference", {}).get("realized_verdict") == "correct"
+            out["cells"][cell] = out["cells"].get(cell, 0) + 1
+    return out
+
+
 def paired(ref: dict, other: dict) -> dict[str, float]:
     """Distinct templates both controllers walked: realized by both, by one only, and McNemar's exact p."""
     keys = ref.keys() & other.keys()
@@ -202,6 +218,13 @@ def main(argv: list[str] | None = None) -> int:
     ref = next(iter(trials))
     print(f"\nPaired on distinct templates, against {ref}:\n")
     print(paired_markdown(ref, {name: walks(t) for name, t in trials.items()}))
+    dec = {name: declines(t) for name, t in trials.items()}
+    if any(d["all"] for d in dec.values()):
+        print("\nStood on by the controller's envelope (declined: neither realized nor fallen):\n")
+        print("| controller | declined (accepted / all) | accepted the reference walks | accepted, by cell |\n|---|---|---|---|")
+        for name, d in dec.items():
+            cells = "; ".join(f"{c}: {k}" for c, k in sorted(d["cells"].items())) or "-"
+            print(f"| {name} | {d['accepted']} / {d['all']} | {d['reference_walks']} | {cells} |")
     if args.reference:
         print("\nOf the accepted templates the reference (mpc) walks, the ones each controller walks:\n")
         print("| controller | trials | walked | share | distinct | walked | share |\n|---|---|---|---|---|---|---|")

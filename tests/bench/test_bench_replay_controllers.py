@@ -133,3 +133,16 @@ def test_reference_falls_split_a_controllers_falls_by_whether_the_reference_fell
                      walked, _trial(6, "correct", "correct")])  # nor walks that did not fall
     got = mod.reference_falls(mod.executed([f]))
     assert got == dict(falls=4, reference_fell=2, reference_up=1, unknown=1, reference_falls=3, realized_there=1)
+
+
+def test_declines_count_the_trials_an_envelope_stood_on(mod, tmp_path):
+    folder = tmp_path / "a"
+    folder.mkdir()
+    stood = _trial(0, "correct", "incorrect")
+    stood.sim["declined"] = "1 m/s, flight, pronk"
+    stood.extra["reference"] = {"realized_verdict": "correct"}
+    wrong = _trial(1, "incorrect", "incorrect")
+    wrong.sim["declined"] = "1 m/s, flight, pronk"
+    write_trials(folder, [stood, wrong, _trial(2, "correct", "correct")])
+    d = mod.declines(mod.executed([folder]))
+    assert d == dict(all=2, accepted=1, reference_walks=1, cells={"1 m/s, flight, pronk": 1})

@@ -41,7 +41,20 @@ REGISTRY: Registry[ControllerSpec] = Registry("controller", builtins=("saytap_ev
 
 
 def _card_line(folder: Path) -> str:
-    """A learned controller's line: its training size from its card, and where the card is."""
+    """A learned controller's line: its training size from its card, where the card is, and an envelope."""
+    line = _card_text(folder)
+    if (folder / "envelope.json").is_file():  # read, not checked: the check is on load (envelope.beside)
+        import json
+
+        try:
+            cells = len(json.loads((folder / "envelope.json").read_text()).get("declined") or [])
+        except (OSError, ValueError, AttributeError):
+            cells = "?"
+        line = f"{line}; envelope: stands on {cells} cells"
+    return line
+
+
+def _card_text(folder: Path) -> str:
     card = folder / "CARD.md"
     if not card.is_file():
         return f"learned (PPO), {folder.name}/policy.pt, no card"
@@ -128,7 +141,8 @@ def resolve_controller(name: str | None = None, path: str | Path | None = None) 
 
 def listing() -> str:
     """One line per controller (``saytap-eval controllers``)."""
-    return "\n".join(f"{n:<8} {REGISTRY.get(n).summary}" for n in names())
+    width = max([8, *map(len, names())])
+    return "\n".join(f"{n:<{width}} {REGISTRY.get(n).summary}" for n in names())
 
 
 _register_learned()

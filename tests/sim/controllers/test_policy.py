@@ -169,3 +169,5 @@ def test_the_controller_listing_line_reads_a_ppo_or_a_distilled_card(tmp_path):
                                       "## Training\n- iterations: 170; environment steps: 2,088,960\n")
     assert _card_line(student) == ("learned (distilled from mpc, PPO fine-tune) iterations: 170; environment steps: "
                                    "2,088,960; card policy/student/CARD.md")
+    (student / "envelope.json").write_text('{"declined": ["1 m/s, flight, pronk", "1 m/s, no flight, 3legs"]}')
+    assert _card_line(student).endswith("card policy/student/CARD.md; envelope: stands on 2 cells")
