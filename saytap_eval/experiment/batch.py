@@ -69,6 +69,10 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
         # what the robot did, judged by the command's own checker (saytap_eval/language/realized.py)
         out_records[i]["sim"].update(realized_fields(records[i]["command"], res.realized, res.vx, templates[j].T,
                                                      res.fell, res.steps))
+        if res.declined:  # say why the robot stood, wherever the realized reason is shown (report, scores)
+            sim = out_records[i]["sim"]
+            why = sim.get("realized_reason") or ""
+            sim["realized_reason"] = f"declined ({res.declined}): the controller stood instead; {why}"
         vx[j, : res.steps] = res.vx
         desired[j, :, : res.steps] = res.desired
         realized[j, :, : res.steps] = res.realized

@@ -33,6 +33,7 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
     assert moving, "commands 1 and 10 ask for motion"
     assert all(r["sim"]["declined"] for r in moving) and all(not r["sim"]["fell"] for r in moving)
     assert all(r["sim"]["realized_verdict"] != "correct" for r in moving)  # standing does not trot
+    assert all(r["sim"]["realized_reason"].startswith(f"declined ({r['sim']['declined']})") for r in moving)
     assert all(r["controller"]["declines"] == sorted(c.name for c in counts) for r in ran)
     cl = json.loads((out / "summary.json").read_text())["interfaces"]["ours"]["closed_loop"]["all"]
     assert cl["declined"] == len(moving)
