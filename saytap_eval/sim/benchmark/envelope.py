@@ -4,14 +4,15 @@ The controller walks ``draws`` templates of every moving ``wide`` family, drawn 
 draws them (``patterns.sample``, one rng over the families in order, seed ``draw_seed``), on the
 nominal robot for ``seconds`` with its envelope ignored; the falls per cell
 (``controllers/envelope.py``) and the rule give the declined cells. The same walk on new draws
-(``check_seed``) is the envelope's check, written into the file: falls without and with the
-envelope, and how many draws it declines, so a reader sees what the envelope does on templates it
-was not read from. Usage::
+(``check_seed``), once without the envelope and once with it (the declined draws walk their
+stands), is the envelope's check, written into the file: falls without and with the envelope, how
+many draws it declines and how many of those fell standing, so a reader sees what the envelope does
+on templates it was not read from. Usage::
 
     python -m saytap_eval.sim.benchmark.envelope POLICY_DIR [--draws 120] [--draw-seed 11]
         [--check-seed 12] [--seconds 10] [--fall-bound 0.02]
 
-POLICY_DIR holds ``policy.pt``; ``envelope.json`` is written beside it (about 2 minutes on two cores).
+POLICY_DIR holds ``policy.pt``; ``envelope.json`` is written beside it (about 3 minutes on two cores).
 """
 
 from __future__ import annotations
@@ -68,12 +69,13 @@ def cell_falls(templates: list, fell) -> dict:
     return {c: (f[c], n[c]) for c in sorted(n)}
 
 
-def check(templates: list, fell, declined: frozenset) -> dict:
-    """Falls of ``templates`` without and with the ``declined`` cells standing (a declined draw does not fall)."""
-    fell = np.asarray(fell, dtype=bool)
-    dec = np.array([E.cell(t.pattern, t.velocity) in declined for t in templates], dtype=bool)
-    return {"draws": len(templates), "falls": int(fell.sum()), "declined": int(dec.sum()),
-            "falls_with_envelope": int((fell & ~dec).sum())}
+def check(plain: dict, enveloped: dict) -> dict:
+    """The check's counts from two rollouts of the same draws: without the envelope and with it."""
+    fell = plain["status"] != "ok"
+    dec = np.asarray(enveloped["declined"]) != ""
+    return {"draws": len(fell), "falls": int(fell.sum()), "declined": int(dec.sum()),
+            "falls_with_envelope": int((enveloped["status"] != "ok").sum()),
+            "declined_fell": int(((enveloped["status"] != "ok") & dec).sum())}
 
 
 def measure(weights: Path, cfg: EnvelopeConfig | None = None, say=print) -> E.Envelope:
@@ -89,7 +91,9 @@ def measure(weights: Path, cfg: EnvelopeConfig | None = None, say=print) -> E.En
     env = E.Envelope(counts, cfg.fall_bound, cfg.z, E.sha256(weights))
     say(f"envelope: {len(fit)} draws walked in {time.time() - t0:.0f} s; declines {len(env.declined)} cells")
     new = training_draws(cfg.draws, cfg.check_seed)
-    got = check(new, rollout(new, policy, cfg.seconds, 0)["status"] != "ok", env.declined)
+    plain = rollout(new, policy, cfg.seconds, 0)
+    policy.envelope = env  # the envelope at work before it is written: the declined draws walk their stands
+    got = check(plain, rollout(new, policy, cfg.seconds, 0))
     source = {"draws_per_family": cfg.draws, "draw_seed": cfg.draw_seed, "seconds": cfg.seconds, "dynamics": "nominal",
               "sim_seed": 0, "config": asdict(cfg),
               "command": command(Path(weights).parent, cfg)}
@@ -118,7 +122,8 @@ def section(env: E.Envelope, frames: dict) -> str:
     ck = env.check
     if ck:
         lines += ["", f"On {ck['draws']} new draws (seed {ck['draw_seed']}) it falls on {ck['falls']} without the "
-                      f"envelope and {ck['falls_with_envelope']} with it, declining {ck['declined']}."]
+                      f"envelope and {ck['falls_with_envelope']} with it, declining {ck['declined']}"
+                      + (f" ({ck['declined_fell']} of them fell standing)." if ck.get("declined_fell") else ".")]
     lines += ["", "| suite | dynamics | runs | declined |", "|---|---|---|---|"]
     lines += [f"| {s} | {d} | {len(df)} | {int(declined(df).sum())} |" for (s, d), df in frames.items() if len(df)]
     return "\n".join(lines)

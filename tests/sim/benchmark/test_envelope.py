@@ -1,6 +1,7 @@
 """The envelope's writer: counts per cell, the check on new draws, its command line and its card section,
 on hand-made templates and falls (the real walk is ``python -m saytap_eval.sim.benchmark.envelope``)."""
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -21,8 +22,11 @@ def test_cell_falls_and_the_check():
     counts = B.cell_falls(temps, [True, True, False, True])
     assert counts == {E.Cell(0.5, False, "other"): (1, 1), E.Cell(1.0, False, "other"): (0, 1),
                       E.Cell(1.0, True, "pronk"): (2, 2)}
-    got = B.check(temps, [True, False, True, True], frozenset({E.Cell(1.0, True, "pronk")}))
-    assert got == {"draws": 4, "falls": 3, "declined": 2, "falls_with_envelope": 2}
+    plain = {"status": np.array(["fell", "ok", "fell", "fell"], dtype=object)}
+    enveloped = {"status": np.array(["ok", "fell", "fell", "ok"], dtype=object),
+                 "declined": np.array(["1 m/s, flight, pronk", "1 m/s, flight, pronk", "", ""], dtype=object)}
+    got = B.check(plain, enveloped)
+    assert got == {"draws": 4, "falls": 3, "declined": 2, "falls_with_envelope": 2, "declined_fell": 1}
 
 
 def test_training_draws_are_every_moving_family_from_one_seed():

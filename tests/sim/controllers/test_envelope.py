@@ -118,3 +118,15 @@ def test_a_declined_template_is_walked_as_a_stand_and_measured_against_what_was_
     np.testing.assert_allclose(got[1].vx, plain[1].vx, atol=1e-9)  # the walked one is untouched
     again = simulate([pronk, trot], _Declining(), seconds=1.0, seed=3)
     assert [r.as_dict() for r in again] == [r.as_dict() for r in got]
+
+
+def test_every_shipped_envelope_loads_for_its_weights_and_its_check_counts_add_up():
+    from saytap_eval.paths import policy_dir
+
+    shipped = sorted(policy_dir().glob(f"*/{E.FILE}"))
+    for path in shipped:
+        env = E.beside(path.with_name("policy.pt"))  # refused if the weights or the list do not match
+        assert env.declined and env.source["command"].startswith("python -m saytap_eval.sim.benchmark.envelope")
+        ck = env.check
+        assert ck["falls_with_envelope"] <= ck["falls"] and ck["declined"] <= ck["draws"]
+        assert sum(n for _, n in env.counts.values()) == 8 * env.source["draws_per_family"]
