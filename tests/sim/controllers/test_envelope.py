@@ -130,3 +130,16 @@ def test_every_shipped_envelope_loads_for_its_weights_and_its_check_counts_add_u
         ck = env.check
         assert ck["falls_with_envelope"] <= ck["falls"] and ck["declined"] <= ck["draws"]
         assert sum(n for _, n in env.counts.values()) == 8 * env.source["draws_per_family"]
+
+
+def test_a_clip_replays_a_declined_template_as_the_stand_the_closed_loop_walked():
+    pytest.importorskip("mujoco")
+    from saytap_eval.sim.render.replay import replay
+    from saytap_eval.sim.rollout import simulate
+
+    pronk = Template.from_rows(PRONK, 0.5)
+    measured = simulate([pronk], _Declining(), seconds=1.0, seed=3)[0]
+    filmed = replay([pronk], _Declining(), seconds=1.0, seed=3)[0]
+    assert measured.declined == "pronk" and filmed.status == measured.status == "ok"
+    assert np.array_equal(filmed.realized, measured.realized)
+    assert np.allclose(filmed.qpos[:measured.steps, :3], measured.pos, atol=1e-4)
