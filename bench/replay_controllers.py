@@ -187,6 +187,31 @@ def markdown(tallies: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
+def totals(tally_: dict[tuple[str, str], dict[str, int]]) -> dict[str, int]:
+    """A controller's counts summed over interfaces and formats."""
+    out = _empty()
+    for counts in tally_.values():
+        for k, v in counts.items():
+            out[k] += v
+    return out
+
+
+def rule(first: dict[str, int], other: dict[str, int]) -> tuple[bool, list[str]]:
+    """The default's rule (docs/controllers.md) for ``other`` against the current default ``first``, on
+    their ``totals``: at least as many accepted trials realized, per trial and per distinct template,
+    and fewer falls, on the accepted trials and on all executed ones. Returns (met, one line per count)."""
+    checks = [("realized, accepted trials", other["realized"], first["realized"], ">="),
+              ("realized, distinct templates", other["distinct_realized"], first["distinct_realized"], ">="),
+              ("falls, accepted trials", other["falls_accepted"], first["falls_accepted"], "<"),
+              ("falls, all executed", other["falls"], first["falls"], "<")]
+    lines, met = [], True
+    for what, mine, theirs, op in checks:
+        ok = mine >= theirs if op == ">=" else mine < theirs
+        met &= ok
+        lines.append(f"{what}: {mine} {op} {theirs}? {'yes' if ok else 'no'}")
+    return met, lines
+
+
 def paired_markdown(ref: str, by_name: dict[str, dict]) -> str:
     """One row per other controller: templates realized by both, by the reference only, by it only, p."""
     lines = ["| controller | templates | both | only " + ref + " | only this | McNemar exact p |", "|---|---|---|---|---|---|"]
@@ -214,8 +239,13 @@ def main(argv: list[str] | None = None) -> int:
         trials = {name: executed(run(name, path, out, args.sim_seconds, args.reference)) for name, path in pairs.items()}
     except StaleRun as exc:
         ap.error(str(exc))
-    print(markdown({name: tally(t) for name, t in trials.items()}))
+    tallies = {name: tally(t) for name, t in trials.items()}
+    print(markdown(tallies))
     ref = next(iter(trials))
+    print(f"\nThe default's rule against {ref} (docs/controllers.md, the default controller):\n")
+    for name in list(tallies)[1:]:
+        met, lines = rule(totals(tallies[ref]), totals(tallies[name]))
+        print(f"- {name}: {'met' if met else 'not met'} ({'; '.join(lines)})")
     print(f"\nPaired on distinct templates, against {ref}:\n")
     print(paired_markdown(ref, {name: walks(t) for name, t in trials.items()}))
     dec = {name: declines(t) for name, t in trials.items()}

@@ -146,3 +146,14 @@ def test_declines_count_the_trials_an_envelope_stood_on(mod, tmp_path):
     write_trials(folder, [stood, wrong, _trial(2, "correct", "correct")])
     d = mod.declines(mod.executed([folder]))
     assert d == dict(all=2, accepted=1, reference_walks=1, cells={"1 m/s, flight, pronk": 1})
+
+
+def test_the_rule_needs_more_realized_both_ways_and_fewer_falls_both_ways(mod):
+    v4 = dict(accepted=201, realized=128, falls_accepted=1, falls=23, distinct=129, distinct_realized=76)
+    student = dict(v4, realized=161, distinct_realized=98, falls_accepted=0, falls=143)
+    met, lines = mod.rule(v4, student)
+    assert not met and lines[-1] == "falls, all executed: 143 < 23? no" and lines[0].endswith("yes")
+    assert mod.rule(v4, dict(student, falls=22))[0]
+    assert not mod.rule(v4, dict(student, falls=22, falls_accepted=1))[0]  # a tie in falls is not fewer
+    assert mod.rule(v4, dict(student, falls=22, realized=128))[0]  # a tie in realized is at least as many
+    assert mod.totals({("a", "free"): dict(v4), ("b", "free"): dict(v4)})["falls"] == 46
