@@ -140,6 +140,8 @@ def _from_identity(identity: dict) -> dict[str, Any]:
         out["controller"] = identity["sim_controller"]
     if "sim_reference" in identity:
         out["no_reference"] = not identity["sim_reference"]
+    if "sim_envelope" in identity:
+        out["no_envelope"] = not identity["sim_envelope"]
     return out
 
 

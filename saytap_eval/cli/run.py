@@ -52,6 +52,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     add_controller_options(p)
     p.add_argument("--no-reference", action="store_true",
                    help="do not also walk the accepted templates with the reference controller (mpc)")
+    p.add_argument("--no-envelope", action="store_true",
+                   help="walk every template, also those the controller's envelope (envelope.json) declines")
     p.add_argument("--no-report", action="store_true", help="do not write the HTML report")
     p.add_argument("--no-clips", action="store_true",
                    help="do not render the closed loop's clips for the report (about a minute on two cores)")
@@ -141,6 +143,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         cfg = replace(cfg, sim_controller=args.controller)
     if args.no_reference:
         cfg = replace(cfg, sim_reference=False)
+    if args.no_envelope:
+        cfg = replace(cfg, sim_envelope=False)
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     progress = None if args.quiet else _progress_bar()
     if args.answer_format == "both":

@@ -213,7 +213,7 @@ def run_experiment(config: RunConfig | None = None, *, options: Any = None, outp
     if cfg.simulate:
         _check_closed_loop()
         # resolved and loaded once, before sampling: a bad name or unreadable weights stop the run here (exit 2)
-        controller = resolve_controller(cfg.sim_controller, cfg.sim_policy)
+        controller = resolve_controller(cfg.sim_controller, cfg.sim_policy, envelope=cfg.sim_envelope)
         reference = _reference(cfg)
     baseline = read_baseline(output.baseline) if output.baseline else None
     out = Path(output.out) if output.out else default_out()

@@ -30,6 +30,8 @@ class RunConfig:
             (the one ``policy/default.toml`` names), so controllers can be compared on the same answers.
         sim_controller: the closed loop's controller by name (``saytap-eval controllers``); None is
             the default; exclusive with ``sim_policy``.
+        sim_envelope: let a learned controller with an envelope (``envelope.json`` beside its weights)
+            stand on the templates it declines; False walks every template (the same weights without it).
         sim_reference: also execute every checker-accepted template with the reference controller
             (``mpc``), which tells an unwalkable pattern from a learned controller that failed.
         sim_seed: the closed loop's initial-state seed (the learned controller's and the reference's
@@ -50,6 +52,7 @@ class RunConfig:
     sim_dynamics: str = "nominal"
     sim_policy: str | None = None
     sim_controller: str | None = None
+    sim_envelope: bool = True
     sim_reference: bool = True
     sim_seed: int = 0
 
@@ -58,7 +61,7 @@ class RunConfig:
         d = asdict(self)
         for k in ("concurrency", "record"):
             d.pop(k)
-        for k, default in (("sim_policy", None), ("sim_controller", None), ("sim_reference", True),
+        for k, default in (("sim_policy", None), ("sim_controller", None), ("sim_envelope", True), ("sim_reference", True),
                            ("sim_seed", 0)):
             if d[k] == default:
                 d.pop(k)  # at its default: runs from before the option have the same identity

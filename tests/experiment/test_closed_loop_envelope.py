@@ -39,3 +39,12 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
     assert cl["declined"] == len(moving)
     scores = pd.read_csv(out / "scores.csv")
     assert scores["declined"].notna().sum() == len(moving)
+    # the same weights without their envelope: every template walked, and a run of its own identity
+    plain = tmp_path / "plain"
+    assert main(["run", "--interface", "ours", "--commands", "1,10", "--sim-seconds", "2", "--quiet", "--out", str(plain),
+                 "--no-report", "--policy", str(weights), "--no-envelope"]) == 0
+    recs = [json.loads(line) for line in (plain / "responses.jsonl").read_text().splitlines()]
+    assert not any(r["sim"].get("declined") for r in recs if r.get("sim"))
+    assert all("declines" not in r["controller"] for r in recs if r.get("sim"))
+    assert json.loads((plain / "config.json").read_text())["identity"]["sim_envelope"] is False
+    assert "sim_envelope" not in json.loads((out / "config.json").read_text())["identity"]

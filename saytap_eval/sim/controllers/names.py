@@ -119,10 +119,18 @@ def names() -> list[str]:
     return REGISTRY.names()
 
 
-def resolve_controller(name: str | None = None, path: str | Path | None = None) -> Controller:
+def resolve_controller(name: str | None = None, path: str | Path | None = None, envelope: bool = True) -> Controller:
     """The controller to run: by name (``--controller``), from a weights file (``--policy``), or the
     default. The one place that decides which controller is loaded; errors are exit 2.
+    ``envelope=False`` drops a learned controller's envelope (``run --no-envelope``): it walks every template.
     """
+    controller = _resolve(name, path)
+    if not envelope and getattr(controller, "envelope", None) is not None:
+        controller.envelope = None
+    return controller
+
+
+def _resolve(name: str | None, path: str | Path | None) -> Controller:
     if name is not None and path is not None:
         raise UsageError("give --controller NAME or --policy FILE, not both")
     if path is not None:
