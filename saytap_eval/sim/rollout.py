@@ -26,6 +26,7 @@ from saytap_eval.sim import dynamics as dyn
 from saytap_eval.sim import metrics as M
 from saytap_eval.sim.config import eval_config
 from saytap_eval.sim.controllers.base import Controller, Policy, ReferenceController
+from saytap_eval.sim.controllers.envelope import stand_for
 from saytap_eval.sim.env import A1Env
 from saytap_eval.sim.obs import PAPER
 from saytap_eval.sim.record import RawRecorder
@@ -139,8 +140,6 @@ def walked(templates: list[Template], policy: Controller) -> tuple[list[Template
     A declined template is walked as a stand (``envelope.stand_for``); a controller without
     ``declines`` walks every template as asked.
     """
-    from saytap_eval.sim.controllers.envelope import stand_for
-
     declines = getattr(policy, "declines", None)
     cells = np.array([(declines(t) or "") if declines else "" for t in templates], dtype=object)
     return [stand_for(t) if c else t for t, c in zip(templates, cells)], cells

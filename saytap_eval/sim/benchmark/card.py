@@ -241,7 +241,8 @@ def write_card(folder: Path, frames: dict[tuple[str, str], pd.DataFrame], meta: 
         "examples, stands with a lifted leg, a four-beat walk, a pronk, three-legged walks and limps "
         "(`saytap_eval/sim/benchmark/suites.py`). Dynamics presets: `saytap-eval simulate --dynamics list`.", "",
         "### Overview", "", _overview(frames), ""]
-    env = None if reference else envelopes.beside(folder / "policy.pt") if (folder / "policy.pt").is_file() else None
+    weights = folder / "policy.pt"
+    env = envelopes.beside(weights) if weights.is_file() and not reference else None
     if env is not None:
         parts += ["### Envelope", "", envelope_section(env, frames), ""]
     if skipped:
