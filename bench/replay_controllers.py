@@ -168,15 +168,9 @@ def markdown(tallies: dict[str, dict]) -> str:
     head = ["interface", "format", "accepted (distinct)"] + [f"{n} realized (distinct)" for n in names] + \
         [f"{n} x {names[0]}" for n in names[1:]] + [f"{n} falls (accepted / all)" for n in names]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    total = {n: _empty() for n in names}
     for key in keys + [("all", "both")]:
-        if key == ("all", "both"):
-            rows = total
-        else:
-            rows = {n: tallies[n].get(key, _empty()) for n in names}
-            for n in names:
-                for k, v in rows[n].items():
-                    total[n][k] += v
+        rows = ({n: totals(tallies[n]) for n in names} if key == ("all", "both")
+                else {n: tallies[n].get(key, _empty()) for n in names})
         base = rows[names[0]]["realized"]
         ratios = [f"{rows[n]['realized'] / base:.2f}" if base else "-" for n in names[1:]]
         ref = rows[names[0]]

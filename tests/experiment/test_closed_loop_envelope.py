@@ -48,3 +48,16 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
     assert all("declines" not in r["controller"] for r in recs if r.get("sim"))
     assert json.loads((plain / "config.json").read_text())["identity"]["sim_envelope"] is False
     assert "sim_envelope" not in json.loads((out / "config.json").read_text())["identity"]
+
+
+def test_no_envelope_does_not_read_the_file(tmp_path):
+    from saytap_eval.errors import UsageError
+    from saytap_eval.sim.controllers.default import default_policy_path
+    from saytap_eval.sim.controllers.names import resolve_controller
+
+    weights = tmp_path / "policy.pt"
+    shutil.copy(default_policy_path(), weights)
+    (tmp_path / E.FILE).write_text("{broken")
+    with pytest.raises(UsageError, match="cannot be read as JSON"):
+        resolve_controller(path=weights)
+    assert resolve_controller(path=weights, envelope=False).envelope is None

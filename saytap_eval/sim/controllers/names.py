@@ -15,6 +15,7 @@ from typing import Callable
 from saytap_eval.errors import UsageError
 from saytap_eval.paths import policy_dir
 from saytap_eval.registry import Registry
+from saytap_eval.sim.controllers import envelope as envelopes
 from saytap_eval.sim.controllers.base import Controller
 from saytap_eval.sim.controllers.default import DEFAULT_FILE, default_name
 from saytap_eval.sim.controllers.policy import MLPPolicy
@@ -43,12 +44,11 @@ REGISTRY: Registry[ControllerSpec] = Registry("controller", builtins=("saytap_ev
 def _card_line(folder: Path) -> str:
     """A learned controller's line: its training size from its card, where the card is, and an envelope."""
     line = _card_text(folder)
-    if (folder / "envelope.json").is_file():  # read, not checked: the check is on load (envelope.beside)
-        import json
-
+    path = folder / envelopes.FILE
+    if path.is_file():  # its weights are checked on load (envelope.beside); a bad file is named there
         try:
-            cells = len(json.loads((folder / "envelope.json").read_text()).get("declined") or [])
-        except (OSError, ValueError, AttributeError):
+            cells = len(envelopes.read(path).declined)
+        except envelopes.EnvelopeError:
             cells = "?"
         line = f"{line}; envelope: stands on {cells} cells"
     return line
@@ -124,25 +124,17 @@ def resolve_controller(name: str | None = None, path: str | Path | None = None, 
     default. The one place that decides which controller is loaded; errors are exit 2.
     ``envelope=False`` drops a learned controller's envelope (``run --no-envelope``): it walks every template.
     """
-    controller = _resolve(name, path)
-    if not envelope and getattr(controller, "envelope", None) is not None:
-        controller.envelope = None
-    return controller
-
-
-def _resolve(name: str | None, path: str | Path | None) -> Controller:
     if name is not None and path is not None:
         raise UsageError("give --controller NAME or --policy FILE, not both")
     if path is not None:
-        from saytap_eval.sim.controllers.policy import MLPPolicy
-
         try:
-            return MLPPolicy(path)
+            return MLPPolicy(path, envelope=envelope)
         except FileNotFoundError:
             raise UsageError(f"--policy {path}: no such file (a controller's policy.pt, e.g. policy/paper/policy.pt)") from None
     spec = get_controller(name or "default")
     try:
-        return spec.load()
+        # a learned controller without its envelope is loaded without reading it (a bad file cannot stop the run)
+        return spec.load() if envelope or spec.path is None else MLPPolicy(spec.path, envelope=False)
     except FileNotFoundError as exc:
         raise UsageError(f"controller {spec.name!r}: {exc}") from None
 

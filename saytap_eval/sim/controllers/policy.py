@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.errors import UsageError
+from saytap_eval.sim.controllers import envelope as envelopes
 from saytap_eval.sim.controllers.base import Policy
 from saytap_eval.sim.controllers.default import default_policy_path
 from saytap_eval.sim.mirror import ACT_DIM, JOINT_PERM, JOINT_SIGN, OBS_DIM, obs_perm_and_sign
@@ -124,8 +125,6 @@ class MLPPolicy(Policy):
 
     def __init__(self, path: str | Path | None = None, envelope: bool = True):
         import torch
-
-        from saytap_eval.sim.controllers import envelope as envelopes
 
         self.path = Path(path) if path else default_policy_path()
         if not self.path.exists():

@@ -169,5 +169,10 @@ def test_the_controller_listing_line_reads_a_ppo_or_a_distilled_card(tmp_path):
                                       "## Training\n- iterations: 170; environment steps: 2,088,960\n")
     assert _card_line(student) == ("learned (distilled from mpc, PPO fine-tune) iterations: 170; environment steps: "
                                    "2,088,960; card policy/student/CARD.md")
-    (student / "envelope.json").write_text('{"declined": ["1 m/s, flight, pronk", "1 m/s, no flight, 3legs"]}')
+    from saytap_eval.sim.controllers import envelope as E
+
+    counts = {E.Cell(1.0, True, "pronk"): (12, 24), E.Cell(1.0, False, "3legs"): (25, 56), E.Cell(0.5, False, "other"): (1, 153)}
+    E.Envelope(counts).write(student)  # two declined cells (made here, not measured)
     assert _card_line(student).endswith("card policy/student/CARD.md; envelope: stands on 2 cells")
+    (student / "envelope.json").write_text("{broken")
+    assert _card_line(student).endswith("; envelope: stands on ? cells")
