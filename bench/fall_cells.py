@@ -5,9 +5,11 @@ Every moving ``wide`` family is drawn ``--draws`` times as the training draws it
 Each ``--policy`` walks all of them at once on the nominal robot (``sim.rollout.rollout``,
 ``--seconds``, seed 0); ``--teacher`` adds the distillation teacher, alone, for its 8 s episode (as
 ``teacher_declines.py``: the slow part, about 15 min for 120 draws per family on two cores). The
-falls are counted per cell of what a controller can see in a template: the commanded speed |v|,
-whether the cycle has a flight (a column with no foot down), and its shape (``pronk``: the four
-feet in step; ``3legs``: a foot never down; ``other``).
+falls are counted per cell of what a controller can see in a template (``controllers/envelope.py``'s
+``cell``): the commanded speed band, whether the cycle has a flight (a column with no foot down), its
+shape (``pronk``: the four feet in step; ``3legs``: one foot never down; ``2legs``: two or more;
+``other``) and whether a step has one foot down (envelope schema 2; the tables in bench/RESULTS.md
+made before 2026-12-24's schema 2 have the first three only).
 
 ``--replay NAME=DIR`` applies a decline rule to a policy's stored replayed experiment
 (``bench/replay_controllers.py --out DIR``: DIR/NAME and DIR/NAME-structured): every accepted trial

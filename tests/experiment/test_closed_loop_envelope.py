@@ -21,8 +21,10 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
     weights = tmp_path / "ctl" / "policy.pt"
     weights.parent.mkdir()
     shutil.copy(default_policy_path(), weights)
-    # made here for the test, not measured: every moving cell "fell" on all its draws, so all are declined
-    counts = {E.Cell(s, f, shape): (10, 10) for s in E.SPEEDS if s > 0 for f in (False, True) for shape in E.SHAPES}
+    # made here for the test, not measured: every moving cell "fell" on all its draws, so all are declined;
+    # every standing cell has draws without a fall, so none is declined (not even as unseen)
+    counts = {E.Cell(s, f, shape, one): (10 if s > 0 else 0, 10) for s in E.SPEEDS for f in (False, True)
+              for shape in E.SHAPES for one in (False, True)}
     E.Envelope(counts, weights_sha256=E.sha256(weights), source={"note": "made by hand in a test"}).write(weights.parent)
     out = tmp_path / "run"
     assert main(["run", "--interface", "ours", "--commands", "1,10", "--sim-seconds", "2", "--quiet", "--out", str(out),
@@ -34,7 +36,7 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
     assert all(r["sim"]["declined"] for r in moving) and all(not r["sim"]["fell"] for r in moving)
     assert all(r["sim"]["realized_verdict"] != "correct" for r in moving)  # standing does not trot
     assert all(r["sim"]["realized_reason"].startswith(f"declined ({r['sim']['declined']})") for r in moving)
-    assert all(r["controller"]["declines"] == sorted(c.name for c in counts) for r in ran)
+    assert all(r["controller"]["declines"] == sorted(c.name for c in counts if c.speed > 0) for r in ran)
     cl = json.loads((out / "summary.json").read_text())["interfaces"]["ours"]["closed_loop"]["all"]
     assert cl["declined"] == len(moving)
     scores = pd.read_csv(out / "scores.csv")

@@ -88,12 +88,14 @@ def measure(weights: Path, cfg: EnvelopeConfig | None = None, say=print) -> E.En
     t0 = time.time()
     fit = training_draws(cfg.draws, cfg.draw_seed)
     counts = cell_falls(fit, rollout(fit, policy, cfg.seconds, 0)["status"] != "ok")
-    env = E.Envelope(counts, cfg.fall_bound, cfg.z, E.sha256(weights))
-    say(f"envelope: {len(fit)} draws walked in {time.time() - t0:.0f} s; declines {len(env.declined)} cells")
+    lengths = [t.T for t in fit]
+    env = E.Envelope(counts, cfg.fall_bound, cfg.z, E.sha256(weights), t_range=(min(lengths), max(lengths)))
+    say(f"envelope: {len(fit)} draws walked in {time.time() - t0:.0f} s; declines {len(env.declined)} cells "
+        f"and what the draws never hold")
     new = training_draws(cfg.draws, cfg.check_seed)
     plain = rollout(new, policy, cfg.seconds, 0)
-    policy.envelope = env  # the envelope at work before it is written: the declined draws walk their stands
-    got = check(plain, rollout(new, policy, cfg.seconds, 0))
+    # the envelope at work before it is written: the declined draws walk their stands
+    got = check(plain, rollout(new, MLPPolicy(weights, envelope=env), cfg.seconds, 0))
     source = {"draws_per_family": cfg.draws, "draw_seed": cfg.draw_seed, "seconds": cfg.seconds, "dynamics": "nominal",
               "sim_seed": 0, "config": asdict(cfg),
               "command": command(Path(weights).parent, cfg)}
@@ -116,7 +118,8 @@ def section(env: E.Envelope, frames: dict) -> str:
     lines = [f"This controller has an envelope (`envelope.json`, written by `{env.source.get('command', '?')}`): it "
              f"stands instead of walking a template of a cell where it fell, on {env.source.get('draws_per_family')} "
              f"training draws per moving `wide` family, more often than {env.fall_bound:.0%} with 95% confidence "
-             "(Wilson lower bound). A declined run is neither a fall nor a met goal.", "",
+             "(Wilson lower bound), and on a template the draws never hold (a cell with no draw, or a cycle "
+             f"outside their T {_t_range(env)}). A declined run is neither a fall nor a met goal.", "",
              "| declined cell | falls / draws |", "|---|---|"]
     lines += [f"| {c.name} | {env.counts[c][0]} / {env.counts[c][1]} |" for c in sorted(env.declined)] or ["| none | |"]
     ck = env.check
@@ -127,6 +130,10 @@ def section(env: E.Envelope, frames: dict) -> str:
     lines += ["", "| suite | dynamics | runs | declined |", "|---|---|---|---|"]
     lines += [f"| {s} | {d} | {len(df)} | {int(declined(df).sum())} |" for (s, d), df in frames.items() if len(df)]
     return "\n".join(lines)
+
+
+def _t_range(env: E.Envelope) -> str:
+    return f"{env.t_range[0]}-{env.t_range[1]}" if env.t_range else "range (unknown: none declined for it)"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -152,9 +159,9 @@ def main(argv: list[str] | None = None) -> int:
     path = env.write(a.folder)
     for c in sorted(env.counts):
         f, n = env.counts[c]
-        print(f"{c.name:<32} {f:>3} / {n:<3} lower {E.wilson_lower(f, n, env.z):.3f}"
+        print(f"{c.name:<48} {f:>3} / {n:<3} lower {E.wilson_lower(f, n, env.z):.3f}"
               + ("  declined" if c in env.declined else ""))
-    print(f"check on new draws: {env.check}")
+    print(f"draws' T: {_t_range(env)}; check on new draws: {env.check}")
     print(f"wrote {path}")
     return 0
 

@@ -7,13 +7,21 @@ down, 0 m/s, ``stand_for``), the trial's closed-loop record says ``declined`` wi
 summary and cards count declines apart from falls and realized trials (a declined trial is neither).
 
 Cells are what a controller can see in a template (:func:`cell`): the commanded speed band, whether
-the cycle has a flight (a column with no foot down) and its shape (``pronk``: the four feet in step;
-``3legs``: a foot never down; ``other``). The envelope is ``envelope.json`` beside the weights,
-written by ``python -m saytap_eval.sim.benchmark.envelope`` from the controller's own falls on
-training draws, never by hand: a cell is declined when the 95% Wilson lower bound of its fall share
-is above ``fall_bound`` (issue 20's goal: falls <= 2%), so a cell is declined only when the falls
-show, with confidence, more than the goal allows. The file names the weights' sha256; it is refused
-for other weights, and a declined list that does not follow from its counts is refused as edited.
+the cycle has a flight (a column with no foot down), its shape (``pronk``: the four feet in step;
+``3legs``: one foot never down; ``2legs``: two or more never down; ``other``) and whether some
+step has exactly one foot down (``one foot down``: a support no static or trot-like gait has).
+The envelope is ``envelope.json`` beside the weights, written by
+``python -m saytap_eval.sim.benchmark.envelope`` from the controller's own falls on training draws,
+never by hand. A template is declined on either of two grounds:
+
+- its cell's falls: the 95% Wilson lower bound of the cell's fall share is above ``fall_bound``
+  (issue 20's goal: falls <= 2%), so the falls show, with confidence, more than the goal allows;
+- no evidence: its cell holds no training draw, or its cycle length T is outside the draws'
+  (``t_range``). The draws are all the controller was shown; what they never hold is untested,
+  and a stand is the safe answer to it (schema 2, 2026-12-24).
+
+The file names the weights' sha256; it is refused for other weights, and a declined list that does
+not follow from its counts is refused as edited.
 
 Imports: numpy and the language core only.
 """
@@ -34,9 +42,9 @@ from saytap_eval.language.constants import VELOCITIES
 from saytap_eval.language.template import Template
 
 FILE = "envelope.json"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: the one-foot-down flag, the 2legs shape, t_range, unseen cells declined
 SPEEDS = tuple(sorted({abs(v) for v in VELOCITIES}))  # the bands: the training draws' speeds (0, 0.5, 1 m/s)
-SHAPES = ("pronk", "3legs", "other")
+SHAPES = ("pronk", "3legs", "2legs", "other")
 
 
 class EnvelopeError(UsageError):
@@ -44,15 +52,18 @@ class EnvelopeError(UsageError):
 
 
 class Cell(NamedTuple):
-    """What a controller sees in a template: speed band (m/s), a flight in the cycle, its shape."""
+    """What a controller sees in a template: speed band (m/s), a flight in the cycle, its shape, a
+    step with one foot down."""
 
     speed: float
     flight: bool
     shape: str
+    single: bool = False
 
     @property
     def name(self) -> str:
-        return f"{self.speed:g} m/s, {'flight' if self.flight else 'no flight'}, {self.shape}"
+        return (f"{self.speed:g} m/s, {'flight' if self.flight else 'no flight'}, {self.shape}"
+                + (", one foot down" if self.single else ""))
 
 
 def speed_band(velocity: float) -> float:
@@ -64,8 +75,10 @@ def speed_band(velocity: float) -> float:
 def cell(pattern, velocity: float) -> Cell:
     """The cell of a template's pattern (4 x T, 1 = foot down) and velocity."""
     p = np.asarray(pattern, dtype=bool)
-    shape = "pronk" if (p == p[0]).all() else "3legs" if (~p.any(axis=1)).any() else "other"
-    return Cell(speed_band(velocity), bool((~p.any(axis=0)).any()), shape)
+    never = int((~p.any(axis=1)).sum())  # feet never down in the cycle
+    shape = "pronk" if (p == p[0]).all() else "2legs" if never >= 2 else "3legs" if never else "other"
+    down = p.sum(axis=0)
+    return Cell(speed_band(velocity), bool((down == 0).any()), shape, bool((down == 1).any()))
 
 
 def stand_for(template: Template) -> Template:
@@ -103,6 +116,8 @@ class Envelope:
         weights_sha256: the weights file the counts were measured with.
         source: how the counts were made (draws, seeds, seconds, dynamics, command), for the reader.
         check: the same controller on held-out draws, without and with the envelope (for the reader).
+        t_range: the draws' shortest and longest cycle (steps); a template outside it is declined.
+            None: the lengths of the draws are unknown, and no template is declined for its length.
     """
 
     counts: dict
@@ -111,22 +126,31 @@ class Envelope:
     weights_sha256: str = ""
     source: dict = field(default_factory=dict)
     check: dict = field(default_factory=dict)
+    t_range: tuple[int, int] | None = None
 
     @property
     def declined(self) -> frozenset[Cell]:
         return declined_by_rule(self.counts, self.fall_bound, self.z)
 
     def declines(self, template: Template) -> str | None:
-        """The declined cell's name when ``template`` is in one, else None."""
+        """Why ``template`` is declined (its cell's name, and the ground when it is no evidence), else None."""
         c = cell(template.pattern, template.velocity)
-        return c.name if c in self.declined else None
+        if c in self.declined:
+            return c.name
+        if c not in self.counts:
+            return f"{c.name}: no training draw"
+        lo, hi = self.t_range or (0, math.inf)
+        if not lo <= template.T <= hi:
+            return f"{c.name}: T {template.T} outside the draws' {lo}-{hi}"
+        return None
 
     def as_dict(self) -> dict:
-        return {"schema_version": SCHEMA_VERSION, "rule": {"fall_bound": self.fall_bound, "z": self.z},
+        rule = {"fall_bound": self.fall_bound, "z": self.z, "t_range": list(self.t_range) if self.t_range else None}
+        return {"schema_version": SCHEMA_VERSION, "rule": rule,
                 "weights_sha256": self.weights_sha256,
                 "declined": sorted(c.name for c in self.declined),
-                "counts": [{"speed": c.speed, "flight": c.flight, "shape": c.shape, "falls": f, "draws": n}
-                           for c, (f, n) in sorted(self.counts.items())],
+                "counts": [{"speed": c.speed, "flight": c.flight, "shape": c.shape, "one_foot_down": c.single,
+                            "falls": f, "draws": n} for c, (f, n) in sorted(self.counts.items())],
                 "source": self.source, "check": self.check}
 
     def write(self, folder: Path) -> Path:
@@ -140,19 +164,28 @@ def from_dict(d: dict, where: str = FILE) -> Envelope:
     if not isinstance(d, dict):
         raise EnvelopeError(f"{where}: not an envelope (expected a JSON object)")
     version = d.get("schema_version")
+    if version == 1:  # its cells lack the one-foot-down flag: its counts cannot be read as today's cells
+        raise EnvelopeError(f"{where}: schema_version 1 (cells without the one-foot-down flag and the draws' "
+                            f"T range); write it again with `python -m saytap_eval.sim.benchmark.envelope`")
     if version != SCHEMA_VERSION:
         raise EnvelopeError(f"{where}: schema_version {version!r}; this version reads {SCHEMA_VERSION}")
     try:
         rule = d["rule"]
         counts = {}
         for row in d["counts"]:
-            c = Cell(float(row["speed"]), bool(row["flight"]), str(row["shape"]))
+            c = Cell(float(row["speed"]), bool(row["flight"]), str(row["shape"]), bool(row["one_foot_down"]))
             f, n = int(row["falls"]), int(row["draws"])
             if c.speed not in SPEEDS or c.shape not in SHAPES or not 0 <= f <= n or c in counts:
                 raise ValueError(f"bad or repeated cell {row!r}")
             counts[c] = (f, n)
+        t_range = rule["t_range"]
+        if t_range is not None:
+            lo, hi = (int(x) for x in t_range)
+            if not 1 <= lo <= hi:
+                raise ValueError(f"t_range must be two lengths, shortest first, found {t_range!r}")
+            t_range = (lo, hi)
         env = Envelope(counts, float(rule["fall_bound"]), float(rule["z"]), str(d["weights_sha256"]),
-                       dict(d.get("source") or {}), dict(d.get("check") or {}))
+                       dict(d.get("source") or {}), dict(d.get("check") or {}), t_range)
     except (KeyError, TypeError, ValueError) as exc:
         raise EnvelopeError(f"{where}: malformed envelope ({type(exc).__name__}: {exc})") from None
     if not 0 < env.fall_bound < 1 or env.z <= 0:

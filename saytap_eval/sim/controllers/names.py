@@ -50,7 +50,7 @@ def _card_line(folder: Path) -> str:
             cells = len(envelopes.read(path).declined)
         except envelopes.EnvelopeError:
             cells = "?"
-        line = f"{line}; envelope: stands on {cells} cells"
+        line = f"{line}; envelope: stands on {cells} cells and on unseen templates"
     return line
 
 

@@ -118,12 +118,13 @@ class MLPPolicy(Policy):
 
     An ``envelope.json`` beside the weights (``envelope.py``) makes it decline the templates of the
     cells it names: :meth:`declines` says which, and the rollout walks them as a stand.
-    ``envelope=False`` ignores the file (to measure the controller's own falls, as the envelope's writer does).
+    ``envelope=False`` ignores the file (to measure the controller's own falls, as the envelope's writer does);
+    an :class:`~saytap_eval.sim.controllers.envelope.Envelope` is used instead of the file (the writer's check).
     """
 
     name = "mlp"
 
-    def __init__(self, path: str | Path | None = None, envelope: bool = True):
+    def __init__(self, path: str | Path | None = None, envelope: bool | envelopes.Envelope = True):
         import torch
 
         self.path = Path(path) if path else default_policy_path()
@@ -140,7 +141,10 @@ class MLPPolicy(Policy):
                                   f"({str(exc).splitlines()[0][:200]})") from None
         self.mlp.eval()
         self._torch = torch
-        self.envelope = envelopes.beside(self.path) if envelope else None
+        if isinstance(envelope, envelopes.Envelope):
+            self.envelope = envelope
+        else:
+            self.envelope = envelopes.beside(self.path) if envelope else None
 
     def declines(self, template) -> str | None:
         """The envelope's cell ``template`` falls in when it is declined, else None (no envelope: None)."""

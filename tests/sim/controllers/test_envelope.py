@@ -21,6 +21,11 @@ def test_cells_of_hand_made_templates():
     flight_trot = ["1000", "0010", "0010", "1000"]  # diagonal pairs with a flight between them
     assert E.cell(Template.from_rows(flight_trot).pattern, 0.0) == E.Cell(0.0, True, "other")
     assert E.Cell(1.0, True, "pronk").name == "1 m/s, flight, pronk"
+    wave = ["1000", "0100", "0010", "0001"]  # one foot down at a time
+    assert E.cell(Template.from_rows(wave).pattern, 0.5) == E.Cell(0.5, False, "other", True)
+    assert E.Cell(0.5, False, "other", True).name == "0.5 m/s, no flight, other, one foot down"
+    rears_up = ["1111", "1111", "0000", "0000"]  # two feet never down
+    assert E.cell(Template.from_rows(rears_up).pattern, 0.0) == E.Cell(0.0, False, "2legs")
 
 
 @pytest.mark.parametrize("v, band", [(0.0, 0.0), (0.2, 0.0), (0.25, 0.5), (-0.6, 0.5), (0.8, 1.0), (1.7, 1.0)])
@@ -53,8 +58,16 @@ def test_declines_names_the_cell_and_a_stand_replaces_the_template():
     assert env.declines(pronk) == "1 m/s, flight, pronk"
     assert env.declines(trot) is None
     assert env.declines(Template.from_rows(PRONK, 0.5)) is None
+    assert env.declines(Template.from_rows(BOUND, 0.5)) == "0.5 m/s, no flight, other: no training draw"
     stand = E.stand_for(pronk)
     assert stand.T == pronk.T and stand.velocity == 0.0 and stand.pattern.all()
+
+
+def test_a_cycle_outside_the_draws_lengths_is_declined_and_none_without_a_range():
+    trot = Template.from_rows(TROT, 1.0)  # T 4, its cell has draws
+    assert E.Envelope(_counts(), t_range=(4, 30)).declines(trot) is None
+    assert E.Envelope(_counts(), t_range=(10, 30)).declines(trot) == "1 m/s, no flight, other: T 4 outside the draws' 10-30"
+    assert E.Envelope(_counts()).declines(trot) is None  # lengths unknown: none declined for its length
 
 
 def _weights(tmp_path):
@@ -65,7 +78,8 @@ def _weights(tmp_path):
 
 def test_the_file_round_trips_beside_its_weights(tmp_path):
     w = _weights(tmp_path)
-    env = E.Envelope(_counts(), weights_sha256=E.sha256(w), source={"draw_seed": 11}, check={"falls": 3})
+    env = E.Envelope(_counts(), weights_sha256=E.sha256(w), source={"draw_seed": 11}, check={"falls": 3},
+                     t_range=(10, 30))
     env.write(tmp_path)
     back = E.beside(w)
     assert back == env and back.declined == env.declined
@@ -81,10 +95,15 @@ def test_other_weights_an_edited_list_and_a_newer_schema_are_refused(tmp_path):
     body = json.loads((tmp_path / E.FILE).read_text())
     with pytest.raises(E.EnvelopeError, match="do not follow from its counts"):
         E.from_dict(dict(body, declined=body["declined"] + ["0 m/s, no flight, other"]))
-    with pytest.raises(E.EnvelopeError, match="schema_version 2"):
-        E.from_dict(dict(body, schema_version=2))
+    with pytest.raises(E.EnvelopeError, match="schema_version 3"):
+        E.from_dict(dict(body, schema_version=3))
+    with pytest.raises(E.EnvelopeError, match="schema_version 1 .*write it again"):
+        E.from_dict(dict(body, schema_version=1))
+    row = {"speed": 0.7, "flight": True, "shape": "pronk", "one_foot_down": False, "falls": 1, "draws": 2}
     with pytest.raises(E.EnvelopeError, match="malformed"):
-        E.from_dict(dict(body, counts=[{"speed": 0.7, "flight": True, "shape": "pronk", "falls": 1, "draws": 2}]))
+        E.from_dict(dict(body, counts=[row]))
+    with pytest.raises(E.EnvelopeError, match="malformed.*t_range"):
+        E.from_dict(dict(body, rule=dict(body["rule"], t_range=[30, 10])))
     (tmp_path / E.FILE).write_text("{not json")
     with pytest.raises(E.EnvelopeError, match="cannot be read as JSON"):
         E.read(tmp_path / E.FILE)

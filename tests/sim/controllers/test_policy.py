@@ -173,6 +173,6 @@ def test_the_controller_listing_line_reads_a_ppo_or_a_distilled_card(tmp_path):
 
     counts = {E.Cell(1.0, True, "pronk"): (12, 24), E.Cell(1.0, False, "3legs"): (25, 56), E.Cell(0.5, False, "other"): (1, 153)}
     E.Envelope(counts).write(student)  # two declined cells (made here, not measured)
-    assert _card_line(student).endswith("card policy/student/CARD.md; envelope: stands on 2 cells")
+    assert _card_line(student).endswith("card policy/student/CARD.md; envelope: stands on 2 cells and on unseen templates")
     (student / "envelope.json").write_text("{broken")
-    assert _card_line(student).endswith("; envelope: stands on ? cells")
+    assert _card_line(student).endswith("; envelope: stands on ? cells and on unseen templates")
