@@ -14,7 +14,7 @@ from saytap_eval.sim.controllers.mpc.params import HOLD_POSITIONS
 from saytap_eval.sim.dynamics import MAX_FRICTION_POWER
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
 from saytap_eval.sim.train.distill import default_config, distill
-from saytap_eval.sim.train.mining import MAX_DRAWS
+from saytap_eval.sim.train.mining import MAX_DRAWS, POOLS
 from saytap_eval.sim.train.teacher import ROBOT
 
 
@@ -123,6 +123,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                         "one it fell on, of its family, with probability S (default 0: none)")
     q.add_argument("--mine-draws", type=int, default=f.mine_draws, metavar="N",
                    help=f"the draws the hard-draw screen walks (default {f.mine_draws})")
+    q.add_argument("--mine-pool", choices=POOLS, default=f.mine_pool,
+                   help="what the screen walks: the training distribution's draws, or stress draws (templates no "
+                        f"gait generator draws: one foot down, long flights, moving stands; default {f.mine_pool})")
     q.add_argument("--learning-rate", type=float, default=f.learning_rate)
     q.add_argument("--seed", type=int, default=f.seed)
     q.add_argument("--torch-threads", type=int, default=2)
@@ -256,7 +259,7 @@ def cmd_finetune(args: argparse.Namespace) -> int:
                   termination=args.termination, min_height=args.min_height, low_height=args.low_height,
                   height_floor=args.height_floor, friction_power=args.friction_power,
                   privileged_critic=args.privileged_critic, mine_share=args.mine_share, mine_draws=args.mine_draws,
-                  seed=args.seed)
+                  mine_pool=args.mine_pool, seed=args.seed)
     finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
              say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes,
              labels_from=Path(args.labels_from) if args.labels_from else None)

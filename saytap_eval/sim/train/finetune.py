@@ -74,6 +74,8 @@ class FinetuneConfig:
             of the templates it fails, as DAgger's ``mine_share``; the pool is screened once, from
             the starting student). 0 (the default): every episode a fresh draw.
         mine_draws: the draws the screen walks.
+        mine_pool: what the screen walks: "training" (the student's distribution) or "stress"
+            (``mining.stress_template``: templates no gait generator draws).
         seed: environment and batch sampling (and the screen's draws).
     """
 
@@ -94,6 +96,7 @@ class FinetuneConfig:
     privileged_critic: bool | None = None
     mine_share: float = 0.0
     mine_draws: int = 1600
+    mine_pool: str = "training"
     seed: int = 0
 
     def __post_init__(self):
@@ -109,6 +112,8 @@ class FinetuneConfig:
         if not -MAX_LOW_HEIGHT <= self.low_height <= 0:
             raise ValueError(f"low_height is a penalty in [-{MAX_LOW_HEIGHT:g}, 0], got {self.low_height:g}")
         mining.check(self.mine_share, self.mine_draws)  # the distillation's rule
+        if self.mine_pool not in mining.POOLS:
+            raise ValueError(f"mine_pool must be one of {', '.join(mining.POOLS)}, got {self.mine_pool!r}")
         if self.friction_power is not None:  # Randomization's own rule, refused before any simulation
             replace(Randomization(), friction_power=self.friction_power)
         if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= MAX_HEIGHT_FLOOR:
@@ -221,8 +226,9 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
 
     pool = {}
     if cfg.mine_share:  # the starting student's, so a resumed run gets the same pool
-        pool = mining.screen(student / "policy.pt", sim, cfg.mine_draws, seed=cfg.seed)
-        say(f"hard draws: the student fell on {mining.describe(pool)} of {cfg.mine_draws} screened draws")
+        pool = mining.screen(student / "policy.pt", sim, cfg.mine_draws, seed=cfg.seed, pool=cfg.mine_pool)
+        say(f"hard draws: the student fell on {mining.describe(pool)} of {cfg.mine_draws} screened "
+            f"{'stress ' if cfg.mine_pool == 'stress' else ''}draws")
 
     def prepare(runner, done: int, resumed: bool):
         if not resumed:

@@ -16,6 +16,15 @@ with the robot's dynamics, pushes and initial state randomized as for any draw. 
 those episodes as every other one. The screen uses the training distribution only, never the
 replayed answers or a card's suites.
 
+A second pool, ``stress`` (:func:`stress_template`, fine-tunes only), screens templates the training
+distribution never draws: any cycle length from 4 to 48 steps, each foot's stance one arc of any
+length and offset or none or all of the cycle, and moving stands. They hold what language models
+write and no gait generator does (a step with one foot down, long flights of all four feet, a foot
+or two never down, all feet down at 1 m/s), which a faithful follower often cannot survive. A
+student trained on the ones it falls on can learn to stay up where it cannot follow (the way PPO's
+v4 survives them). The kinds were chosen on 2026-12-24 after reading where students fell on the
+replayed answers (``bench/RESULTS.md``); the draws are random, none is a replayed template.
+
 mujoco and torch are imported where the screen runs (the student's rollout), not at import.
 """
 
@@ -37,6 +46,43 @@ def draws_for(sim: SimConfig, n: int, seed: int) -> tuple[list[str], list[Templa
     w = patterns.family_weights(sim.distribution, sim.paper_share, sim.family_boost)
     picks = rng.choice(len(fams), size=n, p=w)
     return [fams[g] for g in picks], [patterns.draw(sim.distribution, fams[g], rng) for g in picks]
+
+
+POOLS = ("training", "stress")
+"""What a screen walks: the training distribution's draws, or the stress draws."""
+STRESS_T = (4, 48)
+STRESS_STANDS = 0.1  # the share of stress draws that are moving stands (all feet down)
+STRESS_NEVER = STRESS_ALWAYS = 0.1  # per foot: never down / always down
+
+
+def stress_template(rng: np.random.Generator) -> Template:
+    """One stress draw: T uniform in ``STRESS_T``, a velocity of ``VELOCITIES``; a moving stand with
+    probability ``STRESS_STANDS``, else per foot no stance, a stance all cycle, or one stance arc of
+    1..T-1 steps at any offset."""
+    from saytap_eval.language.constants import VELOCITIES
+
+    T = int(rng.integers(STRESS_T[0], STRESS_T[1] + 1))
+    v = float(rng.choice(VELOCITIES))
+    p = np.ones((4, T), dtype=np.uint8)
+    if rng.random() >= STRESS_STANDS:
+        for foot in range(4):
+            u = rng.random()
+            if u < STRESS_NEVER:
+                p[foot] = 0
+            elif u >= STRESS_NEVER + STRESS_ALWAYS:
+                arc, start = int(rng.integers(1, T)), int(rng.integers(0, T))
+                p[foot] = np.isin((np.arange(T) - start) % T, np.arange(arc))
+    return Template(p, v)
+
+
+def stress_draws(sim: SimConfig, n: int, seed: int) -> tuple[list[str], list[Template]]:
+    """``n`` stress draws, each given a family of ``sim``'s distribution at its share (the family whose
+    episodes may get it: ``A1Env.mix_in`` keeps the families' balance)."""
+    rng = np.random.default_rng([seed, 19])
+    fams = patterns.families(sim.distribution)
+    w = patterns.family_weights(sim.distribution, sim.paper_share, sim.family_boost)
+    picks = rng.choice(len(fams), size=n, p=w)
+    return [fams[g] for g in picks], [stress_template(rng) for _ in picks]
 
 
 MAX_DRAWS = 10**5
@@ -66,15 +112,18 @@ def by_family(families: list[str], templates: list[Template], fell) -> dict[str,
     return {f: ts for f, ts in out.items() if len(ts) >= MIN_POOL}
 
 
-def screen(student: Path, sim: SimConfig, n: int, seed: int) -> dict[str, list[Template]]:
-    """The draws of :func:`draws_for` that the student (a ``policy.pt``) falls on, by family: one episode
-    (``sim.episode_steps``) each on the nominal robot, all in one batch (``sim.rollout.rollout``)."""
+def screen(student: Path, sim: SimConfig, n: int, seed: int, pool: str = "training") -> dict[str, list[Template]]:
+    """The draws of :func:`draws_for` (``pool`` "stress": :func:`stress_draws`) that the student (a
+    ``policy.pt``, its envelope ignored) falls on, by family: one episode (``sim.episode_steps``)
+    each on the nominal robot, all in one batch (``sim.rollout.rollout``)."""
+    if pool not in POOLS:
+        raise ValueError(f"no hard-draw pool {pool!r}; choose one of {', '.join(POOLS)}")
     from saytap_eval.sim.a1 import CONTROL_DT
     from saytap_eval.sim.controllers.policy import MLPPolicy
     from saytap_eval.sim.rollout import rollout
 
-    families, templates = draws_for(sim, n, seed)
-    raw = rollout(templates, MLPPolicy(student), sim.episode_steps * CONTROL_DT, seed)
+    families, templates = (stress_draws if pool == "stress" else draws_for)(sim, n, seed)
+    raw = rollout(templates, MLPPolicy(student, envelope=False), sim.episode_steps * CONTROL_DT, seed)
     return by_family(families, templates, raw["status"] != "ok")
 
 

@@ -202,12 +202,13 @@ def test_hard_draws_screen_the_starting_student_once_and_reach_the_environment(t
     _, labels = _student(tmp_path / "s")
     hard = patterns.build("BOUND", 24, 0.35, 1.0, rear_shift=0.2)
     screened, mixed = [], []
-    monkeypatch.setattr(mining, "screen", lambda path, sim, n, seed: screened.append((path, n, seed)) or {"BOUND": [hard] * 5})
+    monkeypatch.setattr(mining, "screen", lambda path, sim, n, seed, pool: screened.append((path, n, seed, pool))
+                        or {"BOUND": [hard] * 5})
     real_mix = env_mod.A1Env.mix_in
     monkeypatch.setattr(env_mod.A1Env, "mix_in", lambda self, pool, share: mixed.append(share) or real_mix(self, pool, share))
     F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1, mine_share=0.4, mine_draws=9, seed=3),
                torch_threads=1, say=lambda m: None, labels=labels)
-    assert screened == [(tmp_path / "s" / "policy.pt", 9, 3)] and mixed == [0.4]
+    assert screened == [(tmp_path / "s" / "policy.pt", 9, 3, "training")] and mixed == [0.4]
     meta = json.loads((tmp_path / "w" / "meta.json").read_text())
     assert meta["init_from"]["mined"] == {"BOUND": 5} and meta["init_from"]["finetune"]["mine_share"] == 0.4
     F.finetune(tmp_path / "d", tmp_path / "s", replace(TINY, iterations=1), torch_threads=1, say=lambda m: None,
@@ -216,3 +217,5 @@ def test_hard_draws_screen_the_starting_student_once_and_reach_the_environment(t
     assert "mined" not in json.loads((tmp_path / "d" / "meta.json").read_text())["init_from"]
     with pytest.raises(ValueError, match="mine_share must be a share"):
         replace(TINY, mine_share=-0.1)
+    with pytest.raises(ValueError, match="mine_pool must be one of training, stress"):
+        replace(TINY, mine_pool="replay")

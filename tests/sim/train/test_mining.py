@@ -46,7 +46,7 @@ def test_the_screen_keeps_what_the_student_fell_on(tmp_path, monkeypatch):
         return {"status": np.array(["fell" if f == "PRONK" else "ok" for f in fams])}
 
     monkeypatch.setattr(ro, "rollout", fake_rollout)
-    monkeypatch.setattr(policy, "MLPPolicy", lambda path: path)
+    monkeypatch.setattr(policy, "MLPPolicy", lambda path, envelope: path)  # its own falls: envelope=False
     sim = SimConfig(distribution="wide", paper_share=0.4, episode_steps=100)
     pool = mining.screen(tmp_path / "student.pt", sim, 200, seed=9)
     fams, temps = mining.draws_for(sim, 200, seed=9)
@@ -54,6 +54,25 @@ def test_the_screen_keeps_what_the_student_fell_on(tmp_path, monkeypatch):
     assert list(pool) == ["PRONK"] and len(pool["PRONK"]) == fams.count("PRONK")
     pronks = [t for f, t in zip(fams, temps) if f == "PRONK"]
     assert all(np.array_equal(a.pattern, b.pattern) for a, b in zip(pool["PRONK"], pronks))
+
+
+def test_stress_draws_hold_what_no_gait_generator_draws_and_follow_the_seed():
+    from saytap_eval.sim.controllers.envelope import cell
+
+    sim = SimConfig(distribution="wide", paper_share=0.4)
+    fams, temps = mining.stress_draws(sim, 2000, seed=5)
+    assert set(fams) <= set(patterns.families("wide"))
+    Ts = [t.T for t in temps]
+    assert min(Ts) == mining.STRESS_T[0] and max(Ts) == mining.STRESS_T[1]  # 45 lengths, 2000 draws
+    cells = [cell(t.pattern, t.velocity) for t in temps]
+    assert sum(c.single for c in cells) > 1000  # a step with one foot down: most draws
+    assert any(c.shape == "2legs" for c in cells) and any(c.flight and c.shape == "other" for c in cells)
+    stands = [t for t in temps if t.pattern.all()]
+    assert 0.07 < len(stands) / 2000 < 0.13 and any(t.velocity != 0 for t in stands)  # moving stands
+    again = mining.stress_draws(sim, 2000, seed=5)[1]
+    assert all(np.array_equal(a.pattern, b.pattern) and a.velocity == b.velocity for a, b in zip(temps, again))
+    with pytest.raises(ValueError, match="no hard-draw pool 'replay'"):
+        mining.screen("unused.pt", sim, 10, seed=0, pool="replay")
 
 
 @pytest.mark.parametrize("share, draws, says", [(1.5, 10, "mine_share must be a share"), (-0.1, 10, "mine_share"),
