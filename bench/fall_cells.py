@@ -8,8 +8,7 @@ Each ``--policy`` walks all of them at once on the nominal robot (``sim.rollout.
 falls are counted per cell of what a controller can see in a template (``controllers/envelope.py``'s
 ``cell``): the commanded speed band, whether the cycle has a flight (a column with no foot down), its
 shape (``pronk``: the four feet in step; ``3legs``: one foot never down; ``2legs``: two or more;
-``other``) and whether a step has one foot down (envelope schema 2; the tables in bench/RESULTS.md
-made before 2026-12-24's schema 2 have the first three only).
+``other``; envelope schema 2: before it, ``3legs`` held two or more too, which no training draw has).
 
 ``--replay NAME=DIR`` applies a decline rule to a policy's stored replayed experiment
 (``bench/replay_controllers.py --out DIR``: DIR/NAME and DIR/NAME-structured): every accepted trial

@@ -11,15 +11,15 @@ def mod(bench_script):
     return bench_script("fall_cells")
 
 
-def test_a_template_s_cell_is_its_speed_flight_shape_and_one_foot_support(mod):
+def test_a_template_s_cell_is_its_speed_flight_and_shape(mod):
     pronk = [[1, 1, 0, 0]] * 4
     three_legs = [[1, 1, 1, 0], [0, 0, 0, 0], [1, 0, 1, 1], [0, 1, 1, 1]]
     trot = [[1, 1, 0, 0], [0, 0, 1, 1], [0, 0, 1, 1], [1, 1, 0, 0]]
-    assert mod.cell(pronk, -1.0) == (1.0, True, "pronk", False)
-    assert mod.cell(three_legs, 0.5) == (0.5, False, "3legs", False)
-    assert mod.cell(np.eye(4), 0.5) == (0.5, False, "other", True)  # a wave: one foot down at a time
-    assert mod.cell(trot, 0.0) == (0.0, False, "other", False)
-    assert mod.cell(np.ones((4, 6)), 0.0) == (0.0, False, "pronk", False)  # a stand's feet are in step too
+    assert mod.cell(pronk, -1.0) == (1.0, True, "pronk")
+    assert mod.cell(three_legs, 0.5) == (0.5, False, "3legs")
+    assert mod.cell(np.eye(4)[:, :2], 0.5) == (0.5, False, "2legs")  # RL and RR never down
+    assert mod.cell(trot, 0.0) == (0.0, False, "other")
+    assert mod.cell(np.ones((4, 6)), 0.0) == (0.0, False, "pronk")  # a stand's feet are in step too
 
 
 def test_falls_are_counted_per_cell_and_the_rule_declines_the_cells_at_or_over_the_share(mod):
@@ -28,9 +28,9 @@ def test_falls_are_counted_per_cell_and_the_rule_declines_the_cells_at_or_over_t
     pronk = Template(np.array([[1, 1, 0, 0]] * 4, dtype=np.uint8), 1.0)
     trot = Template(np.array([[1, 1, 0, 0], [0, 0, 1, 1], [0, 0, 1, 1], [1, 1, 0, 0]], dtype=np.uint8), 1.0)
     falls = mod.cell_falls([pronk, pronk, trot, trot, trot, trot], [True, False, True, False, False, False])
-    assert falls == {(1.0, False, "other", False): (1, 4), (1.0, True, "pronk", False): (1, 2)}
-    assert mod.declined_cells(falls, 0.5) == {(1.0, True, "pronk", False)}
-    assert mod.declined_cells(falls, 0.25) == {(1.0, True, "pronk", False), (1.0, False, "other", False)}
+    assert falls == {(1.0, False, "other"): (1, 4), (1.0, True, "pronk"): (1, 2)}
+    assert mod.declined_cells(falls, 0.5) == {(1.0, True, "pronk")}
+    assert mod.declined_cells(falls, 0.25) == {(1.0, True, "pronk"), (1.0, False, "other")}
     assert mod.declined_cells(falls, 0.6) == set()
 
 
@@ -44,7 +44,7 @@ def test_declined_trials_count_as_standing_not_realized_and_not_fallen(mod):
     trials = [_trial(pronk, 1.0, "correct", "fell", False), _trial(pronk, 1.0, "correct", "ok", True),
               _trial(trot, 1.0, "correct", "ok", True), _trial(trot, 1.0, "correct", "fell", False),
               _trial(pronk, 1.0, "incorrect", "fell", False)]  # not accepted: never counted
-    k = mod.replay_counts(trials, {(1.0, True, "pronk", False)})
+    k = mod.replay_counts(trials, {(1.0, True, "pronk")})
     assert k == {"accepted": 4, "realized": 2, "falls": 2, "declined": 2, "realized_gated": 1, "falls_gated": 1}
     assert mod.replay_counts(trials, set())["falls_gated"] == 2
 
@@ -92,6 +92,6 @@ def test_a_card_s_wide_runs_in_declined_cells_count_as_standing(mod, tmp_path):
             for c, fell, met in [(pronk, True, False), (pronk, False, True), (trot, False, True)]]
     csv = tmp_path / "benchmark.csv"
     csv.write_text(head + "".join(rows) + "paper,nominal,TROT,TROT,1.0,True,False\n")
-    assert mod.cell(pronk.template.pattern, 1.0) == (1.0, True, "pronk", False)
-    k = mod.card_counts(csv, {(1.0, True, "pronk", False)})
+    assert mod.cell(pronk.template.pattern, 1.0) == (1.0, True, "pronk")
+    k = mod.card_counts(csv, {(1.0, True, "pronk")})
     assert k == {"nominal": {"runs": 3, "met": 2, "falls": 1, "declined": 2, "met_gated": 1, "falls_gated": 0}}

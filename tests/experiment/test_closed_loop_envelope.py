@@ -23,8 +23,8 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
     shutil.copy(default_policy_path(), weights)
     # made here for the test, not measured: every moving cell "fell" on all its draws, so all are declined;
     # every standing cell has draws without a fall, so none is declined (not even as unseen)
-    counts = {E.Cell(s, f, shape, one): (10 if s > 0 else 0, 10) for s in E.SPEEDS for f in (False, True)
-              for shape in E.SHAPES for one in (False, True)}
+    counts = {E.Cell(s, f, shape): (10 if s > 0 else 0, 10) for s in E.SPEEDS for f in (False, True)
+              for shape in E.SHAPES}
     E.Envelope(counts, weights_sha256=E.sha256(weights), source={"note": "made by hand in a test"}).write(weights.parent)
     out = tmp_path / "run"
     assert main(["run", "--interface", "ours", "--commands", "1,10", "--sim-seconds", "2", "--quiet", "--out", str(out),

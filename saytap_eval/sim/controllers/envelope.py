@@ -7,9 +7,9 @@ down, 0 m/s, ``stand_for``), the trial's closed-loop record says ``declined`` wi
 summary and cards count declines apart from falls and realized trials (a declined trial is neither).
 
 Cells are what a controller can see in a template (:func:`cell`): the commanded speed band, whether
-the cycle has a flight (a column with no foot down), its shape (``pronk``: the four feet in step;
-``3legs``: one foot never down; ``2legs``: two or more never down; ``other``) and whether some
-step has exactly one foot down (``one foot down``: a support no static or trot-like gait has).
+the cycle has a flight (a column with no foot down) and its shape (``pronk``: the four feet in step;
+``3legs``: one foot never down; ``2legs``: two or more never down, which no training draw has;
+``other``).
 The envelope is ``envelope.json`` beside the weights, written by
 ``python -m saytap_eval.sim.benchmark.envelope`` from the controller's own falls on training draws,
 never by hand. A template is declined on either of two grounds:
@@ -42,7 +42,7 @@ from saytap_eval.language.constants import VELOCITIES
 from saytap_eval.language.template import Template
 
 FILE = "envelope.json"
-SCHEMA_VERSION = 2  # 2: the one-foot-down flag, the 2legs shape, t_range, unseen cells declined
+SCHEMA_VERSION = 2  # 2: the 2legs shape, t_range, unseen cells declined
 SPEEDS = tuple(sorted({abs(v) for v in VELOCITIES}))  # the bands: the training draws' speeds (0, 0.5, 1 m/s)
 SHAPES = ("pronk", "3legs", "2legs", "other")
 
@@ -52,18 +52,15 @@ class EnvelopeError(UsageError):
 
 
 class Cell(NamedTuple):
-    """What a controller sees in a template: speed band (m/s), a flight in the cycle, its shape, a
-    step with one foot down."""
+    """What a controller sees in a template: speed band (m/s), a flight in the cycle, its shape."""
 
     speed: float
     flight: bool
     shape: str
-    single: bool = False
 
     @property
     def name(self) -> str:
-        return (f"{self.speed:g} m/s, {'flight' if self.flight else 'no flight'}, {self.shape}"
-                + (", one foot down" if self.single else ""))
+        return f"{self.speed:g} m/s, {'flight' if self.flight else 'no flight'}, {self.shape}"
 
 
 def speed_band(velocity: float) -> float:
@@ -77,8 +74,7 @@ def cell(pattern, velocity: float) -> Cell:
     p = np.asarray(pattern, dtype=bool)
     never = int((~p.any(axis=1)).sum())  # feet never down in the cycle
     shape = "pronk" if (p == p[0]).all() else "2legs" if never >= 2 else "3legs" if never else "other"
-    down = p.sum(axis=0)
-    return Cell(speed_band(velocity), bool((down == 0).any()), shape, bool((down == 1).any()))
+    return Cell(speed_band(velocity), bool((~p.any(axis=0)).any()), shape)
 
 
 def stand_for(template: Template) -> Template:
@@ -149,8 +145,8 @@ class Envelope:
         return {"schema_version": SCHEMA_VERSION, "rule": rule,
                 "weights_sha256": self.weights_sha256,
                 "declined": sorted(c.name for c in self.declined),
-                "counts": [{"speed": c.speed, "flight": c.flight, "shape": c.shape, "one_foot_down": c.single,
-                            "falls": f, "draws": n} for c, (f, n) in sorted(self.counts.items())],
+                "counts": [{"speed": c.speed, "flight": c.flight, "shape": c.shape, "falls": f,
+                            "draws": n} for c, (f, n) in sorted(self.counts.items())],
                 "source": self.source, "check": self.check}
 
     def write(self, folder: Path) -> Path:
@@ -164,8 +160,8 @@ def from_dict(d: dict, where: str = FILE) -> Envelope:
     if not isinstance(d, dict):
         raise EnvelopeError(f"{where}: not an envelope (expected a JSON object)")
     version = d.get("schema_version")
-    if version == 1:  # its cells lack the one-foot-down flag: its counts cannot be read as today's cells
-        raise EnvelopeError(f"{where}: schema_version 1 (cells without the one-foot-down flag and the draws' "
+    if version == 1:  # its counts cannot be read as today's cells
+        raise EnvelopeError(f"{where}: schema_version 1 (its 3legs cells hold two feet never down, and it has no "
                             f"T range); write it again with `python -m saytap_eval.sim.benchmark.envelope`")
     if version != SCHEMA_VERSION:
         raise EnvelopeError(f"{where}: schema_version {version!r}; this version reads {SCHEMA_VERSION}")
@@ -173,7 +169,7 @@ def from_dict(d: dict, where: str = FILE) -> Envelope:
         rule = d["rule"]
         counts = {}
         for row in d["counts"]:
-            c = Cell(float(row["speed"]), bool(row["flight"]), str(row["shape"]), bool(row["one_foot_down"]))
+            c = Cell(float(row["speed"]), bool(row["flight"]), str(row["shape"]))
             f, n = int(row["falls"]), int(row["draws"])
             if c.speed not in SPEEDS or c.shape not in SHAPES or not 0 <= f <= n or c in counts:
                 raise ValueError(f"bad or repeated cell {row!r}")

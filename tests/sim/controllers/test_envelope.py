@@ -21,9 +21,6 @@ def test_cells_of_hand_made_templates():
     flight_trot = ["1000", "0010", "0010", "1000"]  # diagonal pairs with a flight between them
     assert E.cell(Template.from_rows(flight_trot).pattern, 0.0) == E.Cell(0.0, True, "other")
     assert E.Cell(1.0, True, "pronk").name == "1 m/s, flight, pronk"
-    wave = ["1000", "0100", "0010", "0001"]  # one foot down at a time
-    assert E.cell(Template.from_rows(wave).pattern, 0.5) == E.Cell(0.5, False, "other", True)
-    assert E.Cell(0.5, False, "other", True).name == "0.5 m/s, no flight, other, one foot down"
     rears_up = ["1111", "1111", "0000", "0000"]  # two feet never down
     assert E.cell(Template.from_rows(rears_up).pattern, 0.0) == E.Cell(0.0, False, "2legs")
 

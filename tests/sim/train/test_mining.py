@@ -65,7 +65,7 @@ def test_stress_draws_hold_what_no_gait_generator_draws_and_follow_the_seed():
     Ts = [t.T for t in temps]
     assert min(Ts) == mining.STRESS_T[0] and max(Ts) == mining.STRESS_T[1]  # 45 lengths, 2000 draws
     cells = [cell(t.pattern, t.velocity) for t in temps]
-    assert sum(c.single for c in cells) > 1000  # a step with one foot down: most draws
+    assert sum((t.pattern.sum(axis=0) == 1).any() for t in temps) > 1000  # a step with one foot down: most draws
     assert any(c.shape == "2legs" for c in cells) and any(c.flight and c.shape == "other" for c in cells)
     stands = [t for t in temps if t.pattern.all()]
     assert 0.07 < len(stands) / 2000 < 0.13 and any(t.velocity != 0 for t in stands)  # moving stands
