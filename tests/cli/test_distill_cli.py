@@ -120,6 +120,9 @@ def test_finetune_options_reach_the_finetune_config(tmp_path, monkeypatch):
     assert got["cfg"].mine_share == 0.0
     assert main([*base, "--mine-share", "0.3", "--mine-draws", "400"]) == 0
     assert got["cfg"].mine_share == 0.3 and got["cfg"].mine_draws == 400
+    assert got["cfg"].mine_pool == "training"
+    assert main([*base, "--mine-share", "0.3", "--mine-pool", "stress"]) == 0
+    assert got["cfg"].mine_pool == "stress"
 
 
 def test_teacher_set_options_go_over_the_default_fields():

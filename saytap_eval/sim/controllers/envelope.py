@@ -10,6 +10,7 @@ Cells are what a controller can see in a template (:func:`cell`): the commanded 
 the cycle has a flight (a column with no foot down) and its shape (``pronk``: the four feet in step;
 ``3legs``: one foot never down; ``2legs``: two or more never down, which no training draw has;
 ``other``).
+
 The envelope is ``envelope.json`` beside the weights, written by
 ``python -m saytap_eval.sim.benchmark.envelope`` from the controller's own falls on training draws,
 never by hand. A template is declined on either of two grounds:
@@ -145,8 +146,8 @@ class Envelope:
         return {"schema_version": SCHEMA_VERSION, "rule": rule,
                 "weights_sha256": self.weights_sha256,
                 "declined": sorted(c.name for c in self.declined),
-                "counts": [{"speed": c.speed, "flight": c.flight, "shape": c.shape, "falls": f,
-                            "draws": n} for c, (f, n) in sorted(self.counts.items())],
+                "counts": [{"speed": c.speed, "flight": c.flight, "shape": c.shape, "falls": f, "draws": n}
+                           for c, (f, n) in sorted(self.counts.items())],
                 "source": self.source, "check": self.check}
 
     def write(self, folder: Path) -> Path:

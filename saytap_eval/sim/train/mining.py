@@ -20,10 +20,11 @@ A second pool, ``stress`` (:func:`stress_template`, fine-tunes only), screens te
 distribution never draws: any cycle length from 4 to 48 steps, each foot's stance one arc of any
 length and offset or none or all of the cycle, and moving stands. They hold what language models
 write and no gait generator does (a step with one foot down, long flights of all four feet, a foot
-or two never down, all feet down at 1 m/s), which a faithful follower often cannot survive. A
-student trained on the ones it falls on can learn to stay up where it cannot follow (the way PPO's
-v4 survives them). The kinds were chosen on 2026-12-24 after reading where students fell on the
-replayed answers (``bench/RESULTS.md``); the draws are random, none is a replayed template.
+or two never down, all feet down at 1 m/s), which a faithful follower often cannot survive; the
+pool is there to teach a student to stay up where it cannot follow (the way PPO's v4 survives
+them). Measured once (2026-12-24, ``bench/RESULTS.md``): 170 iterations with 30% of the episodes
+from it did not (more replay falls, not fewer). The kinds were chosen after reading where students
+fell on the replayed answers; the draws are random, none is a replayed template.
 
 mujoco and torch are imported where the screen runs (the student's rollout), not at import.
 """
