@@ -10,7 +10,7 @@ many draws it declines and how many of those fell standing, so a reader sees wha
 on templates it was not read from. Usage::
 
     python -m saytap_eval.sim.benchmark.envelope POLICY_DIR [--draws 120] [--draw-seed 11]
-        [--check-seed 12] [--seconds 10] [--fall-bound 0.02]
+        [--check-seed 12] [--seconds 10] [--fall-bound 0.02] [--novelty-quantile Q]
 
 POLICY_DIR holds ``policy.pt``; ``envelope.json`` is written beside it (about 3 minutes on two cores).
 """
@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from saytap_eval.sim.controllers import envelope as E
+from saytap_eval.sim.controllers import novelty as N
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,9 @@ class EnvelopeConfig:
         seconds: the walk (10 s: the replayed experiment's and the card's horizon).
         fall_bound: the rule's share (issue 20: falls <= 2% on every preset).
         z: the Wilson interval's quantile (1.96: 95%).
+        novelty_quantile: when set, a template farther from every fit draw of its speed band than
+            this quantile of the check draws' distances is declined too (``controllers/novelty.py``;
+            None: off, the default).
     """
 
     draws: int = 120
@@ -48,6 +52,7 @@ class EnvelopeConfig:
     seconds: float = 10.0
     fall_bound: float = 0.02
     z: float = 1.96
+    novelty_quantile: float | None = None
 
 
 def default_config() -> EnvelopeConfig:
@@ -90,9 +95,14 @@ def measure(weights: Path, cfg: EnvelopeConfig | None = None, say=print) -> E.En
     counts = cell_falls(fit, rollout(fit, policy, cfg.seconds, 0)["status"] != "ok")
     lengths = [t.T for t in fit]
     env = E.Envelope(counts, cfg.fall_bound, cfg.z, E.sha256(weights), t_range=(min(lengths), max(lengths)))
-    say(f"envelope: {len(fit)} draws walked in {time.time() - t0:.0f} s; declines {len(env.declined)} cells "
-        f"and what the draws never hold")
     new = training_draws(cfg.draws, cfg.check_seed)
+    if cfg.novelty_quantile is not None:  # the threshold from new draws' distances to the fit draws
+        env = replace(env, novelty_threshold=1.0, novelty_draws=tuple(
+            (E.speed_band(t.velocity), N.pack(N.grid(t.pattern))) for t in fit))
+        gaps = [env.distance(t) for t in new]
+        env = replace(env, novelty_threshold=round(float(np.quantile(gaps, cfg.novelty_quantile)), 6))
+    say(f"envelope: {len(fit)} draws walked in {time.time() - t0:.0f} s; declines {len(env.declined)} cells "
+        f"and what the draws never hold" + (f"; novelty over {env.novelty_threshold:.3f}" if env.novelty_draws else ""))
     plain = rollout(new, policy, cfg.seconds, 0)
     # the envelope at work before it is written: the declined draws walk their stands
     got = check(plain, rollout(new, MLPPolicy(weights, envelope=env), cfg.seconds, 0))
@@ -105,7 +115,7 @@ def measure(weights: Path, cfg: EnvelopeConfig | None = None, say=print) -> E.En
 def command(folder: Path, cfg: EnvelopeConfig) -> str:
     """The command line that writes this envelope again (the options that differ from the defaults)."""
     d, opts = default_config(), []
-    for name in ("draws", "draw_seed", "check_seed", "seconds", "fall_bound"):
+    for name in ("draws", "draw_seed", "check_seed", "seconds", "fall_bound", "novelty_quantile"):
         if getattr(cfg, name) != getattr(d, name):
             opts.append(f"--{name.replace('_', '-')} {getattr(cfg, name):g}")
     return " ".join(["python -m saytap_eval.sim.benchmark.envelope", str(folder), *opts])
@@ -119,7 +129,11 @@ def section(env: E.Envelope, frames: dict) -> str:
              f"stands instead of walking a template of a cell where it fell, on {env.source.get('draws_per_family')} "
              f"training draws per moving `wide` family, more often than {env.fall_bound:.0%} with 95% confidence "
              "(Wilson lower bound), and on a template the draws never hold (a cell with no draw, or a cycle "
-             f"outside their T {_t_range(env)}). A declined run is neither a fall nor a met goal.", "",
+             f"outside their T {_t_range(env)})"
+             + (f", or one farther than {env.novelty_threshold:.3f} from every draw of its speed band (the "
+                f"{env.source.get('config', {}).get('novelty_quantile', '?')} quantile of new draws' distances, "
+                "`controllers/novelty.py`)" if env.novelty_threshold is not None else "")
+             + ". A declined run is neither a fall nor a met goal.", "",
              "| declined cell | falls / draws |", "|---|---|"]
     lines += [f"| {c.name} | {env.counts[c][0]} / {env.counts[c][1]} |" for c in sorted(env.declined)] or ["| none | |"]
     ck = env.check
@@ -145,16 +159,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check-seed", type=int, default=d.check_seed)
     ap.add_argument("--seconds", type=float, default=d.seconds)
     ap.add_argument("--fall-bound", type=float, default=d.fall_bound)
+    ap.add_argument("--novelty-quantile", type=float, default=d.novelty_quantile, metavar="Q",
+                    help="also decline templates farther from every training draw than this quantile of new draws' "
+                         "distances (e.g. 0.99; default off)")
     a = ap.parse_args(argv)
     if not (a.folder / "policy.pt").is_file():
         ap.error(f"{a.folder}: no policy.pt there")
     if a.draws < 1 or not 0 < a.seconds <= 600 or not 0 < a.fall_bound < 1 or a.draw_seed == a.check_seed:
         ap.error("--draws >= 1, --seconds in (0, 600], --fall-bound in (0, 1), and the two seeds differ")
+    if a.novelty_quantile is not None and not 0 < a.novelty_quantile <= 1:
+        ap.error("--novelty-quantile is a quantile in (0, 1]")
     import torch
 
     torch.set_num_threads(1)
     cfg = replace(d, draws=a.draws, draw_seed=a.draw_seed, check_seed=a.check_seed, seconds=a.seconds,
-                  fall_bound=a.fall_bound)
+                  fall_bound=a.fall_bound, novelty_quantile=a.novelty_quantile)
     env = measure(a.folder / "policy.pt", cfg)
     path = env.write(a.folder)
     for c in sorted(env.counts):

@@ -19,7 +19,10 @@ never by hand. A template is declined on either of two grounds:
   (issue 20's goal: falls <= 2%), so the falls show, with confidence, more than the goal allows;
 - no evidence: its cell holds no training draw, or its cycle length T is outside the draws'
   (``t_range``). The draws are all the controller was shown; what they never hold is untested,
-  and a stand is the safe answer to it (schema 2, 2026-12-24).
+  and a stand is the safe answer to it (schema 2, 2026-12-24);
+- optionally, novelty (``novelty.py``): the template is farther from every training draw of its
+  speed band than ``novelty_threshold`` (a quantile of the same distance for new draws, set by
+  the writer's ``--novelty-quantile``; the file holds the draws it is measured against).
 
 The file names the weights' sha256; it is refused for other weights, and a declined list that does
 not follow from its counts is refused as edited.
@@ -33,6 +36,7 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import NamedTuple
 
@@ -41,9 +45,10 @@ import numpy as np
 from saytap_eval.errors import UsageError
 from saytap_eval.language.constants import VELOCITIES
 from saytap_eval.language.template import Template
+from saytap_eval.sim.controllers import novelty as N
 
 FILE = "envelope.json"
-SCHEMA_VERSION = 2  # 2: the 2legs shape, t_range, unseen cells declined
+SCHEMA_VERSION = 2  # 2: the 2legs shape, t_range, unseen cells declined, an optional novelty entry
 SPEEDS = tuple(sorted({abs(v) for v in VELOCITIES}))  # the bands: the training draws' speeds (0, 0.5, 1 m/s)
 SHAPES = ("pronk", "3legs", "2legs", "other")
 
@@ -115,6 +120,9 @@ class Envelope:
         check: the same controller on held-out draws, without and with the envelope (for the reader).
         t_range: the draws' shortest and longest cycle (steps); a template outside it is declined.
             None: the lengths of the draws are unknown, and no template is declined for its length.
+        novelty_threshold: a template farther than this from every draw of ``novelty_draws`` of its
+            speed band is declined (``novelty.nearest``); None: no template is declined for it.
+        novelty_draws: (speed band, packed grid) of each training draw the distance is measured to.
     """
 
     counts: dict
@@ -124,6 +132,19 @@ class Envelope:
     source: dict = field(default_factory=dict)
     check: dict = field(default_factory=dict)
     t_range: tuple[int, int] | None = None
+    novelty_threshold: float | None = None
+    novelty_draws: tuple = ()
+
+    @cached_property
+    def _novelty_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """The stored draws as (D, 4, BINS) grids and (D,) bands, unpacked once."""
+        return (np.stack([N.unpack(g) for _, g in self.novelty_draws]),
+                np.array([b for b, _ in self.novelty_draws], dtype=float))
+
+    def distance(self, template: Template) -> float:
+        """``template``'s distance to the nearest stored draw of its speed band (``novelty.nearest``)."""
+        grids, bands = self._novelty_arrays
+        return N.nearest(template, grids, bands, speed_band(template.velocity))
 
     @property
     def declined(self) -> frozenset[Cell]:
@@ -139,6 +160,10 @@ class Envelope:
         lo, hi = self.t_range or (0, math.inf)
         if not lo <= template.T <= hi:
             return f"{c.name}: T {template.T} outside the draws' {lo}-{hi}"
+        if self.novelty_threshold is not None:
+            d = self.distance(template)
+            if d > self.novelty_threshold:
+                return f"{c.name}: {d:.3f} from every training draw (over {self.novelty_threshold:.3f})"
         return None
 
     def as_dict(self) -> dict:
@@ -148,6 +173,9 @@ class Envelope:
                 "declined": sorted(c.name for c in self.declined),
                 "counts": [{"speed": c.speed, "flight": c.flight, "shape": c.shape, "falls": f, "draws": n}
                            for c, (f, n) in sorted(self.counts.items())],
+                "novelty": None if self.novelty_threshold is None else {
+                    "threshold": self.novelty_threshold, "bins": N.BINS,
+                    "draws": [[b, g] for b, g in self.novelty_draws]},
                 "source": self.source, "check": self.check}
 
     def write(self, folder: Path) -> Path:
@@ -181,8 +209,9 @@ def from_dict(d: dict, where: str = FILE) -> Envelope:
             if not 1 <= lo <= hi:
                 raise ValueError(f"t_range must be two lengths, shortest first, found {t_range!r}")
             t_range = (lo, hi)
+        threshold, draws = _novelty(d.get("novelty"))
         env = Envelope(counts, float(rule["fall_bound"]), float(rule["z"]), str(d["weights_sha256"]),
-                       dict(d.get("source") or {}), dict(d.get("check") or {}), t_range)
+                       dict(d.get("source") or {}), dict(d.get("check") or {}), t_range, threshold, draws)
     except (KeyError, TypeError, ValueError) as exc:
         raise EnvelopeError(f"{where}: malformed envelope ({type(exc).__name__}: {exc})") from None
     if not 0 < env.fall_bound < 1 or env.z <= 0:
@@ -191,6 +220,21 @@ def from_dict(d: dict, where: str = FILE) -> Envelope:
         raise EnvelopeError(f"{where}: its declined cells do not follow from its counts and rule "
                             "(edited by hand? write it with `python -m saytap_eval.sim.benchmark.envelope`)")
     return env
+
+
+def _novelty(body) -> tuple[float | None, tuple]:
+    """The novelty threshold and draws of a file's ``novelty`` entry (None: none); ValueError if malformed."""
+    if body is None:
+        return None, ()
+    if int(body["bins"]) != N.BINS:
+        raise ValueError(f"novelty grids of {body['bins']} bins; this version measures {N.BINS}")
+    threshold = float(body["threshold"])
+    draws = tuple((float(b), str(g)) for b, g in body["draws"])
+    if not 0 <= threshold < 1 or not draws or any(b not in SPEEDS for b, _ in draws):
+        raise ValueError("novelty needs a threshold in [0, 1) and draws of the training speeds")
+    for _, g in draws:
+        N.unpack(g)
+    return threshold, draws
 
 
 def read(path: Path, weights: Path | None = None) -> Envelope:

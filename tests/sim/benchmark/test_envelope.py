@@ -41,6 +41,7 @@ def test_the_command_names_only_options_off_their_defaults():
     from dataclasses import replace
 
     assert B.command("p", replace(cfg, draws=40, fall_bound=0.05)).endswith("p --draws 40 --fall-bound 0.05")
+    assert B.command("p", replace(cfg, novelty_quantile=0.99)).endswith("p --novelty-quantile 0.99")
 
 
 def test_the_card_section_lists_declined_cells_the_check_and_declines_per_preset():
@@ -53,10 +54,17 @@ def test_the_card_section_lists_declined_cells_the_check_and_declines_per_preset
     assert "| 1 m/s, flight, pronk | 11 / 24 |" in text and "0.5 m/s, no flight" not in text
     assert "falls on 70 without the envelope and 60 with it, declining 24" in text
     assert "| wide | nominal | 3 | 1 |" in text and "| wide | push | 2 | 0 |" in text
+    assert "farther than" not in text  # no novelty entry
+    from dataclasses import replace
+
+    far = replace(env, novelty_threshold=0.083, novelty_draws=((1.0, "0" * 48),),
+                  source={**env.source, "config": {"novelty_quantile": 0.99}})
+    assert "one farther than 0.083 from every draw of its speed band (the 0.99 quantile" in B.section(far, frames)
 
 
 @pytest.mark.parametrize("argv, word", [(["nowhere"], "no policy.pt"),
-                                        (["{d}", "--draw-seed", "3", "--check-seed", "3"], "seeds differ")])
+                                        (["{d}", "--draw-seed", "3", "--check-seed", "3"], "seeds differ"),
+                                        (["{d}", "--novelty-quantile", "1.5"], "--novelty-quantile")])
 def test_bad_arguments_exit_2(tmp_path, capsys, argv, word):
     (tmp_path / "policy.pt").write_bytes(b"x")
     with pytest.raises(SystemExit) as exc:
