@@ -32,6 +32,7 @@ from _args import named_policies  # noqa: E402
 
 from saytap_eval.runs.folder import TrialRecord, is_run_folder, read_config, read_trials
 from saytap_eval.runs.summary import mcnemar_exact
+from saytap_eval.sim.controllers.envelope import kind
 
 
 class StaleRun(Exception):
@@ -148,7 +149,8 @@ def declines(trials: list[tuple[str, TrialRecord]]) -> dict:
         if r.verdict == "correct":
             out["accepted"] += 1
             out["reference_walks"] += (r.extra or {}).get("reference", {}).get("realized_verdict") == "correct"
-            out["cells"][cell] = out["cells"].get(cell, 0) + 1
+            key = kind(cell)  # a novelty decline's reason holds its distance: counted by cell and ground
+            out["cells"][key] = out["cells"].get(key, 0) + 1
     return out
 
 

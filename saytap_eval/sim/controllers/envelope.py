@@ -88,6 +88,18 @@ def stand_for(template: Template) -> Template:
     return Template(np.ones((4, template.T), dtype=np.uint8), 0.0)
 
 
+def kind(reason: str) -> str:
+    """A decline's reason without its numbers (the cell and the ground), to count reasons by kind:
+    ``"1 m/s, no flight, other: 0.281 from every training draw (over 0.083)"`` ->
+    ``"1 m/s, no flight, other: far from every training draw"``."""
+    head, _, ground = reason.partition(": ")
+    if " from every training draw" in ground:
+        return f"{head}: far from every training draw"
+    if ground.startswith("T ") and " outside " in ground:
+        return f"{head}: T outside the draws'"
+    return reason
+
+
 def wilson_lower(falls: int, draws: int, z: float = 1.96) -> float:
     """The Wilson score interval's lower bound of a share ``falls / draws`` (0 for no draws)."""
     if draws <= 0:
