@@ -3,10 +3,12 @@
 An envelope's cells (``envelope.py``) are coarse: a language model's answer can sit in a cell the
 training draws cover and still be unlike any of them (a 9-step flight of all four feet in a
 17-step stance, two feet sharing one short stance). :func:`nearest` measures that directly. Both
-patterns are resampled to ``BINS`` phase bins (a template's cycle, whatever its T, as shares of
-the cycle), the query is tried at every cyclic shift (where a cycle starts is arbitrary), and the
-distance is the share of the 4 x ``BINS`` cells that differ, to the nearest draw of the same speed
-band: 0 for a draw's own pattern at any phase, 1 when no draw has its band.
+patterns are cut to their shortest exact period (a template that writes two strides per cycle,
+as SayTap's answers often do, is the gait of one stride), resampled to ``BINS`` phase bins (the
+cycle, whatever its T, as shares of it), the query is tried at every cyclic shift (where a cycle
+starts is arbitrary), and the distance is the share of the 4 x ``BINS`` cells that differ, to the
+nearest draw of the same speed band: 0 for a draw's own pattern at any phase or repetition, 1 when
+no draw has its band.
 
 Draws are stored as ``BINS``-bin grids packed into hex strings (4 x 48 bits: 48 characters), so an
 ``envelope.json`` holds the draws its threshold was measured against and reads them back exactly.
@@ -23,9 +25,18 @@ from saytap_eval.language.template import Template
 BINS = 48
 
 
-def grid(pattern) -> np.ndarray:
-    """(4, BINS) bool: the pattern (4 x T, 1 = foot down) at BINS evenly spaced phases of its cycle."""
+def period(pattern) -> np.ndarray:
+    """The pattern's shortest exact period: its first P columns, for the least P dividing T that the
+    pattern repeats after (T itself when none)."""
     p = np.asarray(pattern, dtype=bool)
+    T = p.shape[1]
+    P = next(P for P in range(1, T + 1) if T % P == 0 and (np.roll(p, P, axis=1) == p).all())
+    return p[:, :P]
+
+
+def grid(pattern) -> np.ndarray:
+    """(4, BINS) bool: the pattern (4 x T, 1 = foot down) at BINS evenly spaced phases of its shortest period."""
+    p = period(pattern)
     return p[:, np.arange(BINS) * p.shape[1] // BINS]
 
 

@@ -27,6 +27,9 @@ def test_a_draw_is_at_distance_0_at_any_phase_and_length():
     assert N.nearest(trot, grids, bands, 1.0) == 0.0
     assert N.nearest(shifted, grids, bands, 1.0) == 0.0
     assert longer.T == 12 and N.nearest(longer, grids, bands, 1.0) == 0.0  # the same cycle, 3x as many steps
+    twice = Template.from_rows([r * 2 for r in TROT], 1.0)  # two strides written in one cycle
+    assert N.period(twice.pattern).shape == (4, 4) and N.nearest(twice, grids, bands, 1.0) == 0.0
+    assert N.period(np.ones((4, 6))).shape == (4, 1)
 
 
 def test_the_distance_is_the_share_of_cells_that_differ_at_the_best_shift():
