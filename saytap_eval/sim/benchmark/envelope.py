@@ -97,8 +97,7 @@ def measure(weights: Path, cfg: EnvelopeConfig | None = None, say=print) -> E.En
     env = E.Envelope(counts, cfg.fall_bound, cfg.z, E.sha256(weights), t_range=(min(lengths), max(lengths)))
     new = training_draws(cfg.draws, cfg.check_seed)
     if cfg.novelty_quantile is not None:  # the threshold from new draws' distances to the fit draws
-        env = replace(env, novelty_threshold=1.0, novelty_draws=tuple(
-            (E.speed_band(t.velocity), N.pack(N.grid(t.pattern))) for t in fit))
+        env = replace(env, novelty_draws=tuple((E.speed_band(t.velocity), N.pack(N.grid(t.pattern))) for t in fit))
         gaps = [env.distance(t) for t in new]
         env = replace(env, novelty_threshold=round(float(np.quantile(gaps, cfg.novelty_quantile)), 6))
     say(f"envelope: {len(fit)} draws walked in {time.time() - t0:.0f} s; declines {len(env.declined)} cells "

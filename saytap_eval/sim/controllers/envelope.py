@@ -147,6 +147,10 @@ class Envelope:
     novelty_threshold: float | None = None
     novelty_draws: tuple = ()
 
+    def __post_init__(self):
+        if self.novelty_threshold is not None and not self.novelty_draws:
+            raise ValueError("a novelty threshold needs the draws it is measured against (novelty_draws)")
+
     @cached_property
     def _novelty_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """The stored draws as (D, 4, BINS) grids and (D,) bands, unpacked once."""
@@ -158,8 +162,9 @@ class Envelope:
         grids, bands = self._novelty_arrays
         return N.nearest(template, grids, bands, speed_band(template.velocity))
 
-    @property
+    @cached_property
     def declined(self) -> frozenset[Cell]:
+        """The cells the rule declines (computed once: ``declines`` asks for every template)."""
         return declined_by_rule(self.counts, self.fall_bound, self.z)
 
     def declines(self, template: Template) -> str | None:

@@ -147,7 +147,7 @@ class MLPPolicy(Policy):
             self.envelope = envelopes.beside(self.path) if envelope else None
 
     def declines(self, template) -> str | None:
-        """The envelope's cell ``template`` falls in when it is declined, else None (no envelope: None)."""
+        """Why the envelope declines ``template`` (``Envelope.declines``: its cell, and the ground), else None."""
         return self.envelope.declines(template) if self.envelope is not None else None
 
     def act(self, obs: np.ndarray) -> np.ndarray:

@@ -35,18 +35,24 @@ from pathlib import Path
 
 import numpy as np
 
+from saytap_eval.language.constants import VELOCITIES
 from saytap_eval.language.template import Template
 from saytap_eval.sim import patterns
 from saytap_eval.sim.config import SimConfig
 
 
+def _families(sim: SimConfig, n: int, rng: np.random.Generator) -> list[str]:
+    """``n`` families of ``sim``'s distribution, each at its share (``family_weights``)."""
+    fams = patterns.families(sim.distribution)
+    w = patterns.family_weights(sim.distribution, sim.paper_share, sim.family_boost)
+    return [fams[g] for g in rng.choice(len(fams), size=n, p=w)]
+
+
 def draws_for(sim: SimConfig, n: int, seed: int) -> tuple[list[str], list[Template]]:
     """``n`` training draws of ``sim``'s distribution, each family at its share (``family_weights``)."""
     rng = np.random.default_rng([seed, 17])
-    fams = patterns.families(sim.distribution)
-    w = patterns.family_weights(sim.distribution, sim.paper_share, sim.family_boost)
-    picks = rng.choice(len(fams), size=n, p=w)
-    return [fams[g] for g in picks], [patterns.draw(sim.distribution, fams[g], rng) for g in picks]
+    families = _families(sim, n, rng)
+    return families, [patterns.draw(sim.distribution, f, rng) for f in families]
 
 
 POOLS = ("training", "stress")
@@ -60,8 +66,6 @@ def stress_template(rng: np.random.Generator) -> Template:
     """One stress draw: T uniform in ``STRESS_T``, a velocity of ``VELOCITIES``; a moving stand with
     probability ``STRESS_STANDS``, else per foot no stance, a stance all cycle, or one stance arc of
     1..T-1 steps at any offset."""
-    from saytap_eval.language.constants import VELOCITIES
-
     T = int(rng.integers(STRESS_T[0], STRESS_T[1] + 1))
     v = float(rng.choice(VELOCITIES))
     p = np.ones((4, T), dtype=np.uint8)
@@ -80,10 +84,8 @@ def stress_draws(sim: SimConfig, n: int, seed: int) -> tuple[list[str], list[Tem
     """``n`` stress draws, each given a family of ``sim``'s distribution at its share (the family whose
     episodes may get it: ``A1Env.mix_in`` keeps the families' balance)."""
     rng = np.random.default_rng([seed, 19])
-    fams = patterns.families(sim.distribution)
-    w = patterns.family_weights(sim.distribution, sim.paper_share, sim.family_boost)
-    picks = rng.choice(len(fams), size=n, p=w)
-    return [fams[g] for g in picks], [stress_template(rng) for _ in picks]
+    families = _families(sim, n, rng)
+    return families, [stress_template(rng) for _ in families]
 
 
 MAX_DRAWS = 10**5

@@ -60,6 +60,8 @@ def test_a_template_far_from_every_draw_is_declined_and_the_reason_says_how_far(
     assert env.declines(Template.from_rows(PACE, 1.0)) == "1 m/s, no flight, other: 0.500 from every training draw (over 0.250)"
     assert _env(threshold=0.5).declines(Template.from_rows(PACE, 1.0)) is None  # not farther than the threshold
     assert E.Envelope(_env().counts).declines(Template.from_rows(PACE, 1.0)) is None  # no novelty entry: off
+    with pytest.raises(ValueError, match="needs the draws"):
+        E.Envelope(_env().counts, novelty_threshold=0.25)
 
 
 def test_reasons_are_counted_by_cell_and_ground_without_their_numbers():
