@@ -13,9 +13,13 @@ exact p), the comparison that does not count a repeated template five times. ``-
 adds two: of the accepted trials the reference (mpc) walks, how many each controller walks; and each
 controller's falls on accepted trials, split by whether the reference fell on the same trial.
 
+``--seeds 0,1,2`` runs the experiment once per initial-state seed of the closed loop and counts the
+sums (a template walked under another initial state is another walk), with one row per seed beside
+them.
+
 Usage::
 
-    python bench/replay_controllers.py --out /tmp/replay_ctl \\
+    python bench/replay_controllers.py --out /tmp/replay_ctl --seeds 0,1,2 \\
         --policy paper=policy/paper/policy.pt --policy v3=policy/v3/policy.pt
 """
 
@@ -39,30 +43,33 @@ class StaleRun(Exception):
     """A reused run folder holds another controller's run."""
 
 
-def folders(out: Path, name: str) -> list[Path]:
-    """The replayed experiment's two run folders for controller ``name`` under ``out``: free and structured."""
-    return [out / name, out / f"{name}-structured"]
+def folders(out: Path, name: str, seed: int = 0) -> list[Path]:
+    """The replayed experiment's two run folders for controller ``name`` under ``out``: free and
+    structured; initial-state seed 0's are ``NAME`` and ``NAME-structured``, seed k's ``NAME-seedk``..."""
+    base = name if seed == 0 else f"{name}-seed{seed}"
+    return [out / base, out / f"{base}-structured"]
 
 
-def run(name: str, policy: str, out: Path, seconds: float, reference: bool = False) -> list[Path]:
-    """The replayed experiment with ``policy`` into ``out/name`` (and its ``-structured`` twin).
+def run(name: str, policy: str, out: Path, seconds: float, reference: bool = False, seed: int = 0) -> list[Path]:
+    """The replayed experiment with ``policy`` into ``out/name`` (and its ``-structured`` twin), with
+    the closed loop's initial-state seed ``seed`` (``saytap-eval run --sim-seed``).
 
-    A finished pair is reused when it was run with the same weights path and rollout length;
+    A finished pair is reused when it was run with the same weights path, rollout length and seed;
     one run with others raises StaleRun (remove it or use another ``--out``).
     """
-    pair = folders(out, name)
+    pair = folders(out, name, seed)
     folder = pair[0]
     for f in pair:
         if is_run_folder(f):
             ident = read_config(f).get("identity", {})
-            if (ident.get("sim_policy"), ident.get("sim_seconds")) != (policy, seconds):
+            if (ident.get("sim_policy"), ident.get("sim_seconds"), ident.get("sim_seed", 0)) != (policy, seconds, seed):
                 raise StaleRun(f"{f} holds a run of {ident.get('sim_policy') or 'the default controller'} "
-                               f"({ident.get('sim_seconds')} s), not {policy} ({seconds:g} s); remove it or use "
-                               "another --out")
+                               f"({ident.get('sim_seconds')} s, seed {ident.get('sim_seed', 0)}), not {policy} "
+                               f"({seconds:g} s, seed {seed}); remove it or use another --out")
     if not all(is_run_folder(f) and (f / "summary.json").exists() for f in pair):
         cmd = [sys.executable, "-m", "saytap_eval", "run", "--interface", "all", "--answer-format", "both",
                "--policy", policy, "--out", str(folder), "--no-report", "--quiet", "--sim-seconds", str(seconds),
-               "--no-clips"] + ([] if reference else ["--no-reference"])
+               "--sim-seed", str(seed), "--no-clips"] + ([] if reference else ["--no-reference"])
         subprocess.run(cmd, check=True)
     return pair
 
@@ -218,33 +225,77 @@ def paired_markdown(ref: str, by_name: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
+def summed(counts: list[dict]) -> dict:
+    """Count dicts (``tally``'s, ``declines``', ``reference_walked``'s...) added key by key, nested
+    dicts too: one controller's counts over several initial-state seeds."""
+    out: dict = {}
+    for c in counts:
+        for k, v in c.items():
+            out[k] = summed([out.get(k, {}), v]) if isinstance(v, dict) else out.get(k, 0) + v
+    return out
+
+
+def seeded_walks(per_seed: dict[int, list]) -> dict[tuple, bool]:
+    """``walks`` over several seeds: a template walked under another initial state is another walk."""
+    return {(seed,) + key: ok for seed, t in per_seed.items() for key, ok in walks(t).items()}
+
+
+def parse_seeds(text: str, error) -> list[int]:
+    """``--seeds 0,1,2`` as distinct non-negative ints, in order; ``error`` reports a bad list and exits."""
+    try:
+        seeds = [int(x) for x in text.split(",")]
+    except ValueError:
+        error(f"--seeds {text!r}: expected comma-separated whole numbers such as 0,1,2")
+    if any(x < 0 for x in seeds) or len(set(seeds)) != len(seeds):
+        error(f"--seeds {text!r}: seeds are distinct and not negative")
+    return seeds
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python bench/replay_controllers.py", description=__doc__.split("\n")[0])
     ap.add_argument("--policy", action="append", required=True, metavar="NAME=POLICY_PT",
                     help="a controller to compare (repeat; the first is the reference)")
     ap.add_argument("--out", required=True, help="one run folder per controller goes here (reused when complete)")
     ap.add_argument("--sim-seconds", type=float, default=10.0)
+    ap.add_argument("--seeds", default="0", metavar="0,1,2",
+                    help="the closed loop's initial-state seeds (saytap-eval run --sim-seed): one replayed experiment "
+                    "per seed and controller; the tables and the rule count their sums (default 0)")
     ap.add_argument("--reference", action="store_true",
                     help="also walk the accepted templates with the reference (mpc) and count, per controller, the "
                     "ones it walks of those the reference walks")
     args = ap.parse_args(argv)
     pairs = named_policies(args.policy, ap.error)
+    seeds = parse_seeds(args.seeds, ap.error)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    try:
-        trials = {name: executed(run(name, path, out, args.sim_seconds, args.reference)) for name, path in pairs.items()}
+    try:  # name -> seed -> executed trials
+        runs = {name: {seed: executed(run(name, path, out, args.sim_seconds, args.reference, seed)) for seed in seeds}
+                for name, path in pairs.items()}
     except StaleRun as exc:
         ap.error(str(exc))
-    tallies = {name: tally(t) for name, t in trials.items()}
+    each = {name: {seed: tally(t) for seed, t in by_seed.items()} for name, by_seed in runs.items()}
+    tallies = {name: summed(list(by_seed.values())) for name, by_seed in each.items()}
+    if len(seeds) > 1:
+        print(f"Summed over the initial-state seeds {', '.join(map(str, seeds))} (a template is counted once per seed):\n")
     print(markdown(tallies))
-    ref = next(iter(trials))
+    ref = next(iter(runs))
     print(f"\nThe default's rule against {ref} (docs/controllers.md, the default controller):\n")
     for name in list(tallies)[1:]:
         met, lines = rule(totals(tallies[ref]), totals(tallies[name]))
         print(f"- {name}: {'met' if met else 'not met'} ({'; '.join(lines)})")
+    if len(seeds) > 1:
+        print("\nPer seed:\n")
+        print("| controller | seed | realized (distinct) | falls (accepted / all) | the rule against " + ref + " |"
+              "\n|---|---|---|---|---|")
+        for name, by_seed in each.items():
+            for seed, t in by_seed.items():
+                mine, theirs = totals(t), totals(each[ref][seed])
+                verdict = "-" if name == ref else "met" if rule(theirs, mine)[0] else "not met"
+                print(f"| {name} | {seed} | {mine['realized']} ({mine['distinct_realized']}) | "
+                      f"{mine['falls_accepted']} / {mine['falls']} | {verdict} |")
     print(f"\nPaired on distinct templates, against {ref}:\n")
-    print(paired_markdown(ref, {name: walks(t) for name, t in trials.items()}))
-    dec = {name: declines(t) for name, t in trials.items()}
+    print(paired_markdown(ref, {name: seeded_walks(by_seed) for name, by_seed in runs.items()}))
+    dec = {name: summed([declines(t) for t in by_seed.values()]) for name, by_seed in runs.items()}
     if any(d["all"] for d in dec.values()):
         print("\nStood on by the controller's envelope (declined: neither realized nor fallen):\n")
         print("| controller | declined (accepted / all) | accepted the reference walks | accepted, by cell |\n|---|---|---|---|")
@@ -254,16 +305,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.reference:
         print("\nOf the accepted templates the reference (mpc) walks, the ones each controller walks:\n")
         print("| controller | trials | walked | share | distinct | walked | share |\n|---|---|---|---|---|---|---|")
-        for name, t in trials.items():
-            w = reference_walked(t)
+        for name, by_seed in runs.items():
+            w = summed([reference_walked(t) for t in by_seed.values()])
             share = lambda a, b: f"{a / b:.0%}" if b else "-"  # noqa: E731
             print(f"| {name} | {w['trials']} | {w['walked']} | {share(w['walked'], w['trials'])} | {w['distinct']} | "
                   f"{w['distinct_walked']} | {share(w['distinct_walked'], w['distinct'])} |")
         print("\nFalls on accepted trials, by what the reference did on the same trial:\n")
         print("| controller | falls | the reference fell too | the reference stayed up | realized where the reference fell |"
               "\n|---|---|---|---|---|")
-        for name, t in trials.items():
-            f = reference_falls(t)
+        for name, by_seed in runs.items():
+            f = summed([reference_falls(t) for t in by_seed.values()])
             unknown = f" (no reference verdict: {f['unknown']})" if f["unknown"] else ""
             print(f"| {name} | {f['falls']}{unknown} | {f['reference_fell']} | {f['reference_up']} | "
                   f"{f['realized_there']} of {f['reference_falls']} |")

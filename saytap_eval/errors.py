@@ -99,7 +99,8 @@ def number(value: Any, flag: str, lo: float, hi: float, integer: bool = False, l
         raise UsageError(f"{flag} {value}: must be a whole number")
     if x < lo or (lo_open and x == lo) or x > hi:
         left = "(" if lo_open else "["
-        raise UsageError(f"{flag} {value}: must be in {left}{lo:g}, {hi:g}]")
+        show = (lambda v: str(int(v))) if integer else (lambda v: f"{v:g}")  # a seed's 2147483647, not 2.14748e+09
+        raise UsageError(f"{flag} {value}: must be in {left}{show(lo)}, {show(hi)}]")
     return int(x) if integer else x
 
 

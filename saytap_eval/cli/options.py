@@ -23,6 +23,7 @@ MAX_SIM_SECONDS = 600.0
 MAX_TRIALS = 1000
 MAX_CONCURRENCY = 64
 MAX_TOKENS = 32768
+MAX_SEED = 2**31 - 1  # as the sweep's seeds axis (sweep/grid.py)
 
 EXIT_CODES_HELP = """exit status:
   0    done (for check: the answer is correct)
@@ -102,6 +103,7 @@ def check_run_args(args: argparse.Namespace) -> None:
     number(args.trials, "--trials", 1, MAX_TRIALS, integer=True)
     number(args.concurrency, "--concurrency", 1, MAX_CONCURRENCY, integer=True)
     number(args.sim_seconds, "--sim-seconds", 0, MAX_SIM_SECONDS, lo_open=True)
+    number(args.sim_seed, "--sim-seed", 0, MAX_SEED, integer=True)
     if getattr(args, "timeout", None) is not None:
         number(args.timeout, "--timeout", 0, MAX_TIMEOUT_S, lo_open=True)
     if getattr(args, "base_url", None) is not None:
@@ -142,6 +144,8 @@ def _from_identity(identity: dict) -> dict[str, Any]:
         out["no_reference"] = not identity["sim_reference"]
     if "sim_envelope" in identity:
         out["no_envelope"] = not identity["sim_envelope"]
+    if "sim_seed" in identity:
+        out["sim_seed"] = identity["sim_seed"]
     return out
 
 

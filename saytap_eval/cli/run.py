@@ -47,6 +47,8 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--record", action="store_true", help="write received answers to ./results/recordings/<model>/")
     p.add_argument("--no-sim", action="store_true", help="skip closed-loop execution in the simulator")
     p.add_argument("--sim-seconds", type=float, default=10.0)
+    p.add_argument("--sim-seed", type=int, default=0, metavar="N",
+                   help="the closed loop's initial-state seed, for the controller and the reference (default 0)")
     p.add_argument("--dynamics", default=NOMINAL, metavar="NAME",
                    help="closed-loop dynamics preset (default nominal); `list` shows them")
     add_controller_options(p)
@@ -145,6 +147,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         cfg = replace(cfg, sim_reference=False)
     if args.no_envelope:
         cfg = replace(cfg, sim_envelope=False)
+    if args.sim_seed:
+        cfg = replace(cfg, sim_seed=args.sim_seed)
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     progress = None if args.quiet else _progress_bar()
     if args.answer_format == "both":

@@ -157,3 +157,40 @@ def test_the_rule_needs_more_realized_both_ways_and_fewer_falls_both_ways(mod):
     assert not mod.rule(v4, dict(student, falls=22, falls_accepted=1))[0]  # a tie in falls is not fewer
     assert mod.rule(v4, dict(student, falls=22, realized=128))[0]  # a tie in realized is at least as many
     assert mod.totals({("a", "free"): dict(v4), ("b", "free"): dict(v4)})["falls"] == 46
+
+
+def test_seeds_are_summed_and_a_template_under_another_seed_is_another_walk(mod, tmp_path):
+    assert mod.folders(tmp_path, "v4") == [tmp_path / "v4", tmp_path / "v4-structured"]  # seed 0: the folders as before
+    assert mod.folders(tmp_path, "v4", 2) == [tmp_path / "v4-seed2", tmp_path / "v4-seed2-structured"]
+    a = dict(accepted=2, realized=1, falls_accepted=0, falls=1, distinct=1, distinct_realized=1)
+    got = mod.summed([{("ours", "free"): a}, {("ours", "free"): a, ("gait", "free"): a}])
+    assert got[("ours", "free")] == dict(accepted=4, realized=2, falls_accepted=0, falls=2, distinct=2, distinct_realized=2)
+    assert got[("gait", "free")] == a
+    nested = mod.summed([dict(all=1, cells={"x": 1}), dict(all=2, cells={"x": 1, "y": 3})])
+    assert nested == dict(all=3, cells={"x": 2, "y": 3})
+    folder = tmp_path / "a"
+    folder.mkdir()
+    write_trials(folder, [_trial(0, "correct", "correct")])
+    t = mod.executed([folder])
+    assert len(mod.seeded_walks({0: t, 1: t})) == 2  # one template, two initial states
+
+
+def test_a_bad_seed_list_is_a_usage_error(mod, tmp_path, capsys):
+    weights = tmp_path / "w.pt"
+    weights.write_bytes(b"")
+    for bad, why in (("0,x", "comma-separated whole numbers"), ("0,0", "distinct"), ("-1", "not negative")):
+        with pytest.raises(SystemExit) as exc:
+            mod.main(["--out", str(tmp_path / "o"), "--policy", f"a={weights}", "--seeds", bad])
+        assert exc.value.code == 2 and why in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
+def test_a_folder_of_another_seed_is_refused(mod, tmp_path, capsys):
+    from saytap_eval.runs.folder import write_config
+
+    weights = tmp_path / "w.pt"
+    weights.write_bytes(b"")
+    (tmp_path / "o" / "a-seed1").mkdir(parents=True)
+    write_config(tmp_path / "o" / "a-seed1", {"identity": {"sim_policy": str(weights), "sim_seconds": 10.0, "sim_seed": 2}})
+    with pytest.raises(SystemExit) as exc:
+        mod.main(["--out", str(tmp_path / "o"), "--policy", f"a={weights}", "--seeds", "1"])
+    assert exc.value.code == 2 and "seed 2), not" in capsys.readouterr().err

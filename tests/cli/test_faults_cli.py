@@ -32,6 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
     (["--sim-seconds", "nan"], "--sim-seconds nan: must be a finite number"),
     (["--sim-seconds", "1e8"], "must be in (0, 600]"),
     (["--sim-seconds", "0"], "--sim-seconds"),
+    (["--sim-seed", "-1"], "--sim-seed -1: must be in [0, 2147483647]"),
     (["--commands", "5-1"], "the range 5-1 goes down; write 1-5"),
     (["--commands", "1,1"], "command 1 is given twice"),
     (["--commands", "1-3,2"], "command 2 is given twice"),

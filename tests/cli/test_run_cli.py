@@ -29,6 +29,18 @@ def test_resume_with_another_configuration_is_refused_and_keeps_the_run(tmp_path
     assert len((out / "responses.jsonl").read_text().splitlines()) == 15
 
 
+def test_the_sim_seed_is_part_of_the_runs_identity_and_resume_keeps_it(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(REPLAY + ["--interface", "ours", "--commands", "1", "--sim-seed", "3", "--out", str(out)]) == 0
+    assert json.loads((out / "config.json").read_text())["identity"]["sim_seed"] == 3
+    assert main(REPLAY + ["--resume", str(out)]) == 0  # the run's own seed, not the default 0
+    assert main(REPLAY + ["--sim-seed", "4", "--resume", str(out)]) == 2
+    assert "sim_seed" in capsys.readouterr().err
+    plain = tmp_path / "plain"
+    assert main(REPLAY + ["--interface", "ours", "--commands", "1", "--out", str(plain)]) == 0
+    assert "sim_seed" not in json.loads((plain / "config.json").read_text())["identity"]  # seed 0: as before the option
+
+
 def test_first_line_says_replay(tmp_path, capsys):
     assert main(["run", "--no-sim", "--no-report", "--commands", "1", "--out", str(tmp_path / "r")]) == 0
     out = capsys.readouterr().out.splitlines()
