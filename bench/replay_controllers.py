@@ -301,7 +301,8 @@ def main(argv: list[str] | None = None) -> int:
         print("| controller | declined (accepted / all) | accepted the reference walks | accepted, by cell |\n|---|---|---|---|")
         for name, d in dec.items():
             cells = "; ".join(f"{c}: {k}" for c, k in sorted(d["cells"].items())) or "-"
-            print(f"| {name} | {d['accepted']} / {d['all']} | {d['reference_walks']} | {cells} |")
+            walked = d["reference_walks"] if args.reference else "-"  # no reference walked: nothing to count
+            print(f"| {name} | {d['accepted']} / {d['all']} | {walked} | {cells} |")
     if args.reference:
         print("\nOf the accepted templates the reference (mpc) walks, the ones each controller walks:\n")
         print("| controller | trials | walked | share | distinct | walked | share |\n|---|---|---|---|---|---|---|")
