@@ -85,4 +85,6 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
             r["controller"]["settings_id"] = meta["settings_id"]
         if meta.get("declines"):  # a controller with an envelope: the cells it stands on
             r["controller"]["declines"] = meta["declines"]
+        if meta.get("envelope"):  # and every other ground it stands on (unseen cells, T range, novelty)
+            r["controller"]["envelope"] = meta["envelope"]
     return out_records

@@ -37,6 +37,9 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
     assert all(r["sim"]["realized_verdict"] != "correct" for r in moving)  # standing does not trot
     assert all(r["sim"]["realized_reason"].startswith(f"declined ({r['sim']['declined']})") for r in moving)
     assert all(r["controller"]["declines"] == sorted(c.name for c in counts if c.speed > 0) for r in ran)
+    grounds = ran[0]["controller"]["envelope"]  # the other grounds, which the cell list does not show
+    assert grounds == dict(schema_version=E.SCHEMA_VERSION, cells=ran[0]["controller"]["declines"], unseen_cells=True,
+                           t_range=None, novelty_threshold=None)
     cl = json.loads((out / "summary.json").read_text())["interfaces"]["ours"]["closed_loop"]["all"]
     assert cl["declined"] == len(moving)
     scores = pd.read_csv(out / "scores.csv")
@@ -47,7 +50,7 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
                  "--no-report", "--policy", str(weights), "--no-envelope"]) == 0
     recs = [json.loads(line) for line in (plain / "responses.jsonl").read_text().splitlines()]
     assert not any(r["sim"].get("declined") for r in recs if r.get("sim"))
-    assert all("declines" not in r["controller"] for r in recs if r.get("sim"))
+    assert all("declines" not in r["controller"] and "envelope" not in r["controller"] for r in recs if r.get("sim"))
     assert json.loads((plain / "config.json").read_text())["identity"]["sim_envelope"] is False
     assert "sim_envelope" not in json.loads((out / "config.json").read_text())["identity"]
 

@@ -183,6 +183,13 @@ class Envelope:
                 return f"{c.name}: {d:.3f} from every training draw (over {self.novelty_threshold:.3f})"
         return None
 
+    def grounds(self) -> dict:
+        """Every ground it declines on, for a run's records: the cells by their falls, whether cells
+        without a draw are declined, the T range, and the novelty threshold (None: not used)."""
+        return {"schema_version": SCHEMA_VERSION, "cells": sorted(c.name for c in self.declined),
+                "unseen_cells": True, "t_range": list(self.t_range) if self.t_range else None,
+                "novelty_threshold": self.novelty_threshold}
+
     def as_dict(self) -> dict:
         rule = {"fall_bound": self.fall_bound, "z": self.z, "t_range": list(self.t_range) if self.t_range else None}
         return {"schema_version": SCHEMA_VERSION, "rule": rule,

@@ -162,6 +162,7 @@ class MLPPolicy(Policy):
             out["obs"] = self.obs.as_dict()
         if self.envelope is not None:
             out["declines"] = sorted(c.name for c in self.envelope.declined)
+            out["envelope"] = self.envelope.grounds()
         return out
 
 
