@@ -9,6 +9,7 @@ A registry entry is a :class:`ControllerSpec`; loading the weights (torch) happe
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Callable
 
@@ -28,14 +29,20 @@ class ControllerSpec:
     Attributes:
         name: what ``--controller`` takes.
         load: ``() -> Controller`` (imports torch or the solver lazily).
-        summary: one line for ``saytap-eval controllers`` (from the controller's card).
+        summary: one line for ``saytap-eval controllers``, or a ``() -> str`` that reads it (a
+            learned controller's card and envelope are read when the line is asked for, not when
+            the names are registered: every command imports the registry).
         path: the weights file of a learned controller (None for a reference controller).
     """
 
     name: str
     load: Callable[[], Controller]
-    summary: str = ""
+    summary: str | Callable[[], str] = ""
     path: Path | None = None
+
+    def line(self) -> str:
+        """The summary line (read now when it is a function)."""
+        return self.summary() if callable(self.summary) else self.summary
 
 
 REGISTRY: Registry[ControllerSpec] = Registry("controller", builtins=("saytap_eval.sim.controllers.names",))
@@ -47,10 +54,11 @@ def _card_line(folder: Path) -> str:
     path = folder / envelopes.FILE
     if path.is_file():  # its weights are checked on load (envelope.beside); a bad file is named there
         try:
-            cells = len(envelopes.read(path).declined)
+            env = envelopes.read(path)
+            cells, far = len(env.declined), env.novelty_threshold is not None
         except envelopes.EnvelopeError:
-            cells = "?"
-        line = f"{line}; envelope: stands on {cells} cells and on unseen templates"
+            cells, far = "?", False
+        line = f"{line}; envelope: stands on {cells} cells and on unseen{' or far' if far else ''} templates"
     return line
 
 
@@ -80,7 +88,7 @@ def _register_learned() -> None:
         return
     for weights in sorted(policy_dir().glob("*/policy.pt")):
         name = weights.parent.name
-        REGISTRY.register(name, ControllerSpec(name, _learned(weights), _card_line(weights.parent), weights))
+        REGISTRY.register(name, ControllerSpec(name, _learned(weights), partial(_card_line, weights.parent), weights))
     if (policy_dir() / DEFAULT_FILE).is_file():
         try:
             target = default_name()
@@ -142,7 +150,7 @@ def resolve_controller(name: str | None = None, path: str | Path | None = None, 
 def listing() -> str:
     """One line per controller (``saytap-eval controllers``)."""
     width = max([8, *map(len, names())])
-    return "\n".join(f"{n:<{width}} {REGISTRY.get(n).summary}" for n in names())
+    return "\n".join(f"{n:<{width}} {REGISTRY.get(n).line()}" for n in names())
 
 
 _register_learned()

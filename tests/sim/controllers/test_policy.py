@@ -156,7 +156,7 @@ def test_rollout_reports_progress_once_per_simulated_second():
 
 
 def test_the_controller_listing_line_reads_a_ppo_or_a_distilled_card(tmp_path):
-    from saytap_eval.sim.controllers.names import _card_line
+    from saytap_eval.sim.controllers.names import ControllerSpec, _card_line
 
     ppo, student = tmp_path / "ppo", tmp_path / "student"
     ppo.mkdir()
@@ -174,5 +174,14 @@ def test_the_controller_listing_line_reads_a_ppo_or_a_distilled_card(tmp_path):
     counts = {E.Cell(1.0, True, "pronk"): (12, 24), E.Cell(1.0, False, "3legs"): (25, 56), E.Cell(0.5, False, "other"): (1, 153)}
     E.Envelope(counts).write(student)  # two declined cells (made here, not measured)
     assert _card_line(student).endswith("card policy/student/CARD.md; envelope: stands on 2 cells and on unseen templates")
+    from saytap_eval.sim.controllers import novelty as N
+
+    grid = N.pack(N.grid(E.Template.from_rows(["1100"] * 4, 0.5).pattern))  # one draw to measure against
+    E.Envelope(counts, novelty_threshold=0.1, novelty_draws=((0.5, grid),)).write(student)
+    assert _card_line(student).endswith("; envelope: stands on 2 cells and on unseen or far templates")
     (student / "envelope.json").write_text("{broken")
     assert _card_line(student).endswith("; envelope: stands on ? cells and on unseen templates")
+    read = []
+    spec = ControllerSpec("x", load=lambda: None, summary=lambda: read.append(1) or "line")
+    assert not read and spec.line() == "line" and read == [1]  # a card is read when its line is asked for
+    assert ControllerSpec("y", load=lambda: None, summary="fixed").line() == "fixed"
