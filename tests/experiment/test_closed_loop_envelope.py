@@ -36,6 +36,7 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
     assert all(r["sim"]["declined"] for r in moving) and all(not r["sim"]["fell"] for r in moving)
     assert all(r["sim"]["realized_verdict"] != "correct" for r in moving)  # standing does not trot
     assert all(r["sim"]["realized_reason"].startswith(f"declined ({r['sim']['declined']})") for r in moving)
+    assert {r["sim"]["declined_ground"] for r in moving} == {"falls"}  # every moving cell fell, by construction
     assert all(r["controller"]["declines"] == sorted(c.name for c in counts if c.speed > 0) for r in ran)
     grounds = ran[0]["controller"]["envelope"]  # the other grounds, which the cell list does not show
     assert grounds == dict(schema_version=E.SCHEMA_VERSION, cells=ran[0]["controller"]["declines"], unseen_cells=True,

@@ -88,16 +88,36 @@ def stand_for(template: Template) -> Template:
     return Template(np.ones((4, template.T), dtype=np.uint8), 0.0)
 
 
+GROUNDS = ("falls", "unseen", "length", "novelty")
+"""Why a template is declined: its cell's falls, no training draw in its cell, its T outside the
+draws', or its distance from every draw (``Envelope.declines`` says which in its reason)."""
+
+
+def ground(reason: str) -> str:
+    """The ground (``GROUNDS``) of a reason ``Envelope.declines`` wrote: read here, beside the code
+    that writes it, so a run's records can say it without their readers parsing the text."""
+    _, sep, rest = reason.partition(": ")
+    if not sep:
+        return "falls"  # the cell's name alone
+    if rest == "no training draw":
+        return "unseen"
+    if rest.startswith("T ") and " outside " in rest:
+        return "length"
+    if " from every training draw" in rest:
+        return "novelty"
+    raise ValueError(f"not a reason Envelope.declines writes: {reason!r}")
+
+
 def kind(reason: str) -> str:
     """A decline's reason without its numbers (the cell and the ground), to count reasons by kind:
     ``"1 m/s, no flight, other: 0.281 from every training draw (over 0.083)"`` ->
     ``"1 m/s, no flight, other: far from every training draw"``."""
-    head, _, ground = reason.partition(": ")
-    if " from every training draw" in ground:
-        return f"{head}: far from every training draw"
-    if ground.startswith("T ") and " outside " in ground:
-        return f"{head}: T outside the draws'"
-    return reason
+    head = reason.partition(": ")[0]
+    try:
+        why = ground(reason)
+    except ValueError:
+        return reason  # another controller's own words: counted as they are
+    return {"novelty": f"{head}: far from every training draw", "length": f"{head}: T outside the draws'"}.get(why, reason)
 
 
 def wilson_lower(falls: int, draws: int, z: float = 1.96) -> float:

@@ -106,6 +106,18 @@ def test_other_weights_an_edited_list_and_a_newer_schema_are_refused(tmp_path):
         E.read(tmp_path / E.FILE)
 
 
+def test_a_reasons_ground_is_read_beside_the_code_that_writes_it():
+    pronk, trot = Template.from_rows(PRONK, 1.0), Template.from_rows(TROT, 1.0)
+    env = E.Envelope(_counts(), t_range=(10, 30))
+    assert E.ground(env.declines(pronk)) == "falls"
+    assert E.ground(env.declines(trot)) == "length"  # T 4
+    assert E.ground(env.declines(Template.from_rows(BOUND, 0.5))) == "unseen"
+    assert E.ground("1 m/s, no flight, other: 0.500 from every training draw (over 0.250)") == "novelty"
+    assert set(E.GROUNDS) == {"falls", "unseen", "length", "novelty"}
+    with pytest.raises(ValueError, match="not a reason"):
+        E.ground("1 m/s, flight, pronk: something else")
+
+
 class _Declining:
     """ZeroPolicy that declines pronks: the rollout must walk those robots as a stand."""
 
