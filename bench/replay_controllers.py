@@ -156,7 +156,7 @@ def declines(trials: list[tuple[str, TrialRecord]]) -> dict:
         if r.verdict == "correct":
             out["accepted"] += 1
             out["reference_walks"] += (r.extra or {}).get("reference", {}).get("realized_verdict") == "correct"
-            key = kind(cell)  # a novelty decline's reason holds its distance: counted by cell and ground
+            key = kind(cell, r.sim.get("declined_ground"))  # a novelty reason holds its distance: by cell and ground
             out["cells"][key] = out["cells"].get(key, 0) + 1
     return out
 

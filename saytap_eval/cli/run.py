@@ -88,7 +88,7 @@ def config_from_args(args: argparse.Namespace):
     cfg = RunConfig(interfaces=tuple(interfaces), commands=commands, model=args.model, trials=args.trials,
                     temperature=args.temperature, max_tokens=args.max_tokens, concurrency=args.concurrency,
                     record=args.record, simulate=not args.no_sim, sim_seconds=args.sim_seconds,
-                    structured=args.answer_format == "structured")
+                    sim_seed=args.sim_seed, structured=args.answer_format == "structured")
     if cfg.provider not in names():
         raise UsageError(f"--model {args.model!r}: use <provider>/<name> with a provider of {', '.join(names())}, "
                          "or replay")
@@ -147,8 +147,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         cfg = replace(cfg, sim_reference=False)
     if args.no_envelope:
         cfg = replace(cfg, sim_envelope=False)
-    if args.sim_seed:
-        cfg = replace(cfg, sim_seed=args.sim_seed)
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     progress = None if args.quiet else _progress_bar()
     if args.answer_format == "both":

@@ -18,7 +18,6 @@ from saytap_eval.language.realized import realized_fields
 from saytap_eval.language.template import Template
 from saytap_eval.runs.folder import write_series
 from saytap_eval.sim import metrics as M
-from saytap_eval.sim.controllers import envelope
 from saytap_eval.sim.controllers.policy import MLPPolicy
 from saytap_eval.sim.rollout import simulate
 
@@ -74,10 +73,6 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
             sim = out_records[i]["sim"]
             why = sim.get("realized_reason") or ""
             sim["realized_reason"] = f"declined ({res.declined}): the controller stood instead; {why}"
-            try:
-                sim["declined_ground"] = envelope.ground(res.declined)
-            except ValueError:  # a controller of a plugin's own, whose reasons are not an envelope's
-                sim["declined_ground"] = None
         vx[j, : res.steps] = res.vx
         desired[j, :, : res.steps] = res.desired
         realized[j, :, : res.steps] = res.realized

@@ -64,6 +64,7 @@ class SimResult:
     swing_recall_per_foot: dict[str, float | None] = field(default_factory=dict)
     chance_agreement: float = 0.0
     declined: str | None = None
+    declined_ground: str | None = None
     heading_drift_deg: float | None = None
     lateral_drift_m: float | None = None
     dynamics: str = "nominal"
@@ -201,6 +202,7 @@ def measure(raw: dict, templates: list[Template], dynamics_name: str = dyn.NOMIN
             contact_kappa=_num(kappa[i]), stance_recall=_num(st[i]), swing_recall=_num(sw[i]),
             stance_recall_per_foot=_feet(st_f[i]), swing_recall_per_foot=_feet(sw_f[i]),
             chance_agreement=_num(chance[i]), declined=str(declined[i]) or None,
+            declined_ground=getattr(declined[i], "ground", None),  # an envelope's Decline says it
             heading_drift_deg=_num(heading[i], 2), lateral_drift_m=_num(lateral[i], 3),
             dynamics=dynamics_name, vx=raw["vx"][i, :m], desired=d[i, :, :m], realized=r[i, :, :m],
             pos=raw["pos"][i, :m], yaw=raw["yaw"][i, :m]))

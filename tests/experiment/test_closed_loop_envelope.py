@@ -38,9 +38,8 @@ def test_a_declining_controller_stands_and_the_run_counts_it(tmp_path):
     assert all(r["sim"]["realized_reason"].startswith(f"declined ({r['sim']['declined']})") for r in moving)
     assert {r["sim"]["declined_ground"] for r in moving} == {"falls"}  # every moving cell fell, by construction
     assert all(r["controller"]["declines"] == sorted(c.name for c in counts if c.speed > 0) for r in ran)
-    grounds = ran[0]["controller"]["envelope"]  # the other grounds, which the cell list does not show
-    assert grounds == dict(schema_version=E.SCHEMA_VERSION, cells=ran[0]["controller"]["declines"], unseen_cells=True,
-                           t_range=None, novelty_threshold=None)
+    grounds = ran[0]["controller"]["envelope"]  # the grounds besides the cells, which the cell list does not show
+    assert grounds == dict(schema_version=E.SCHEMA_VERSION, unseen_cells=True, t_range=None, novelty_threshold=None)
     cl = json.loads((out / "summary.json").read_text())["interfaces"]["ours"]["closed_loop"]["all"]
     assert cl["declined"] == len(moving)
     scores = pd.read_csv(out / "scores.csv")

@@ -90,34 +90,34 @@ def stand_for(template: Template) -> Template:
 
 GROUNDS = ("falls", "unseen", "length", "novelty")
 """Why a template is declined: its cell's falls, no training draw in its cell, its T outside the
-draws', or its distance from every draw (``Envelope.declines`` says which in its reason)."""
+draws', or its distance from every draw."""
 
 
-def ground(reason: str) -> str:
-    """The ground (``GROUNDS``) of a reason ``Envelope.declines`` wrote: read here, beside the code
-    that writes it, so a run's records can say it without their readers parsing the text."""
-    _, sep, rest = reason.partition(": ")
-    if not sep:
-        return "falls"  # the cell's name alone
-    if rest == "no training draw":
-        return "unseen"
-    if rest.startswith("T ") and " outside " in rest:
-        return "length"
-    if " from every training draw" in rest:
-        return "novelty"
-    raise ValueError(f"not a reason Envelope.declines writes: {reason!r}")
+class Decline(str):
+    """Why a template is declined: the reason as a run's records show it (a ``str``), carrying its
+    ground (one of ``GROUNDS``), so the records can say the ground without parsing the text."""
+
+    ground: str
+
+    def __new__(cls, reason: str, ground: str) -> Decline:
+        if ground not in GROUNDS:
+            raise ValueError(f"ground {ground!r}: one of {', '.join(GROUNDS)}")
+        self = super().__new__(cls, reason)
+        self.ground = ground
+        return self
+
+    def __getnewargs__(self) -> tuple[str, str]:  # pickled (worker processes) with its ground
+        return str(self), self.ground
 
 
-def kind(reason: str) -> str:
+def kind(reason: str, ground: str | None) -> str:
     """A decline's reason without its numbers (the cell and the ground), to count reasons by kind:
-    ``"1 m/s, no flight, other: 0.281 from every training draw (over 0.083)"`` ->
-    ``"1 m/s, no flight, other: far from every training draw"``."""
+    ``("1 m/s, no flight, other: 0.281 from every training draw (over 0.083)", "novelty")`` ->
+    ``"1 m/s, no flight, other: far from every training draw"``; without a ground (a record from
+    before ``sim.declined_ground``), the reason as it is."""
     head = reason.partition(": ")[0]
-    try:
-        why = ground(reason)
-    except ValueError:
-        return reason  # another controller's own words: counted as they are
-    return {"novelty": f"{head}: far from every training draw", "length": f"{head}: T outside the draws'"}.get(why, reason)
+    return {"novelty": f"{head}: far from every training draw", "length": f"{head}: T outside the draws'"}.get(
+        ground, reason)
 
 
 def wilson_lower(falls: int, draws: int, z: float = 1.96) -> float:
@@ -187,27 +187,29 @@ class Envelope:
         """The cells the rule declines (computed once: ``declines`` asks for every template)."""
         return declined_by_rule(self.counts, self.fall_bound, self.z)
 
-    def declines(self, template: Template) -> str | None:
-        """Why ``template`` is declined (its cell's name, and the ground when it is no evidence), else None."""
+    def declines(self, template: Template) -> Decline | None:
+        """Why ``template`` is declined (its cell's name, and the ground when it is not the cell's
+        falls; ``Decline.ground`` names it), else None."""
         c = cell(template.pattern, template.velocity)
         if c in self.declined:
-            return c.name
+            return Decline(c.name, "falls")
         if c not in self.counts:
-            return f"{c.name}: no training draw"
+            return Decline(f"{c.name}: no training draw", "unseen")
         lo, hi = self.t_range or (0, math.inf)
         if not lo <= template.T <= hi:
-            return f"{c.name}: T {template.T} outside the draws' {lo}-{hi}"
+            return Decline(f"{c.name}: T {template.T} outside the draws' {lo}-{hi}", "length")
         if self.novelty_threshold is not None:
             d = self.distance(template)
             if d > self.novelty_threshold:
-                return f"{c.name}: {d:.3f} from every training draw (over {self.novelty_threshold:.3f})"
+                return Decline(f"{c.name}: {d:.3f} from every training draw (over {self.novelty_threshold:.3f})",
+                               "novelty")
         return None
 
     def grounds(self) -> dict:
-        """Every ground it declines on, for a run's records: the cells by their falls, whether cells
-        without a draw are declined, the T range, and the novelty threshold (None: not used)."""
-        return {"schema_version": SCHEMA_VERSION, "cells": sorted(c.name for c in self.declined),
-                "unseen_cells": True, "t_range": list(self.t_range) if self.t_range else None,
+        """The grounds it declines on besides its cells (``MLPPolicy.describe``'s ``declines``), for a
+        run's records: whether cells without a draw are declined, the T range, and the novelty
+        threshold (None: not used)."""
+        return {"schema_version": SCHEMA_VERSION, "unseen_cells": True, "t_range": list(self.t_range) if self.t_range else None,
                 "novelty_threshold": self.novelty_threshold}
 
     def as_dict(self) -> dict:
@@ -256,6 +258,8 @@ def from_dict(d: dict, where: str = FILE) -> Envelope:
         threshold, draws = _novelty(d.get("novelty"))
         env = Envelope(counts, float(rule["fall_bound"]), float(rule["z"]), str(d["weights_sha256"]),
                        dict(d.get("source") or {}), dict(d.get("check") or {}), t_range, threshold, draws)
+        if draws:
+            _ = env._novelty_arrays  # unpacked once, here: a malformed grid is this file's error, not a run's
     except (KeyError, TypeError, ValueError) as exc:
         raise EnvelopeError(f"{where}: malformed envelope ({type(exc).__name__}: {exc})") from None
     if not 0 < env.fall_bound < 1 or env.z <= 0:
@@ -276,8 +280,6 @@ def _novelty(body) -> tuple[float | None, tuple]:
     draws = tuple((float(b), str(g)) for b, g in body["draws"])
     if not 0 <= threshold < 1 or not draws or any(b not in SPEEDS for b, _ in draws):
         raise ValueError("novelty needs a threshold in [0, 1) and draws of the training speeds")
-    for _, g in draws:
-        N.unpack(g)
     return threshold, draws
 
 

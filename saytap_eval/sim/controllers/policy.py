@@ -146,7 +146,7 @@ class MLPPolicy(Policy):
         else:
             self.envelope = envelopes.beside(self.path) if envelope else None
 
-    def declines(self, template) -> str | None:
+    def declines(self, template) -> envelopes.Decline | None:
         """Why the envelope declines ``template`` (``Envelope.declines``: its cell, and the ground), else None."""
         return self.envelope.declines(template) if self.envelope is not None else None
 

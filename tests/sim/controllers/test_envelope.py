@@ -106,16 +106,19 @@ def test_other_weights_an_edited_list_and_a_newer_schema_are_refused(tmp_path):
         E.read(tmp_path / E.FILE)
 
 
-def test_a_reasons_ground_is_read_beside_the_code_that_writes_it():
+def test_a_reason_carries_its_ground():
+    import pickle
+
     pronk, trot = Template.from_rows(PRONK, 1.0), Template.from_rows(TROT, 1.0)
     env = E.Envelope(_counts(), t_range=(10, 30))
-    assert E.ground(env.declines(pronk)) == "falls"
-    assert E.ground(env.declines(trot)) == "length"  # T 4
-    assert E.ground(env.declines(Template.from_rows(BOUND, 0.5))) == "unseen"
-    assert E.ground("1 m/s, no flight, other: 0.500 from every training draw (over 0.250)") == "novelty"
+    assert env.declines(pronk).ground == "falls"
+    assert env.declines(trot).ground == "length"  # T 4
+    assert env.declines(Template.from_rows(BOUND, 0.5)).ground == "unseen"
     assert set(E.GROUNDS) == {"falls", "unseen", "length", "novelty"}
-    with pytest.raises(ValueError, match="not a reason"):
-        E.ground("1 m/s, flight, pronk: something else")
+    again = pickle.loads(pickle.dumps(env.declines(trot)))
+    assert again == env.declines(trot) and again.ground == "length"
+    with pytest.raises(ValueError, match="one of falls"):
+        E.Decline("1 m/s, flight, pronk: something else", "else")
 
 
 class _Declining:

@@ -65,11 +65,15 @@ def test_a_template_far_from_every_draw_is_declined_and_the_reason_says_how_far(
 
 
 def test_reasons_are_counted_by_cell_and_ground_without_their_numbers():
-    assert E.kind("1 m/s, no flight, other: 0.281 from every training draw (over 0.083)") == \
+    assert E.kind("1 m/s, no flight, other: 0.281 from every training draw (over 0.083)", "novelty") == \
         "1 m/s, no flight, other: far from every training draw"
-    assert E.kind("1 m/s, no flight, other: T 8 outside the draws' 10-30") == "1 m/s, no flight, other: T outside the draws'"
-    assert E.kind("1 m/s, flight, pronk") == "1 m/s, flight, pronk"
-    assert E.kind("0 m/s, no flight, 2legs: no training draw") == "0 m/s, no flight, 2legs: no training draw"
+    assert E.kind("1 m/s, no flight, other: T 8 outside the draws' 10-30", "length") == \
+        "1 m/s, no flight, other: T outside the draws'"
+    assert E.kind("1 m/s, flight, pronk", "falls") == "1 m/s, flight, pronk"
+    assert E.kind("0 m/s, no flight, 2legs: no training draw", "unseen") == "0 m/s, no flight, 2legs: no training draw"
+    assert E.kind("1 m/s, no flight, other: T 8 outside the draws' 10-30", None) == \
+        "1 m/s, no flight, other: T 8 outside the draws' 10-30"  # a record without its ground: as it is
+    assert _env().declines(Template.from_rows(PACE, 1.0)).ground == "novelty"
 
 
 def test_the_novelty_entry_round_trips_and_a_malformed_one_is_refused(tmp_path):
