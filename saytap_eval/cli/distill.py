@@ -68,6 +68,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="the teacher first walks each episode's template alone on the nominal robot; where it "
                         "falls, it labels the episode standing still (the student learns to decline what its "
                         "teacher cannot walk; default off)")
+    p.add_argument("--teacher-abstain", action="store_true",
+                   help="the same screen, but where the teacher falls its labels of the episode are dropped "
+                        "(the student is taught neither the fall nor a stand there; default off)")
     p.add_argument("--mine-share", type=float, default=d.mine_share, metavar="S",
                    help="hard draws: before each round with a student, walk --mine-draws training draws with it; "
                         "a new episode gets one it fell on, of its family, with probability S (default 0: none)")
@@ -217,7 +220,8 @@ def cmd_distill(args: argparse.Namespace) -> int:
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
                       teacher_mu=args.teacher_friction, teacher_latency=latency,
                       teacher_position=args.teacher_position, teacher_fit=args.teacher_fit,
-                      teacher_decline=args.teacher_decline, mine_share=args.mine_share, mine_draws=args.mine_draws,
+                      teacher_decline=args.teacher_decline, teacher_abstain=args.teacher_abstain,
+                      mine_share=args.mine_share, mine_draws=args.mine_draws,
                       teacher_set=parse_teacher_set(args.teacher_set, d.teacher_set))
     except ValueError as exc:
         raise UsageError(str(exc)) from None

@@ -110,6 +110,11 @@ class DistillConfig:
             and 3 of 60 BOUNDs, ``bench/teacher_declines.py``). Off by default: its student was
             worse on the card (83% against 87% of the wide suite, every wide PRONK missed) and on
             the replay (18 falls on accepted trials against 8; bench/students/README.md, 2026-12-22).
+        teacher_abstain: the same screen, but where the teacher falls it labels nothing: the
+            episode's labels are dropped, so the student is pulled neither to a fall nor to a stand
+            there (the teacher falls under every initial state on a replayed backward pace that v4
+            walks, and students cloned on their own states of it learned to fall; 2026-12-25). Not
+            with ``teacher_decline``.
         mine_share: hard draws (``mining.py``): before each round that has a student, it walks
             ``mine_draws`` fresh training draws for an episode on the nominal robot, and a new
             episode of the round gets one of those it fell on, of the family drawn, with this
@@ -138,6 +143,7 @@ class DistillConfig:
     teacher_set: tuple[tuple[str, object], ...] = TEACHER_SET
     teacher_fit: bool = True
     teacher_decline: bool = False
+    teacher_abstain: bool = False
     mine_share: float = 0.0
     mine_draws: int = 1600
     seed: int = 0
@@ -150,6 +156,9 @@ class DistillConfig:
         if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
         check_latency(self.teacher_latency)
+        if self.teacher_decline and self.teacher_abstain:
+            raise ValueError("teacher_decline and teacher_abstain: give one (stand on what the teacher falls on, "
+                             "or drop its labels)")
         mining.check(self.mine_share, self.mine_draws)
         from saytap_eval.sim.controllers.mpc.params import stating_defaults
 
@@ -166,9 +175,10 @@ class DistillConfig:
     @property
     def teacher(self) -> TeacherSettings:
         """The ``teacher_*`` fields as one ``TeacherSettings`` (what the label workers get)."""
-        decline_s = self.sim.episode_steps * CONTROL_DT if self.teacher_decline else 0.0
+        screen = self.teacher_decline or self.teacher_abstain
+        decline_s = self.sim.episode_steps * CONTROL_DT if screen else 0.0
         return TeacherSettings(self.teacher_position, self.teacher_heading, self.teacher_mu, self.teacher_latency,
-                               tuple(self.teacher_set), self.teacher_fit, decline_s)
+                               tuple(self.teacher_set), self.teacher_fit, decline_s, self.teacher_abstain)
 
 
 def default_config() -> DistillConfig:
@@ -368,7 +378,7 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         row = {"round": r, "beta": cfg.betas[r], "labels": int(len(obs)), "rollout_agreement": round(got["agreement"], 4),
                "rollout_falls": got["falls"], "rollout_episodes": got["episodes"], "dropped": got["dropped"],
                "teacher_failures": got["teacher_failures"],
-               **({"teacher_screened": got["screened"], "teacher_declined": got["declined"]} if cfg.teacher_decline else {}),
+               **({"teacher_screened": got["screened"], "teacher_declined": got["declined"]} if cfg.teacher.decline_s else {}),
                **({"mined": sum(len(ts) for ts in (mined or {}).values())} if cfg.mine_share else {}),
                "fit_loss": round(loss, 4), **{k: round(v, 4) for k, v in ev.items()},
                "collect_s": round(t1 - t0, 1), "fit_s": round(t2 - t1, 1), "wall_s": round(wall, 1)}

@@ -69,6 +69,7 @@ def collect(sim: SimConfig, seed: int, labels: int, beta: float, student: dict |
     with threadpool_limits(1, "blas"):
         for s in range(steps):
             label = teacher.act(obs)
+            keep[s] &= ~teacher.abstaining  # a template the teacher fell on alone: no labels (``abstain``)
             act = label
             if mlp is not None:
                 with torch.inference_mode():

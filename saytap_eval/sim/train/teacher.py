@@ -25,7 +25,10 @@ With ``decline_s`` the teacher first walks each newly assigned template alone on
 for that long (the reference's own rollout, ``controllers.mpc.rollout``, with the teacher's params,
 seed 0); where it falls, the episode's labels are the teacher standing still instead (four feet
 down, velocity 0): what a controller should do with a pattern its teacher cannot walk is decline
-it, not copy a fall. The student still observes the template it was given.
+it, not copy a fall. The student still observes the template it was given. With ``abstain`` as
+well, the teacher labels the template as given and says which robots it fell on
+(:attr:`MPCTeacher.abstaining`): the label collection drops their labels, so that a template the
+teacher cannot walk teaches the student nothing, neither a fall nor a stand.
 """
 
 from __future__ import annotations
@@ -70,6 +73,7 @@ class TeacherSettings:
         fit: ``MPCTeacher``'s ``fit`` (the step's target fitted to the reference's four; ``DistillConfig``'s
             default since 2026-12-21, off here so that a bare TeacherSettings is the plain held teacher).
         decline_s: ``MPCTeacher``'s ``decline_s`` (0: every template is labelled as given).
+        abstain: ``MPCTeacher``'s ``abstain``.
     """
 
     position: str = "standing"
@@ -79,6 +83,7 @@ class TeacherSettings:
     fields: tuple = ()
     fit: bool = False
     decline_s: float = 0.0
+    abstain: bool = False
 
     def params(self):
         """The teacher's ``MPCParams``; ValueError on a bad field or value."""
@@ -90,7 +95,8 @@ class TeacherSettings:
 
     def build(self, obs: ObsOptions) -> MPCTeacher:
         """The teacher for an environment with the observation options ``obs``."""
-        return MPCTeacher(self.params(), obs=obs, latency=self.latency, fit=self.fit, decline_s=self.decline_s)
+        return MPCTeacher(self.params(), obs=obs, latency=self.latency, fit=self.fit, decline_s=self.decline_s,
+                           abstain=self.abstain)
 
 
 class MPCTeacher(Policy):
@@ -110,21 +116,26 @@ class MPCTeacher(Policy):
             0.90 against 0.64 (the reference, which sets its target every substep: 2 falls).
         decline_s: walk each new template alone this many seconds first and label the ones it falls
             on standing still (the module docstring); 0, never.
+        abstain: with ``decline_s``, label those as given and mark them (:attr:`abstaining`) instead
+            of standing still.
 
     Attributes:
         failures: solves that raised (the robot held the default pose for that step).
         screened, declined: templates screened since ``bind`` (one per assignment) and how many of
-            them the teacher fell on, whose episodes it labels standing still.
+            them the teacher fell on, whose episodes it labels standing still (``abstain``: marks).
     """
 
     name = "mpc-hold"
 
     def __init__(self, params=None, obs: ObsOptions = PAPER, latency: int | str = 0, fit: bool = False,
-                 decline_s: float = 0.0):
+                 decline_s: float = 0.0, abstain: bool = False):
         from saytap_eval.sim.controllers.mpc.params import MPCParams
 
         if not 0.0 <= decline_s <= 600.0:
             raise ValueError(f"the teacher's decline_s must be 0..600 s, got {decline_s!r}")
+        if abstain and not decline_s:
+            raise ValueError("the teacher abstains on what it falls on walked alone: abstain needs decline_s")
+        self.abstain = bool(abstain)
         self.params = params or MPCParams()
         self.fit = fit
         self.decline_s = float(decline_s)
@@ -196,9 +207,16 @@ class MPCTeacher(Policy):
             out[i] = q + self.lead * PHYSICS_DT * qd + (tau + c.kv * qd) / c.kp
         return out
 
+    @property
+    def abstaining(self) -> np.ndarray:
+        """(N,) bool: the robots whose current template the teacher fell on walked alone (``abstain``:
+        their labels are not to be kept; all False otherwise)."""
+        return self._declined & self.abstain
+
     def _template(self, i: int) -> Template:
-        """Robot i's template as the teacher walks it: a stand where it declined the given one."""
-        if self._declined[i]:
+        """Robot i's template as the teacher walks it: a stand where it declined the given one
+        (``abstain``: the given one; its labels are dropped instead)."""
+        if self._declined[i] and not self.abstain:
             return Template(np.ones((4, int(self.env.T[i])), dtype=np.uint8), 0.0)
         return env_template(self.env, i)
 

@@ -134,6 +134,14 @@ def test_bad_settings_are_value_errors(tiny_distill):
         tiny_distill(mine_share=1.5)
     with pytest.raises(ValueError, match="mine_draws must be"):
         tiny_distill(mine_draws=0)
+    with pytest.raises(ValueError, match="give one"):
+        tiny_distill(teacher_decline=True, teacher_abstain=True)
+
+
+def test_an_abstaining_teacher_screens_each_episode_and_reaches_the_workers(tiny_distill):
+    t = tiny_distill(teacher_abstain=True).teacher
+    assert t.abstain and t.decline_s == tiny_distill().sim.episode_steps * 0.02
+    assert (tiny_distill().teacher.abstain, tiny_distill().teacher.decline_s) == (False, 0.0)
 
 
 def test_starting_from_a_student_that_sees_more_says_what_is_dropped(tmp_path, tiny_distill):

@@ -45,6 +45,16 @@ def test_drop_before_fall_0_keeps_every_label(robot_0_falls_at_step_10, tiny_dis
         tiny_distill(drop_before_fall=-1)
 
 
+def test_the_labels_of_robots_the_teacher_abstains_on_are_dropped(monkeypatch, tiny_distill):
+    """``TeacherSettings.abstain``: every label of a robot marked by ``MPCTeacher.abstaining`` is dropped."""
+    from saytap_eval.sim.train.teacher import MPCTeacher
+
+    monkeypatch.setattr(MPCTeacher, "abstaining", property(lambda self: np.array([True, False])))
+    cfg = tiny_distill(drop_before_fall=0)
+    got = L.collect(replace(cfg.sim, num_envs=2), 0, 40, 1.0, None, cfg.hidden, drop_before_fall=0)
+    assert got["dropped"] == 20 and len(got["obs"]) == 20  # robot 0's 20 steps
+
+
 def test_teacher_mu_is_the_teachers_friction_on_every_floor(monkeypatch, tiny_distill):
     """``teacher_mu`` replaces the true friction (randomized, unseen by the student) in every robot's MPC."""
     from saytap_eval.sim.train.teacher import MPCTeacher

@@ -130,3 +130,23 @@ def test_a_declining_teacher_labels_what_it_cannot_walk_standing_still():
     assert plain.screened == 0 and not plain._declined.any()
     with pytest.raises(ValueError, match="decline_s"):
         MPCTeacher(decline_s=-1.0)
+
+
+def test_an_abstaining_teacher_labels_as_given_and_marks_what_it_cannot_walk():
+    """``abstain``: the same screen; the pronk it falls on is walked as given (not a stand) and its
+    robots are marked, so that the collection drops their labels."""
+    pronk = Template.from_rows(["11100000001111111111"] * 4, velocity=-1.0)
+    trot = build("TROT", 20, 0.5, velocity=0.3)
+    env = A1Env(eval_config(num_envs=2), fixed_templates=[pronk, trot])
+    teacher = MPCTeacher(decline_s=1.0, abstain=True)
+    teacher.bind(env)
+    obs, _ = env.observe()
+    env.step(teacher.act(obs))
+    assert teacher.abstaining.tolist() == [True, False] and teacher.declined == 1
+    assert not teacher._ctrl[0].sched.pattern.all() and teacher._ctrl[0].sched.velocity == -1.0
+    declining = MPCTeacher(decline_s=1.0)
+    declining.bind(env)
+    declining.act(env.observe()[0])
+    assert not declining.abstaining.any()  # it stands instead; nothing is dropped
+    with pytest.raises(ValueError, match="abstain needs decline_s"):
+        MPCTeacher(abstain=True)
