@@ -9,7 +9,10 @@ fall, the trunk's lowest height, the largest tilt of its up axis and the tilt ``
 ahead of the fall: whether a fall is a tip-over or a landing that sinks, and whether a tilt guard
 could see it coming (a policy observes the tilt through gravity, not the height). ``--flight-cap K`` walks each
 template with its flights cut to K columns (``schedule.limit_flights``, pronks included) as a
-third question: whether the flight's length is what fells it.
+third question: whether the flight's length is what fells it. ``--seeds N`` walks each distinct
+template of the list again under the initial-state seeds 0..N-1 (``saytap-eval run --sim-seed``)
+and counts, per controller, the seeds it falls under: whether a fall is the template's or one
+initial state's.
 
 ``--reference-falls`` adds the accepted trials the reference fell on in the same folders (``saytap-eval
 run`` records the reference's walk per trial unless ``--no-reference``; ``replay_controllers.py``
@@ -24,7 +27,7 @@ Usage::
 
     python bench/replay_falls.py /work/scratch/replay-final/dagger-keep-ppo-fitmf8-8r{,-structured} \\
         --policy 8r=bench/students/dagger-keep-ppo-fitmf8-8r/policy.pt --policy v4=policy/v4/policy.pt \\
-        [--flight-cap 8 --flight-cap 4]
+        [--flight-cap 8 --flight-cap 4] [--seeds 20]
     saytap-eval run --model replay --interface all --answer-format both --controller student \\
         --out runs/replay-fall/student --no-report --no-clips
     python bench/replay_falls.py runs/replay-fall/student{,-structured} --reference-falls --base teacher \\
@@ -107,6 +110,21 @@ def count_line(name: str, cases, t: dict) -> str:
     return f"- {name}: {len(fell)} of {len(cases)} fall" + (f" ({'; '.join(fell)})" if fell else "")
 
 
+def distinct(cases) -> list[tuple[str, Template]]:
+    """The list's distinct templates (rows and velocity), each labelled with its trials, in order."""
+    by: dict[tuple, list] = {}
+    for label, t in cases:
+        by.setdefault((tuple(t.rows()), t.velocity), [t, []])[1].append(label)
+    return [("; ".join(labels), t) for t, labels in by.values()]
+
+
+def seed_falls(policy, templates: list[Template], seeds: int, params=None, walk=None) -> np.ndarray:
+    """(templates,) how many of the initial-state seeds 0..seeds-1 each template falls under with
+    ``policy`` (None: the reference at ``params``); ``walk`` is :func:`trace` (a test's fake)."""
+    walk = walk or trace
+    return sum((walk(policy, templates, seed=seed, params=params)["fell"] >= 0).astype(int) for seed in range(seeds))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("folders", nargs="+", type=Path, help="replay run folders (bench/replay_controllers.py --out's)")
@@ -122,6 +140,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--flight-cap", action="append", type=int, default=[], metavar="K",
                     help="also walk the templates with flights cut to K columns (repeatable)")
     ap.add_argument("--before", type=int, default=15, help="the tilt this many steps before the fall (default 15: 0.3 s)")
+    ap.add_argument("--seeds", type=int, default=0, metavar="N",
+                    help="also walk each distinct template under the initial-state seeds 0..N-1 and count the "
+                         "seeds each controller falls under (default 0: not)")
     a = ap.parse_args(argv)
     policies = named_policies(a.policy, ap.error)
     try:
@@ -135,6 +156,8 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"{f}: not a run folder")
     if any(k < 1 for k in a.flight_cap):
         ap.error("--flight-cap K: K is at least 1 column")
+    if not 0 <= a.seeds <= 1000:
+        ap.error(f"--seeds {a.seeds}: must be in [0, 1000]")
     trials = executed(a.folders)
     if a.reference_falls and not any((r.extra or {}).get("reference") for _, r in trials):
         ap.error("--reference-falls: these folders hold no walk of the reference (run without --no-reference)")
@@ -162,6 +185,14 @@ def main(argv: list[str] | None = None) -> int:
             t = trace(policy, [cut_flights(c, k) for _, c in cases], params=params)
             caps.append(count_line(f"{name}, flights cut to {k} columns", cases, t))
     print("\n".join(["", *counts, *caps]))
+    if a.seeds:
+        once = distinct(cases)
+        print(f"\nEach distinct template under the initial-state seeds 0-{a.seeds - 1} (10 s, nominal):\n")
+        print("| template (its trials) | controller | falls under seeds |\n|---|---|---|")
+        for name, policy, params in controllers:
+            n = seed_falls(policy, [t for _, t in once], a.seeds, params)
+            print("\n".join(f"| {' '.join(t.rows())} at {t.velocity:g} m/s ({label}) | {name} | {k} of {a.seeds} |"
+                            for (label, t), k in zip(once, n)), flush=True)
     return 0
 
 

@@ -84,3 +84,26 @@ def test_the_reference_stands_where_no_policy_sinks(mod):
     stand = Template.from_rows(["1111"] * 4)
     t = mod.trace(None, [stand], seconds=0.4)
     assert int(t["fell"][0]) == -1 and np.nanmin(t["z"][0]) > 0.27 and np.nanmax(t["tilt"]) < 10
+
+
+def test_seeds_count_each_distinct_template_once_under_every_initial_state(mod):
+    """``--seeds``: a template written in two trials is walked once per seed; the count is per template."""
+    a, b = Template.from_rows(["1100", "1100", "0011", "0011"], 1.0), Template.from_rows(["1111"] * 4)
+    once = mod.distinct([("ours 1/0", a), ("ours 1/1", a), ("gait 2/0", b)])
+    assert [label for label, _ in once] == ["ours 1/0; ours 1/1", "gait 2/0"]
+    walked = []
+
+    def fake_trace(policy, templates, seed, params):  # the first falls under the odd seeds, the second never
+        walked.append((len(templates), seed))
+        return {"fell": np.array([5 if seed % 2 else -1, -1])}
+
+    assert mod.seed_falls("p", [t for _, t in once], 4, walk=fake_trace).tolist() == [2, 0]
+    assert walked == [(2, 0), (2, 1), (2, 2), (2, 3)]
+
+
+def test_a_bad_seed_count_exits_2(mod, tmp_path, capsys):
+    write_config(tmp_path, {"identity": {}})
+    write_trials(tmp_path, [_trial(0, "correct", "fell")])
+    with pytest.raises(SystemExit) as exc:
+        mod.main([str(tmp_path), "--reference", "--seeds", "-1"])
+    assert exc.value.code == 2 and "--seeds -1" in capsys.readouterr().err
