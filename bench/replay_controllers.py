@@ -40,7 +40,7 @@ from saytap_eval.sim.controllers.envelope import kind
 
 
 class StaleRun(Exception):
-    """A reused run folder holds another controller's run."""
+    """A reused run folder holds another controller's run, or records older than this script reads."""
 
 
 def folders(out: Path, name: str, seed: int = 0) -> list[Path]:
@@ -79,11 +79,19 @@ def _empty() -> dict[str, int]:
 
 
 def executed(folders: list[Path]) -> list[tuple[str, TrialRecord]]:
-    """(answer format, record) of every executed trial of the runs (a fall is a result); read once."""
+    """(answer format, record) of every executed trial of the runs (a fall is a result); read once.
+
+    A folder whose declined trials do not say their ground (written before ``sim.declined_ground``)
+    raises StaleRun: its novelty reasons, which hold their distances, could not be counted by kind.
+    """
     out = []
     for folder in folders:
         fmt = "structured" if folder.name.endswith("-structured") else "free"
-        out += [(fmt, r) for r in read_trials(folder) if r.sim and r.sim.get("status") in ("ok", "fell")]
+        trials = [(fmt, r) for r in read_trials(folder) if r.sim and r.sim.get("status") in ("ok", "fell")]
+        if any(r.sim.get("declined") and "declined_ground" not in r.sim for _, r in trials):
+            raise StaleRun(f"{folder} was written before its records said a decline's ground "
+                           "(sim.declined_ground); remove it to run it again")
+        out += trials
     return out
 
 
@@ -156,7 +164,7 @@ def declines(trials: list[tuple[str, TrialRecord]]) -> dict:
         if r.verdict == "correct":
             out["accepted"] += 1
             out["reference_walks"] += (r.extra or {}).get("reference", {}).get("realized_verdict") == "correct"
-            key = kind(cell, r.sim.get("declined_ground"))  # a novelty reason holds its distance: by cell and ground
+            key = kind(cell, r.sim["declined_ground"])  # a novelty reason holds its distance: by cell and ground
             out["cells"][key] = out["cells"].get(key, 0) + 1
     return out
 

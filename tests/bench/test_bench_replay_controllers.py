@@ -139,13 +139,35 @@ def test_declines_count_the_trials_an_envelope_stood_on(mod, tmp_path):
     folder = tmp_path / "a"
     folder.mkdir()
     stood = _trial(0, "correct", "incorrect")
-    stood.sim["declined"] = "1 m/s, flight, pronk"
+    stood.sim.update(declined="1 m/s, flight, pronk", declined_ground="falls")
     stood.extra["reference"] = {"realized_verdict": "correct"}
     wrong = _trial(1, "incorrect", "incorrect")
-    wrong.sim["declined"] = "1 m/s, flight, pronk"
-    write_trials(folder, [stood, wrong, _trial(2, "correct", "correct")])
+    wrong.sim.update(declined="1 m/s, flight, pronk", declined_ground="falls")
+    far = _trial(3, "correct", "incorrect")
+    far.sim.update(declined="1 m/s, flight, other: 0.281 from every training draw (over 0.083)", declined_ground="novelty")
+    write_trials(folder, [stood, wrong, far, _trial(2, "correct", "correct")])
     d = mod.declines(mod.executed([folder]))
-    assert d == dict(all=2, accepted=1, reference_walks=1, cells={"1 m/s, flight, pronk": 1})
+    assert d == dict(all=3, accepted=2, reference_walks=1,
+                     cells={"1 m/s, flight, pronk": 1, "1 m/s, flight, other: far from every training draw": 1})
+
+
+def test_a_folder_whose_declines_do_not_say_their_ground_is_refused(mod, tmp_path, capsys):
+    from saytap_eval.runs.folder import write_config
+
+    weights = tmp_path / "w.pt"
+    weights.write_bytes(b"")
+    pair = [tmp_path / "o" / "a", tmp_path / "o" / "a-structured"]
+    for folder in pair:
+        folder.mkdir(parents=True)
+        write_config(folder, {"identity": {"sim_policy": str(weights), "sim_seconds": 10.0}})
+        old = _trial(0, "correct", "incorrect")
+        old.sim["declined"] = "1 m/s, flight, other: 0.281 from every training draw (over 0.083)"
+        write_trials(folder, [old])
+        (folder / "summary.json").write_text("{}")
+    with pytest.raises(SystemExit) as exc:
+        mod.main(["--out", str(tmp_path / "o"), "--policy", f"a={weights}"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "sim.declined_ground" in err and "remove it" in err
 
 
 def test_the_rule_needs_more_realized_both_ways_and_fewer_falls_both_ways(mod):
