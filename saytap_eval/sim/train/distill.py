@@ -112,9 +112,9 @@ class DistillConfig:
             the replay (18 falls on accepted trials against 8; bench/students/README.md, 2026-12-22).
         teacher_abstain: the same screen, but where the teacher falls it labels nothing: the
             episode's labels are dropped, so the student is pulled neither to a fall nor to a stand
-            there (the teacher falls under every initial state on a replayed backward pace that v4
-            walks, and students cloned on their own states of it learned to fall; 2026-12-25). Not
-            with ``teacher_decline``.
+            there (2026-12-25: the teacher falls under every initial state on a replayed backward
+            pace that v4 walks). Off by default: its student still fell on that pace and fell more
+            on the replay (13 accepted falls against 6; bench/RESULTS.md). Not with ``teacher_decline``.
         mine_share: hard draws (``mining.py``): before each round that has a student, it walks
             ``mine_draws`` fresh training draws for an episode on the nominal robot, and a new
             episode of the round gets one of those it fell on, of the family drawn, with this
