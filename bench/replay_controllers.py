@@ -79,19 +79,11 @@ def _empty() -> dict[str, int]:
 
 
 def executed(folders: list[Path]) -> list[tuple[str, TrialRecord]]:
-    """(answer format, record) of every executed trial of the runs (a fall is a result); read once.
-
-    A folder whose declined trials do not say their ground (written before ``sim.declined_ground``)
-    raises StaleRun: its novelty reasons, which hold their distances, could not be counted by kind.
-    """
+    """(answer format, record) of every executed trial of the runs (a fall is a result); read once."""
     out = []
     for folder in folders:
         fmt = "structured" if folder.name.endswith("-structured") else "free"
-        trials = [(fmt, r) for r in read_trials(folder) if r.sim and r.sim.get("status") in ("ok", "fell")]
-        if any(r.sim.get("declined") and "declined_ground" not in r.sim for _, r in trials):
-            raise StaleRun(f"{folder} was written before its records said a decline's ground "
-                           "(sim.declined_ground); remove it to run it again")
-        out += trials
+        out += [(fmt, r) for r in read_trials(folder) if r.sim and r.sim.get("status") in ("ok", "fell")]
     return out
 
 
@@ -154,12 +146,19 @@ def reference_falls(trials: list[tuple[str, TrialRecord]]) -> dict[str, int]:
 
 def declines(trials: list[tuple[str, TrialRecord]]) -> dict:
     """Trials a controller stood on by its envelope (``sim.declined``, controllers/envelope.py): all, accepted,
-    accepted ones the reference walks, and the accepted ones per declined cell."""
+    accepted ones the reference walks, and the accepted ones per declined cell.
+
+    A declined trial whose record does not say its ground (written before ``sim.declined_ground``)
+    raises StaleRun: a novelty reason holds its distance and could not be counted by kind.
+    """
     out = dict(all=0, accepted=0, reference_walks=0, cells={})
-    for _, r in trials:
+    for fmt, r in trials:
         cell = r.sim.get("declined")
         if not cell:
             continue
+        if "declined_ground" not in r.sim:
+            raise StaleRun(f"a declined trial ({r.interface} {r.command}/{r.trial}, {fmt}) was recorded before "
+                           "sim.declined_ground (a decline's ground); remove its run folders under --out to run them again")
         out["all"] += 1
         if r.verdict == "correct":
             out["accepted"] += 1
@@ -279,6 +278,7 @@ def main(argv: list[str] | None = None) -> int:
     try:  # name -> seed -> executed trials
         runs = {name: {seed: executed(run(name, path, out, args.sim_seconds, args.reference, seed)) for seed in seeds}
                 for name, path in pairs.items()}
+        dec = {name: summed([declines(t) for t in by_seed.values()]) for name, by_seed in runs.items()}
     except StaleRun as exc:
         ap.error(str(exc))
     each = {name: {seed: tally(t) for seed, t in by_seed.items()} for name, by_seed in runs.items()}
@@ -303,7 +303,6 @@ def main(argv: list[str] | None = None) -> int:
                       f"{mine['falls_accepted']} / {mine['falls']} | {verdict} |")
     print(f"\nPaired on distinct templates, against {ref}:\n")
     print(paired_markdown(ref, {name: seeded_walks(by_seed) for name, by_seed in runs.items()}))
-    dec = {name: summed([declines(t) for t in by_seed.values()]) for name, by_seed in runs.items()}
     if any(d["all"] for d in dec.values()):
         print("\nStood on by the controller's envelope (declined: neither realized nor fallen):\n")
         print("| controller | declined (accepted / all) | accepted the reference walks | accepted, by cell |\n|---|---|---|---|")

@@ -112,10 +112,10 @@ def count_line(name: str, cases, t: dict) -> str:
 
 def distinct(cases) -> list[tuple[str, Template]]:
     """The list's distinct templates (rows and velocity), each labelled with its trials, in order."""
-    by: dict[tuple, list] = {}
+    by: dict[Template, list[str]] = {}  # a Template hashes by its pattern and velocity
     for label, t in cases:
-        by.setdefault((tuple(t.rows()), t.velocity), [t, []])[1].append(label)
-    return [("; ".join(labels), t) for t, labels in by.values()]
+        by.setdefault(t, []).append(label)
+    return [("; ".join(labels), t) for t, labels in by.items()]
 
 
 def seed_falls(policy, templates: list[Template], seeds: int, params=None, walk=None) -> np.ndarray:

@@ -168,6 +168,7 @@ def test_a_folder_whose_declines_do_not_say_their_ground_is_refused(mod, tmp_pat
         mod.main(["--out", str(tmp_path / "o"), "--policy", f"a={weights}"])
     err = capsys.readouterr().err
     assert exc.value.code == 2 and "sim.declined_ground" in err and "remove it" in err
+    assert len(mod.executed(pair)) == 2  # reading them is not refused (bench/replay_falls.py counts falls only)
 
 
 def test_the_rule_needs_more_realized_both_ways_and_fewer_falls_both_ways(mod):
