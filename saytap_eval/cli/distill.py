@@ -13,7 +13,7 @@ from saytap_eval.sim.config import MAX_HEIGHT_FLOOR, MAX_LOW_HEIGHT, MAX_TERMINA
 from saytap_eval.sim.controllers.mpc.params import HOLD_POSITIONS
 from saytap_eval.sim.dynamics import MAX_FRICTION_POWER
 from saytap_eval.sim.obs import MAX_HISTORY, MAX_LOOK_AHEAD
-from saytap_eval.sim.train.distill import default_config, distill
+from saytap_eval.sim.train.distill import SCREENS, default_config, distill
 from saytap_eval.sim.train.mining import MAX_DRAWS, POOLS
 from saytap_eval.sim.train.teacher import ROBOT
 
@@ -64,13 +64,16 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                    help="fit each step's target to the four the reference sets over it, predicted on the "
                         "teacher's copy of the robot (default); --no-teacher-fit: the target for the step's "
                         "first substep, the labels before 2026-12-21")
-    p.add_argument("--teacher-decline", action="store_true",
-                   help="the teacher first walks each episode's template alone on the nominal robot; where it "
-                        "falls, it labels the episode standing still (the student learns to decline what its "
-                        "teacher cannot walk; default off)")
-    p.add_argument("--teacher-abstain", action="store_true",
-                   help="the same screen, but where the teacher falls its labels of the episode are dropped "
-                        "(the student is taught neither the fall nor a stand there; default off)")
+    screen = p.add_mutually_exclusive_group()
+    screen.add_argument("--teacher-screen", choices=SCREENS, default=d.teacher_screen,
+                        help="the teacher first walks each episode's template alone on the nominal robot; where "
+                             "it falls, it labels the episode standing still ('stand': the student learns to "
+                             "decline what its teacher cannot walk) or its labels are dropped ('drop': the "
+                             f"student is taught neither the fall nor a stand there); default {d.teacher_screen}")
+    screen.add_argument("--teacher-decline", dest="teacher_screen", action="store_const", const="stand",
+                        help="--teacher-screen stand")
+    screen.add_argument("--teacher-abstain", dest="teacher_screen", action="store_const", const="drop",
+                        help="--teacher-screen drop")
     p.add_argument("--mine-share", type=float, default=d.mine_share, metavar="S",
                    help="hard draws: before each round with a student, walk --mine-draws training draws with it; "
                         "a new episode gets one it fell on, of its family, with probability S (default 0: none)")
@@ -220,7 +223,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
                       drop_before_fall=args.drop_before_fall, data_from=args.data_from,
                       teacher_mu=args.teacher_friction, teacher_latency=latency,
                       teacher_position=args.teacher_position, teacher_fit=args.teacher_fit,
-                      teacher_decline=args.teacher_decline, teacher_abstain=args.teacher_abstain,
+                      teacher_screen=args.teacher_screen,
                       mine_share=args.mine_share, mine_draws=args.mine_draws,
                       teacher_set=parse_teacher_set(args.teacher_set, d.teacher_set))
     except ValueError as exc:

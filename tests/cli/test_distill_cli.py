@@ -101,6 +101,26 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     assert got["cfg"].mine_share == 0.3 and got["cfg"].mine_draws == 800
 
 
+@pytest.mark.parametrize("argv, screen", [([], "off"), (["--teacher-decline"], "stand"),
+                                          (["--teacher-abstain"], "drop"), (["--teacher-screen", "drop"], "drop")])
+def test_the_teacher_screen_flags_reach_the_config(argv, screen, tmp_path, monkeypatch):
+    from saytap_eval.cli import distill as cli
+
+    got = {}
+    monkeypatch.setattr(cli, "distill", lambda out, cfg, **kw: got.update(cfg=cfg))
+    assert main(["distill", "--out", str(tmp_path / "d"), *argv]) == 0
+    assert got["cfg"].teacher_screen == screen
+
+
+@pytest.mark.parametrize("argv", [["--teacher-decline", "--teacher-abstain"], ["--teacher-screen", "stand",
+                                                                               "--teacher-abstain"]])
+def test_two_teacher_screens_are_an_argparse_error(argv, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["distill", "--out", str(tmp_path / "d"), *argv])
+    assert exc.value.code == 2 and "not allowed with argument" in capsys.readouterr().err
+    assert not (tmp_path / "d").exists()
+
+
 def test_finetune_options_reach_the_finetune_config(tmp_path, monkeypatch):
     """--privileged-critic and --friction-power arrive; left out, the student's own (None) is kept."""
     pytest.importorskip("rsl_rl")

@@ -40,6 +40,7 @@ from saytap_eval.sim.train.ppo import plain_dict
 from saytap_eval.sim.train.teacher import ROBOT, TeacherSettings, check_latency
 
 CONFIG_FILE = "distill.json"
+SCREENS = ("off", "stand", "drop")  # DistillConfig.teacher_screen: none, label a stand, drop the labels
 TEACHER_SET = (("narrow_long", 0.95), ("max_flight", 8))
 """``DistillConfig.teacher_set``'s default: the fields of ``params.DEFAULTS_BEFORE``, stated (see
 ``upgrade``) at the reference's values of 2026-12-21, so that a later reference default cannot change
@@ -103,18 +104,21 @@ class DistillConfig:
             over it (``MPCTeacher(fit=True)``: on the wide suite's long bounds its falls 11 -> 3 of
             30, its students' damped falls about a third of nl95's; bench/RESULTS.md); the default
             since 2026-12-21. False, the target for the step's first substep (the labels before).
-        teacher_decline: the teacher first walks each episode's template alone on the nominal robot
-            for an episode (``MPCTeacher(decline_s=...)``); where it falls, it labels the episode
-            standing still: the student learns to decline what its teacher cannot walk instead of
-            copying a fall (the teacher falls on 13 of 60 wide PRONK draws, 10 of them at 1 m/s,
-            and 3 of 60 BOUNDs, ``bench/teacher_declines.py``). Off by default: its student was
-            worse on the card (83% against 87% of the wide suite, every wide PRONK missed) and on
-            the replay (18 falls on accepted trials against 8; bench/students/README.md, 2026-12-22).
-        teacher_abstain: the same screen, but where the teacher falls it labels nothing: the
-            episode's labels are dropped, so the student is pulled neither to a fall nor to a stand
-            there (2026-12-25: the teacher falls under every initial state on a replayed backward
-            pace that v4 walks). Off by default: its student still fell on that pace and fell more
-            on the replay (13 accepted falls against 6; bench/RESULTS.md). Not with ``teacher_decline``.
+        teacher_screen: whether the teacher first walks each episode's template alone on the nominal
+            robot for an episode (``MPCTeacher(decline_s=...)``), and what it labels where it falls.
+            ``"off"`` (the default): no screen, every template labelled as given. ``"stand"``
+            (``--teacher-decline``): it labels the episode standing still, so the student learns to
+            decline what its teacher cannot walk instead of copying a fall (the teacher falls on 13
+            of 60 wide PRONK draws, 10 of them at 1 m/s, and 3 of 60 BOUNDs,
+            ``bench/teacher_declines.py``); its student was worse on the card (83% against 87% of the
+            wide suite, every wide PRONK missed) and on the replay (18 falls on accepted trials
+            against 8; bench/students/README.md, 2026-12-22). ``"drop"`` (``--teacher-abstain``,
+            2026-12-25): it labels nothing there, the episode's labels are dropped, so the student is
+            pulled neither to a fall nor to a stand (the teacher falls under every initial state on a
+            replayed backward pace that v4 walks); its student still fell on that pace and fell more
+            on the replay (13 accepted falls against 6; bench/RESULTS.md). Runs stored before
+            2026-12-25 hold two booleans, ``teacher_decline`` and ``teacher_abstain``: ``upgrade``
+            reads them.
         mine_share: hard draws (``mining.py``): before each round that has a student, it walks
             ``mine_draws`` fresh training draws for an episode on the nominal robot, and a new
             episode of the round gets one of those it fell on, of the family drawn, with this
@@ -142,8 +146,7 @@ class DistillConfig:
     teacher_latency: int | str = 0
     teacher_set: tuple[tuple[str, object], ...] = TEACHER_SET
     teacher_fit: bool = True
-    teacher_decline: bool = False
-    teacher_abstain: bool = False
+    teacher_screen: str = "off"
     mine_share: float = 0.0
     mine_draws: int = 1600
     seed: int = 0
@@ -156,9 +159,9 @@ class DistillConfig:
         if self.teacher_mu is not None and not 0.0 < self.teacher_mu <= 2.0:
             raise ValueError(f"teacher_mu must be a friction coefficient in (0, 2], got {self.teacher_mu!r}")
         check_latency(self.teacher_latency)
-        if self.teacher_decline and self.teacher_abstain:
-            raise ValueError("teacher_decline and teacher_abstain: give one (stand on what the teacher falls on, "
-                             "or drop its labels)")
+        if self.teacher_screen not in SCREENS:
+            raise ValueError(f"teacher_screen must be one of {', '.join(SCREENS)} (no screen, stand on what the "
+                             f"teacher falls on, or drop its labels), got {self.teacher_screen!r}")
         mining.check(self.mine_share, self.mine_draws)
         from saytap_eval.sim.controllers.mpc.params import stating_defaults
 
@@ -175,10 +178,9 @@ class DistillConfig:
     @property
     def teacher(self) -> TeacherSettings:
         """The ``teacher_*`` fields as one ``TeacherSettings`` (what the label workers get)."""
-        screen = self.teacher_decline or self.teacher_abstain
-        decline_s = self.sim.episode_steps * CONTROL_DT if screen else 0.0
+        decline_s = self.sim.episode_steps * CONTROL_DT if self.teacher_screen != "off" else 0.0
         return TeacherSettings(self.teacher_position, self.teacher_heading, self.teacher_mu, self.teacher_latency,
-                               tuple(self.teacher_set), self.teacher_fit, decline_s, self.teacher_abstain)
+                               tuple(self.teacher_set), self.teacher_fit, decline_s, self.teacher_screen == "drop")
 
 
 def default_config() -> DistillConfig:
@@ -258,10 +260,16 @@ def upgrade(stored: dict) -> dict:
     robot); runs before 2026-12-21 have no ``teacher_set``: their teacher had the reference's params;
     a ``teacher_set`` without a field of ``params.DEFAULTS_BEFORE`` is older than that field's new
     default and had the value before (``max_flight`` 0, flights uncut; ``narrow_long`` 0.85); runs
-    before ``teacher_fit`` (2026-12-21) held the first substep's target (False)."""
+    before ``teacher_fit`` (2026-12-21) held the first substep's target (False); runs before
+    ``teacher_screen`` (2026-12-25) hold it as ``teacher_decline`` (``"stand"``) and
+    ``teacher_abstain`` (``"drop"``), each false when absent."""
     from saytap_eval.sim.controllers.mpc.params import as_stored
 
-    out = {k: v for k, v in stored.items() if k not in ("teacher_latency_aware", "teacher_assumed_latency")}
+    old = ("teacher_latency_aware", "teacher_assumed_latency", "teacher_decline", "teacher_abstain")
+    out = {k: v for k, v in stored.items() if k not in old}
+    if "teacher_screen" not in stored:
+        out["teacher_screen"] = ("drop" if stored.get("teacher_abstain")
+                                 else "stand" if stored.get("teacher_decline") else "off")
     out["teacher_set"] = as_stored(out.get("teacher_set"))
     out.setdefault("teacher_fit", False)
     if "teacher_latency_aware" in stored or "teacher_assumed_latency" in stored:

@@ -134,14 +134,28 @@ def test_bad_settings_are_value_errors(tiny_distill):
         tiny_distill(mine_share=1.5)
     with pytest.raises(ValueError, match="mine_draws must be"):
         tiny_distill(mine_draws=0)
-    with pytest.raises(ValueError, match="give one"):
-        tiny_distill(teacher_decline=True, teacher_abstain=True)
+    with pytest.raises(ValueError, match="teacher_screen must be one of off, stand, drop"):
+        tiny_distill(teacher_screen="abstain")
 
 
-def test_an_abstaining_teacher_screens_each_episode_and_reaches_the_workers(tiny_distill):
-    t = tiny_distill(teacher_abstain=True).teacher
-    assert t.abstain and t.decline_s == tiny_distill().sim.episode_steps * 0.02
+@pytest.mark.parametrize("screen, abstain", [("stand", False), ("drop", True)])
+def test_a_screening_teacher_walks_each_episode_first_and_reaches_the_workers(tiny_distill, screen, abstain):
+    t = tiny_distill(teacher_screen=screen).teacher
+    assert t.abstain is abstain and t.decline_s == tiny_distill().sim.episode_steps * 0.02
     assert (tiny_distill().teacher.abstain, tiny_distill().teacher.decline_s) == (False, 0.0)
+
+
+@pytest.mark.parametrize("flags, screen", [({}, "off"), ({"teacher_decline": True}, "stand"),
+                                           ({"teacher_decline": False, "teacher_abstain": True}, "drop")])
+def test_a_run_stored_with_the_two_screen_booleans_reads_as_its_screen(flags, screen):
+    """Runs before 2026-12-25 stored ``teacher_decline`` and ``teacher_abstain``; each resumes as the
+    ``teacher_screen`` it meant, and not as another."""
+    stored = {**D.plain_dict(D.DistillConfig()), **flags}
+    del stored["teacher_screen"]
+    up = D.upgrade(stored)
+    assert up["teacher_screen"] == screen and not {"teacher_decline", "teacher_abstain"} & set(up)
+    for other in D.SCREENS:
+        assert D.extends(stored, D.plain_dict(D.DistillConfig(teacher_screen=other))) is (other == screen)
 
 
 def test_starting_from_a_student_that_sees_more_says_what_is_dropped(tmp_path, tiny_distill):
