@@ -79,6 +79,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
                         "a new episode gets one it fell on, of its family, with probability S (default 0: none)")
     p.add_argument("--mine-draws", type=int, default=d.mine_draws, metavar="N",
                    help=f"the draws each round's hard-draw screen walks (default {d.mine_draws})")
+    p.add_argument("--mine-pool", choices=POOLS, default=d.mine_pool,
+                   help="what that screen walks: the training distribution's draws, or stress draws (contact "
+                        f"plans no gait generator draws: one stance arc per foot of any length; default {d.mine_pool})")
     p.add_argument("--teacher-position", choices=HOLD_POSITIONS, default=d.teacher_position,
                    help="the teacher's position hold: 'always' (the reference's: the xy reference integrates the "
                         "command, leashed to 0.1 m, so velocity errors are corrected), 'never' (velocity "
@@ -224,7 +227,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
                       teacher_mu=args.teacher_friction, teacher_latency=latency,
                       teacher_position=args.teacher_position, teacher_fit=args.teacher_fit,
                       teacher_screen=args.teacher_screen,
-                      mine_share=args.mine_share, mine_draws=args.mine_draws,
+                      mine_share=args.mine_share, mine_draws=args.mine_draws, mine_pool=args.mine_pool,
                       teacher_set=parse_teacher_set(args.teacher_set, d.teacher_set))
     except ValueError as exc:
         raise UsageError(str(exc)) from None

@@ -99,6 +99,9 @@ def test_options_reach_the_distillation_config(tmp_path, monkeypatch):
     assert cfg.mine_share == 0.0  # no hard draws unless asked
     assert main(["distill", "--out", str(tmp_path / "d"), "--mine-share", "0.3", "--mine-draws", "800"]) == 0
     assert got["cfg"].mine_share == 0.3 and got["cfg"].mine_draws == 800
+    assert got["cfg"].mine_pool == "training"  # the run's own draws unless asked
+    assert main(["distill", "--out", str(tmp_path / "d"), "--mine-share", "0.3", "--mine-pool", "stress"]) == 0
+    assert got["cfg"].mine_pool == "stress"
 
 
 @pytest.mark.parametrize("argv, screen", [([], "off"), (["--teacher-decline"], "stand"),

@@ -125,6 +125,12 @@ class DistillConfig:
             probability. 0 (the default): every episode is a fresh draw, as before 2026-12-24.
         mine_draws: the draws each round's screen walks (1600: roughly 80 s, scaled from 200 draws of
             6 s in 7.5 s).
+        mine_pool: what the screen walks: ``"training"`` (the run's own distribution, the default) or
+            ``"stress"`` (``mining.stress_template``: contact plans no gait generator draws, each
+            foot's stance one arc of any length and offset, as ``FinetuneConfig.mine_pool``), so the
+            teacher labels the student on contact plans outside the training families, as language
+            models write them (2026-12-25: a replayed backward pace with unequal stances per side
+            that every student fell on is no training draw).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -149,6 +155,7 @@ class DistillConfig:
     teacher_screen: str = "off"
     mine_share: float = 0.0
     mine_draws: int = 1600
+    mine_pool: str = "training"
     seed: int = 0
 
     def __post_init__(self):
@@ -163,6 +170,8 @@ class DistillConfig:
             raise ValueError(f"teacher_screen must be one of {', '.join(SCREENS)} (no screen, stand on what the "
                              f"teacher falls on, or drop its labels), got {self.teacher_screen!r}")
         mining.check(self.mine_share, self.mine_draws)
+        if self.mine_pool not in mining.POOLS:
+            raise ValueError(f"mine_pool must be one of {', '.join(mining.POOLS)}, got {self.mine_pool!r}")
         from saytap_eval.sim.controllers.mpc.params import stating_defaults
 
         # the fields whose reference default changed are always stated: a stored run keeps its meaning
@@ -203,10 +212,11 @@ def _screen(mlp, cfg: DistillConfig, out: Path, r: int, say) -> dict:
     path = out / "screen.pt"
     _save_student(mlp, path, {"hidden": list(cfg.hidden), "config": asdict(cfg.sim)})
     try:
-        pool = mining.screen(path, cfg.sim, cfg.mine_draws, seed=cfg.seed * 1000 + r)
+        pool = mining.screen(path, cfg.sim, cfg.mine_draws, seed=cfg.seed * 1000 + r, pool=cfg.mine_pool)
     finally:
         path.unlink(missing_ok=True)
-    say(f"round {r}: the student fell on {mining.describe(pool)} of {cfg.mine_draws} screened draws")
+    kind = "stress " if cfg.mine_pool == "stress" else ""
+    say(f"round {r}: the student fell on {mining.describe(pool)} of {cfg.mine_draws} screened {kind}draws")
     return pool
 
 

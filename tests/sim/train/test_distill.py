@@ -134,6 +134,8 @@ def test_bad_settings_are_value_errors(tiny_distill):
         tiny_distill(mine_share=1.5)
     with pytest.raises(ValueError, match="mine_draws must be"):
         tiny_distill(mine_draws=0)
+    with pytest.raises(ValueError, match="mine_pool must be one of training, stress"):
+        tiny_distill(mine_pool="hard")
     with pytest.raises(ValueError, match="teacher_screen must be one of off, stand, drop"):
         tiny_distill(teacher_screen="abstain")
 
@@ -251,15 +253,17 @@ def test_hard_draws_are_screened_with_the_current_student_and_reach_the_rounds_r
 
     hard = patterns.build("PRONK", 20, 0.5, 1.0)
     screened, mixed = [], []
-    monkeypatch.setattr(mining, "screen", lambda path, sim, n, seed: screened.append(
-        (path.is_file(), MLPPolicy(path).obs.look_ahead, n, seed)) or {"PRONK": [hard] * 6})
+    monkeypatch.setattr(mining, "screen", lambda path, sim, n, seed, pool: screened.append(
+        (path.is_file(), MLPPolicy(path).obs.look_ahead, n, seed, pool)) or {"PRONK": [hard] * 6})
     real_mix = env_mod.A1Env.mix_in
     monkeypatch.setattr(env_mod.A1Env, "mix_in", lambda self, pool, share: mixed.append(
         (sorted(pool), len(pool["PRONK"]), share)) or real_mix(self, pool, share))
     rows = D.distill(tmp_path, tiny_distill(mine_share=0.5, mine_draws=7, seed=1), **TINY)
-    assert screened == [(True, 16, 7, 1001)]  # round 1 only, the seed's and the round's draws
+    assert screened == [(True, 16, 7, 1001, "training")]  # round 1 only, the seed's and the round's draws
     assert mixed == [(["PRONK"], 6, 0.5)]
     assert "mined" in rows[0] and rows[0]["mined"] == 0 and rows[1]["mined"] == 6
     assert not (tmp_path / "screen.pt").exists()
     plain = D.distill(tmp_path / "plain", tiny_distill(), **TINY)
     assert "mined" not in plain[1] and len(screened) == 1  # off by default: no screen, no column
+    D.distill(tmp_path / "stress", tiny_distill(mine_share=0.5, mine_draws=7, mine_pool="stress"), **TINY)
+    assert screened[-1][-1] == "stress"  # the pool asked for reaches the screen
