@@ -130,7 +130,7 @@ class DistillConfig:
             foot's stance one arc of any length and offset, as ``FinetuneConfig.mine_pool``), so the
             teacher labels the student on contact plans outside the training families, as language
             models write them (2026-12-25: a replayed backward pace with unequal stances per side
-            that every student fell on is no training draw).
+            that the fine-tuned students fell on is no training draw).
         seed: seeds the environments (per round and worker) and the student's initialization.
     """
 
@@ -169,9 +169,7 @@ class DistillConfig:
         if self.teacher_screen not in SCREENS:
             raise ValueError(f"teacher_screen must be one of {', '.join(SCREENS)} (no screen, stand on what the "
                              f"teacher falls on, or drop its labels), got {self.teacher_screen!r}")
-        mining.check(self.mine_share, self.mine_draws)
-        if self.mine_pool not in mining.POOLS:
-            raise ValueError(f"mine_pool must be one of {', '.join(mining.POOLS)}, got {self.mine_pool!r}")
+        mining.check(self.mine_share, self.mine_draws, self.mine_pool)
         from saytap_eval.sim.controllers.mpc.params import stating_defaults
 
         # the fields whose reference default changed are always stated: a stored run keeps its meaning

@@ -111,9 +111,7 @@ class FinetuneConfig:
                              f"got {self.min_height:g}")
         if not -MAX_LOW_HEIGHT <= self.low_height <= 0:
             raise ValueError(f"low_height is a penalty in [-{MAX_LOW_HEIGHT:g}, 0], got {self.low_height:g}")
-        mining.check(self.mine_share, self.mine_draws)  # the distillation's rule
-        if self.mine_pool not in mining.POOLS:
-            raise ValueError(f"mine_pool must be one of {', '.join(mining.POOLS)}, got {self.mine_pool!r}")
+        mining.check(self.mine_share, self.mine_draws, self.mine_pool)  # the distillation's rule
         if self.friction_power is not None:  # Randomization's own rule, refused before any simulation
             replace(Randomization(), friction_power=self.friction_power)
         if self.height_floor is not None and not MIN_HEIGHTS[0] < self.height_floor <= MAX_HEIGHT_FLOOR:

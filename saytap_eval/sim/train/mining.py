@@ -92,12 +92,15 @@ MAX_DRAWS = 10**5
 """The most draws one screen walks (``DistillConfig.mine_draws``, ``FinetuneConfig.mine_draws``)."""
 
 
-def check(share: float, draws: int) -> None:
-    """A ValueError unless ``share`` is in [0, 1] and ``draws`` a whole number in 1..``MAX_DRAWS``."""
+def check(share: float, draws: int, pool: str = "training") -> None:
+    """A ValueError unless ``share`` is in [0, 1], ``draws`` a whole number in 1..``MAX_DRAWS`` and
+    ``pool`` one of ``POOLS`` (the rule of ``DistillConfig`` and ``FinetuneConfig`` alike)."""
     if not 0.0 <= share <= 1.0:
         raise ValueError(f"mine_share must be a share in [0, 1], got {share!r}")
     if draws != int(draws) or not 1 <= draws <= MAX_DRAWS:
         raise ValueError(f"mine_draws must be 1..{MAX_DRAWS} templates, got {draws!r}")
+    if pool not in POOLS:
+        raise ValueError(f"mine_pool must be one of {', '.join(POOLS)}, got {pool!r}")
 
 
 MIN_POOL = 5

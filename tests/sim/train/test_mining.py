@@ -83,3 +83,10 @@ def test_settings_out_of_range_are_refused(share, draws, says):
         mining.check(share, draws)
     mining.check(0.0, 1)  # the edges are allowed
     mining.check(1.0, mining.MAX_DRAWS)
+
+
+def test_a_pool_that_is_not_one_of_the_pools_is_refused():
+    with pytest.raises(ValueError, match="mine_pool must be one of training, stress, got 'replay'"):
+        mining.check(0.3, 10, "replay")
+    for pool in mining.POOLS:
+        mining.check(0.3, 10, pool)
