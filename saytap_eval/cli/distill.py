@@ -135,6 +135,9 @@ def add_subcommand(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--mine-pool", choices=POOLS, default=f.mine_pool,
                    help="what the screen walks: the training distribution's draws, or stress draws (templates no "
                         f"gait generator draws: one foot down, long flights, moving stands; default {f.mine_pool})")
+    q.add_argument("--family-boost", action="append", default=None, metavar="FAMILY=X",
+                   help="the fine-tune's family boosts, as distill's (repeatable; replaces the student's own, "
+                        "e.g. BOUND=3 --family-boost TROT=2; default: the student's)")
     q.add_argument("--learning-rate", type=float, default=f.learning_rate)
     q.add_argument("--seed", type=int, default=f.seed)
     q.add_argument("--torch-threads", type=int, default=2)
@@ -269,7 +272,8 @@ def cmd_finetune(args: argparse.Namespace) -> int:
                   termination=args.termination, min_height=args.min_height, low_height=args.low_height,
                   height_floor=args.height_floor, friction_power=args.friction_power,
                   privileged_critic=args.privileged_critic, mine_share=args.mine_share, mine_draws=args.mine_draws,
-                  mine_pool=args.mine_pool, seed=args.seed)
+                  mine_pool=args.mine_pool, seed=args.seed,
+                  family_boost=None if args.family_boost is None else parse_boost(args.family_boost))
     finetune(Path(args.out), Path(args.student), cfg, resume=args.resume, torch_threads=args.torch_threads,
              say=lambda msg: print(msg, flush=True), max_minutes=args.max_minutes,
              labels_from=Path(args.labels_from) if args.labels_from else None)

@@ -146,6 +146,9 @@ def test_finetune_options_reach_the_finetune_config(tmp_path, monkeypatch):
     assert got["cfg"].mine_pool == "training"
     assert main([*base, "--mine-share", "0.3", "--mine-pool", "stress"]) == 0
     assert got["cfg"].mine_pool == "stress"
+    assert got["cfg"].family_boost is None  # the student's own
+    assert main([*base, "--family-boost", "bound=3", "--family-boost", "TROT=2"]) == 0
+    assert got["cfg"].family_boost == (("BOUND", 3.0), ("TROT", 2.0))
 
 
 def test_teacher_set_options_go_over_the_default_fields():

@@ -30,6 +30,7 @@ import numpy as np
 from saytap_eval.errors import UsageError
 from saytap_eval.sim.config import MAX_HEIGHT_FLOOR, MAX_LOW_HEIGHT, MAX_TERMINATION, PPOConfig, sim_config_from
 from saytap_eval.sim.dynamics import Randomization
+from saytap_eval.sim.patterns import family_weights
 from saytap_eval.sim.train import mining
 
 MIN_HEIGHTS = (0.15, 0.3)
@@ -76,6 +77,9 @@ class FinetuneConfig:
         mine_draws: the draws the screen walks.
         mine_pool: what the screen walks: "training" (the student's distribution) or "stress"
             (``mining.stress_template``: templates no gait generator draws).
+        family_boost: (family, factor) pairs for the fine-tune's draws (``SimConfig.family_boost``:
+            its episodes and the hard-draw screen's); None: the student's own. It replaces the
+            student's pairs, so a fine-tune that keeps them says them again.
         seed: environment and batch sampling (and the screen's draws).
     """
 
@@ -97,6 +101,7 @@ class FinetuneConfig:
     mine_share: float = 0.0
     mine_draws: int = 1600
     mine_pool: str = "training"
+    family_boost: tuple[tuple[str, float], ...] | None = None
     seed: int = 0
 
     def __post_init__(self):
@@ -215,6 +220,12 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
     # the fine-tune's settings that are None keep the student's own
     given = {"min_height": cfg.min_height, "height_floor": cfg.height_floor, "privileged_critic": cfg.privileged_critic}
     sim = replace(sim, **{k: v for k, v in given.items() if v is not None})
+    if cfg.family_boost is not None:  # refused before any simulation: the distribution is the student's
+        try:
+            family_weights(sim.distribution, sim.paper_share, cfg.family_boost)
+        except ValueError as exc:
+            raise UsageError(f"{student}: {exc}") from None
+        sim = replace(sim, family_boost=tuple((f, float(x)) for f, x in cfg.family_boost))
     if cfg.friction_power is not None:
         sim = replace(sim, randomization=replace(sim.randomization, friction_power=cfg.friction_power))
     source = Path(labels_from) if labels_from is not None else student
@@ -243,6 +254,8 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
         + (f", fall penalty {cfg.termination:g} x dt" if cfg.termination else "")
         + (f", falls below {cfg.min_height:g} m" if cfg.min_height is not None else "")
         + (f", low-trunk penalty {cfg.low_height:g} x dt below {sim.height_floor:g} m" if cfg.low_height else "")
-        + (", privileged critic" if sim.privileged_critic else ""))
+        + (", privileged critic" if sim.privileged_critic else "")
+        + (f", family boost {', '.join(f'{f}={x:g}' for f, x in sim.family_boost) or 'none'}"
+           if cfg.family_boost is not None else ""))
     return train(Path(out), cfg.num_envs, cfg.iterations, resume=resume, torch_threads=torch_threads, sim=sim,
                  say=say, max_minutes=max_minutes, ppo=cfg.ppo(), prepare=prepare, checkpoint_every=10)

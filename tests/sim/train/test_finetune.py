@@ -104,6 +104,22 @@ def test_a_friction_power_reaches_the_environment_and_the_default_keeps_the_stud
         replace(TINY, friction_power=0.0)
 
 
+def test_a_family_boost_replaces_the_students_and_the_default_keeps_it(tmp_path):
+    _, labels = _student(tmp_path / "s")  # its own: none (distill's default)
+    boost = (("BOUND", 3.0), ("TROT", 2.0))
+    F.finetune(tmp_path / "w", tmp_path / "s", replace(TINY, iterations=1, family_boost=boost), torch_threads=1,
+               say=lambda m: None, labels=labels)
+    meta = json.loads((tmp_path / "w" / "meta.json").read_text())
+    assert [tuple(p) for p in meta["config"]["family_boost"]] == list(boost)
+    F.finetune(tmp_path / "d", tmp_path / "w", replace(TINY, iterations=1), torch_threads=1, say=lambda m: None,
+               labels=labels)  # a fine-tune of the boosted fine-tune keeps its boost
+    assert [tuple(p) for p in json.loads((tmp_path / "d" / "meta.json").read_text())["config"]["family_boost"]] == list(boost)
+    with pytest.raises(UsageError, match="no family 'GALLOP' in the wide distribution"):
+        F.finetune(tmp_path / "x", tmp_path / "s", replace(TINY, family_boost=(("GALLOP", 2.0),)), torch_threads=1,
+                   say=lambda m: None, labels=labels)
+    assert not (tmp_path / "x").exists()
+
+
 def test_a_privileged_critic_widens_the_critic_only_and_the_default_keeps_the_students(tmp_path):
     import torch
 
