@@ -10,9 +10,9 @@ ahead of the fall: whether a fall is a tip-over or a landing that sinks, and whe
 could see it coming (a policy observes the tilt through gravity, not the height). ``--flight-cap K`` walks each
 template with its flights cut to K columns (``schedule.limit_flights``, pronks included) as a
 third question: whether the flight's length is what fells it. ``--seeds N`` walks each distinct
-template of the list again under the initial-state seeds 0..N-1 (``saytap-eval run --sim-seed``)
-and counts, per controller, the seeds it falls under: whether a fall is the template's or one
-initial state's.
+template of the list again under the initial-state seeds 1..N-1 (``saytap-eval run --sim-seed``;
+seed 0's walk is the one above) and counts, per controller, the seeds of 0..N-1 it falls under:
+whether a fall is the template's or one initial state's.
 
 ``--reference-falls`` adds the accepted trials the reference fell on in the same folders (``saytap-eval
 run`` records the reference's walk per trial unless ``--no-reference``; ``replay_controllers.py``
@@ -118,11 +118,19 @@ def distinct(cases) -> list[tuple[str, Template]]:
     return [("; ".join(labels), t) for t, labels in by.items()]
 
 
-def seed_falls(policy, templates: list[Template], seeds: int, params=None, walk=None) -> np.ndarray:
+def seed_falls(policy, templates: list[Template], seeds: int, params=None, walk=None, seed0=None) -> np.ndarray:
     """(templates,) how many of the initial-state seeds 0..seeds-1 each template falls under with
-    ``policy`` (None: the reference at ``params``); ``walk`` is :func:`trace` (a test's fake)."""
+    ``policy`` (None: the reference at ``params``); ``walk`` is :func:`trace` (a test's fake).
+
+    ``seed0``, the templates' fall steps under seed 0 from a walk already made (the list's own trace:
+    a template's initial state depends on its seed and pattern, not on the batch it walks in), spares
+    walking seed 0 again."""
     walk = walk or trace
-    return sum((walk(policy, templates, seed=seed, params=params)["fell"] >= 0).astype(int) for seed in range(seeds))
+    first = np.asarray(seed0) if seed0 is not None else walk(policy, templates, seed=0, params=params)["fell"]
+    n = (first >= 0).astype(int)
+    for seed in range(1, seeds):
+        n = n + (walk(policy, templates, seed=seed, params=params)["fell"] >= 0)
+    return n
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -172,13 +180,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"- {name}: {fields or 'the defaults'} over the {a.base}'s params")
     print(f"| trial | controller | fall step | lowest trunk (m) | largest tilt (deg) | tilt {a.before} steps before |")
     print("|---|---|---|---|---|---|")
-    counts, caps = [], []
+    counts, caps, seed0 = [], [], {}
     controllers = [(name, MLPPolicy(path), None) for name, path in policies.items()]
     if a.reference:
         controllers.append(("mpc", None, None))  # trace's reference at its defaults
     controllers += [(name, None, params) for name, params, _ in settings]
     for name, policy, params in controllers:
-        t = trace(policy, [c for _, c in cases], params=params)
+        t = seed0[name] = trace(policy, [c for _, c in cases], params=params)
         print("\n".join(rows(cases, name, t, a.before)), flush=True)
         counts.append(count_line(name, cases, t))
         for k in a.flight_cap:
@@ -187,10 +195,11 @@ def main(argv: list[str] | None = None) -> int:
     print("\n".join(["", *counts, *caps]))
     if a.seeds:
         once = distinct(cases)
+        first = [next(i for i, (_, c) in enumerate(cases) if c == t) for _, t in once]  # each one's first trial
         print(f"\nEach distinct template under the initial-state seeds 0-{a.seeds - 1} (10 s, nominal):\n")
         print("| template (its trials) | controller | falls under seeds |\n|---|---|---|")
         for name, policy, params in controllers:
-            n = seed_falls(policy, [t for _, t in once], a.seeds, params)
+            n = seed_falls(policy, [t for _, t in once], a.seeds, params, seed0=seed0[name]["fell"][first])
             print("\n".join(f"| {' '.join(t.rows())} at {t.velocity:g} m/s ({label}) | {name} | {k} of {a.seeds} |"
                             for (label, t), k in zip(once, n)), flush=True)
     return 0

@@ -99,6 +99,19 @@ def test_seeds_count_each_distinct_template_once_under_every_initial_state(mod):
 
     assert mod.seed_falls("p", [t for _, t in once], 4, walk=fake_trace).tolist() == [2, 0]
     assert walked == [(2, 0), (2, 1), (2, 2), (2, 3)]
+    walked.clear()  # seed 0's falls from the list's own trace: seed 0 is not walked again
+    assert mod.seed_falls("p", [t for _, t in once], 4, walk=fake_trace, seed0=[-1, 7]).tolist() == [2, 1]
+    assert walked == [(2, 1), (2, 2), (2, 3)]
+
+
+def test_a_templates_walk_does_not_depend_on_its_batch(mod):
+    """What lets ``--seeds`` reuse the list's seed-0 trace for the distinct templates."""
+    pytest.importorskip("mujoco")
+    from saytap_eval.sim.controllers.base import ZeroPolicy
+
+    a, b = Template.from_rows(["1111"] * 4), Template.from_rows(["1100", "1100", "0011", "0011"], 1.0)
+    alone, batch = mod.trace(ZeroPolicy(), [a], seconds=0.3), mod.trace(ZeroPolicy(), [b, a, b], seconds=0.3)
+    assert alone["fell"][0] == batch["fell"][1] and np.array_equal(alone["z"][0], batch["z"][1], equal_nan=True)
 
 
 def test_a_bad_seed_count_exits_2(mod, tmp_path, capsys):
