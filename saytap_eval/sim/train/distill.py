@@ -213,8 +213,7 @@ def _screen(mlp, cfg: DistillConfig, out: Path, r: int, say) -> dict:
         pool = mining.screen(path, cfg.sim, cfg.mine_draws, seed=cfg.seed * 1000 + r, pool=cfg.mine_pool)
     finally:
         path.unlink(missing_ok=True)
-    kind = "stress " if cfg.mine_pool == "stress" else ""
-    say(f"round {r}: the student fell on {mining.describe(pool)} of {cfg.mine_draws} screened {kind}draws")
+    say(f"round {r}: {mining.said(pool, cfg.mine_draws, cfg.mine_pool)}")
     return pool
 
 

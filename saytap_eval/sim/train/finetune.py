@@ -236,8 +236,7 @@ def finetune(out: Path, student: Path, cfg: FinetuneConfig | None = None, resume
     pool = {}
     if cfg.mine_share:  # the starting student's, so a resumed run gets the same pool
         pool = mining.screen(student / "policy.pt", sim, cfg.mine_draws, seed=cfg.seed, pool=cfg.mine_pool)
-        say(f"hard draws: the student fell on {mining.describe(pool)} of {cfg.mine_draws} screened "
-            f"{'stress ' if cfg.mine_pool == 'stress' else ''}draws")
+        say(f"hard draws: {mining.said(pool, cfg.mine_draws, cfg.mine_pool)}")
 
     def prepare(runner, done: int, resumed: bool):
         if not resumed:

@@ -99,6 +99,11 @@ def check(share: float, draws: int, pool: str = "training") -> None:
         raise ValueError(f"mine_share must be a share in [0, 1], got {share!r}")
     if draws != int(draws) or not 1 <= draws <= MAX_DRAWS:
         raise ValueError(f"mine_draws must be 1..{MAX_DRAWS} templates, got {draws!r}")
+    check_pool(pool)
+
+
+def check_pool(pool: str) -> None:
+    """A ValueError unless ``pool`` is one of ``POOLS``."""
     if pool not in POOLS:
         raise ValueError(f"mine_pool must be one of {', '.join(POOLS)}, got {pool!r}")
 
@@ -122,8 +127,7 @@ def screen(student: Path, sim: SimConfig, n: int, seed: int, pool: str = "traini
     """The draws of :func:`draws_for` (``pool`` "stress": :func:`stress_draws`) that the student (a
     ``policy.pt``, its envelope ignored) falls on, by family: one episode (``sim.episode_steps``)
     each on the nominal robot, all in one batch (``sim.rollout.rollout``)."""
-    if pool not in POOLS:
-        raise ValueError(f"no hard-draw pool {pool!r}; choose one of {', '.join(POOLS)}")
+    check_pool(pool)
     from saytap_eval.sim.a1 import CONTROL_DT
     from saytap_eval.sim.controllers.policy import MLPPolicy
     from saytap_eval.sim.rollout import rollout
@@ -137,3 +141,9 @@ def describe(pool: dict[str, list[Template]]) -> str:
     """``BOUND 12, PRONK 9`` (most first), or ``none``."""
     parts = sorted(pool.items(), key=lambda kv: (-len(kv[1]), kv[0]))
     return ", ".join(f"{f} {len(ts)}" for f, ts in parts) or "none"
+
+
+def said(found: dict[str, list[Template]], draws: int, pool: str = "training") -> str:
+    """What a screen found, for a run's log: ``the student fell on BOUND 12, PRONK 9 of 1600 screened
+    draws`` (``stress draws`` for that pool)."""
+    return f"the student fell on {describe(found)} of {draws} screened {'stress ' if pool == 'stress' else ''}draws"

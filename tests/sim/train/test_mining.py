@@ -29,6 +29,8 @@ def test_the_fallen_draws_are_grouped_and_small_groups_left_out():
     assert list(pool) == ["TROT"] and len(pool["TROT"]) == mining.MIN_POOL  # BOUND has one too few
     assert mining.describe(pool) == f"TROT {mining.MIN_POOL}"
     assert mining.describe({}) == "none"
+    assert mining.said(pool, 800) == f"the student fell on TROT {mining.MIN_POOL} of 800 screened draws"
+    assert mining.said({}, 800, "stress") == "the student fell on none of 800 screened stress draws"
 
 
 def test_the_screen_keeps_what_the_student_fell_on(tmp_path, monkeypatch):
@@ -71,7 +73,7 @@ def test_stress_draws_hold_what_no_gait_generator_draws_and_follow_the_seed():
     assert 0.07 < len(stands) / 2000 < 0.13 and any(t.velocity != 0 for t in stands)  # moving stands
     again = mining.stress_draws(sim, 2000, seed=5)[1]
     assert all(np.array_equal(a.pattern, b.pattern) and a.velocity == b.velocity for a, b in zip(temps, again))
-    with pytest.raises(ValueError, match="no hard-draw pool 'replay'"):
+    with pytest.raises(ValueError, match="mine_pool must be one of training, stress, got 'replay'"):
         mining.screen("unused.pt", sim, 10, seed=0, pool="replay")
 
 
