@@ -37,10 +37,9 @@ from saytap_eval.sim.train import mining
 from saytap_eval.sim.train.fitting import fit, quick_eval
 from saytap_eval.sim.train.labels import DROP_BEFORE_FALL, borrowed_labels, collect_round, read_labels
 from saytap_eval.sim.train.ppo import plain_dict
-from saytap_eval.sim.train.teacher import ROBOT, TeacherSettings, check_latency
+from saytap_eval.sim.train.teacher import ROBOT, SCREENS, TeacherSettings, check_latency
 
 CONFIG_FILE = "distill.json"
-SCREENS = ("off", "stand", "drop")  # DistillConfig.teacher_screen: none, label a stand, drop the labels
 TEACHER_SET = (("narrow_long", 0.95), ("max_flight", 8))
 """``DistillConfig.teacher_set``'s default: the fields of ``params.DEFAULTS_BEFORE``, stated (see
 ``upgrade``) at the reference's values of 2026-12-21, so that a later reference default cannot change
@@ -105,7 +104,7 @@ class DistillConfig:
             30, its students' damped falls about a third of nl95's; bench/RESULTS.md); the default
             since 2026-12-21. False, the target for the step's first substep (the labels before).
         teacher_screen: whether the teacher first walks each episode's template alone on the nominal
-            robot for an episode (``MPCTeacher(decline_s=...)``), and what it labels where it falls.
+            robot for an episode (``MPCTeacher``'s ``screen``), and what it labels where it falls.
             ``"off"`` (the default): no screen, every template labelled as given. ``"stand"``
             (``--teacher-decline``): it labels the episode standing still, so the student learns to
             decline what its teacher cannot walk instead of copying a fall (the teacher falls on 13
@@ -185,9 +184,9 @@ class DistillConfig:
     @property
     def teacher(self) -> TeacherSettings:
         """The ``teacher_*`` fields as one ``TeacherSettings`` (what the label workers get)."""
-        decline_s = self.sim.episode_steps * CONTROL_DT if self.teacher_screen != "off" else 0.0
+        screen_s = self.sim.episode_steps * CONTROL_DT if self.teacher_screen != "off" else 0.0  # one episode
         return TeacherSettings(self.teacher_position, self.teacher_heading, self.teacher_mu, self.teacher_latency,
-                               tuple(self.teacher_set), self.teacher_fit, decline_s, self.teacher_screen == "drop")
+                               tuple(self.teacher_set), self.teacher_fit, self.teacher_screen, screen_s)
 
 
 def default_config() -> DistillConfig:
@@ -393,7 +392,8 @@ def distill(out: Path, cfg: DistillConfig | None = None, resume: bool = False, t
         row = {"round": r, "beta": cfg.betas[r], "labels": int(len(obs)), "rollout_agreement": round(got["agreement"], 4),
                "rollout_falls": got["falls"], "rollout_episodes": got["episodes"], "dropped": got["dropped"],
                "teacher_failures": got["teacher_failures"],
-               **({"teacher_screened": got["screened"], "teacher_declined": got["declined"]} if cfg.teacher.decline_s else {}),
+               **({"teacher_screened": got["screened"], "teacher_declined": got["declined"]}
+                  if cfg.teacher_screen != "off" else {}),
                **({"mined": sum(len(ts) for ts in (mined or {}).values())} if cfg.mine_share else {}),
                "fit_loss": round(loss, 4), **{k: round(v, 4) for k, v in ev.items()},
                "collect_s": round(t1 - t0, 1), "fit_s": round(t2 - t1, 1), "wall_s": round(wall, 1)}

@@ -21,12 +21,12 @@ The teacher reads privileged state (the true base state, the model's mass, frict
 latency); the student sees only its observation. Each robot's controller is rebuilt when the environment
 assigns it a template (``A1Env.phase`` is 0 only right after an assignment).
 
-With ``decline_s`` the teacher first walks each newly assigned template alone on the nominal robot
-for that long (the reference's own rollout, ``controllers.mpc.rollout``, with the teacher's params,
-seed 0); where it falls, the episode's labels are the teacher standing still instead (four feet
-down, velocity 0): what a controller should do with a pattern its teacher cannot walk is decline
-it, not copy a fall. The student still observes the template it was given. With ``abstain`` as
-well, the teacher labels the template as given and says which robots it fell on
+With a ``screen`` (``SCREENS``) the teacher first walks each newly assigned template alone on the
+nominal robot for ``screen_s`` seconds (the reference's own rollout, ``controllers.mpc.rollout``,
+with the teacher's params, seed 0). Where it falls, ``"stand"`` labels the episode with the teacher
+standing still instead (four feet down, velocity 0): what a controller should do with a pattern its
+teacher cannot walk is decline it, not copy a fall. The student still observes the template it was
+given. ``"drop"`` labels the template as given and says which robots it fell on
 (:attr:`MPCTeacher.abstaining`): the label collection drops their labels, so that a template the
 teacher cannot walk teaches the student nothing, neither a fall nor a stand.
 """
@@ -45,6 +45,8 @@ from saytap_eval.sim.obs import PAPER, ObsOptions
 
 TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)
 ROBOT = "robot"
+SCREENS = ("off", "stand", "drop")
+"""A teacher's screen (``MPCTeacher``'s ``screen``): none, label a stand, drop the labels."""
 """``latency`` value: the teacher predicts each robot's own actuation latency ahead."""
 
 
@@ -72,8 +74,7 @@ class TeacherSettings:
         fields: (name, value) pairs of ``params.override``, set last.
         fit: ``MPCTeacher``'s ``fit`` (the step's target fitted to the reference's four; ``DistillConfig``'s
             default since 2026-12-21, off here so that a bare TeacherSettings is the plain held teacher).
-        decline_s: ``MPCTeacher``'s ``decline_s`` (0: every template is labelled as given).
-        abstain: ``MPCTeacher``'s ``abstain``.
+        screen, screen_s: ``MPCTeacher``'s (``"off"``: every template is labelled as given).
     """
 
     position: str = "standing"
@@ -82,8 +83,8 @@ class TeacherSettings:
     latency: int | str = 0
     fields: tuple = ()
     fit: bool = False
-    decline_s: float = 0.0
-    abstain: bool = False
+    screen: str = "off"
+    screen_s: float = 0.0
 
     def params(self):
         """The teacher's ``MPCParams``; ValueError on a bad field or value."""
@@ -95,8 +96,8 @@ class TeacherSettings:
 
     def build(self, obs: ObsOptions) -> MPCTeacher:
         """The teacher for an environment with the observation options ``obs``."""
-        return MPCTeacher(self.params(), obs=obs, latency=self.latency, fit=self.fit, decline_s=self.decline_s,
-                           abstain=self.abstain)
+        return MPCTeacher(self.params(), obs=obs, latency=self.latency, fit=self.fit, screen=self.screen,
+                          screen_s=self.screen_s)
 
 
 class MPCTeacher(Policy):
@@ -114,31 +115,33 @@ class MPCTeacher(Policy):
             the step's mean position (q + 1.5 dt qdot), the labels until 2026-12-21. Measured on
             the wide suite's 30 bounds of T 26-30 (nominal, 10 s): 3 falls against 11, agreement
             0.90 against 0.64 (the reference, which sets its target every substep: 2 falls).
-        decline_s: walk each new template alone this many seconds first and label the ones it falls
-            on standing still (the module docstring); 0, never.
-        abstain: with ``decline_s``, label those as given and mark them (:attr:`abstaining`) instead
-            of standing still.
+        screen: what the teacher does with a template it falls on walked alone first (the module
+            docstring): ``"off"``, no walk; ``"stand"``, labels the episode standing still;
+            ``"drop"``, labels it as given and marks its robots (:attr:`abstaining`).
+        screen_s: how long that walk is (s; a screen needs one).
 
     Attributes:
         failures: solves that raised (the robot held the default pose for that step).
         screened, declined: templates screened since ``bind`` (one per assignment) and how many of
-            them the teacher fell on, whose episodes it labels standing still (``abstain``: marks).
+            them the teacher fell on (whose episodes it labels standing still, or marks).
     """
 
     name = "mpc-hold"
 
     def __init__(self, params=None, obs: ObsOptions = PAPER, latency: int | str = 0, fit: bool = False,
-                 decline_s: float = 0.0, abstain: bool = False):
+                 screen: str = "off", screen_s: float = 0.0):
         from saytap_eval.sim.controllers.mpc.params import MPCParams
 
-        if not 0.0 <= decline_s <= 600.0:
-            raise ValueError(f"the teacher's decline_s must be 0..600 s, got {decline_s!r}")
-        if abstain and not decline_s:
-            raise ValueError("the teacher abstains on what it falls on walked alone: abstain needs decline_s")
-        self.abstain = bool(abstain)
+        if screen not in SCREENS:
+            raise ValueError(f"the teacher's screen must be one of {', '.join(SCREENS)}, got {screen!r}")
+        if not 0.0 <= screen_s <= 600.0:
+            raise ValueError(f"the teacher's screen_s must be 0..600 s, got {screen_s!r}")
+        if (screen == "off") != (screen_s == 0):
+            raise ValueError(f"a teacher's screen walks each template alone for screen_s > 0 s, and only a screen "
+                             f"does: got screen {screen!r} with screen_s {screen_s!r}")
+        self.screen, self.screen_s = screen, float(screen_s)
         self.params = params or MPCParams()
         self.fit = fit
-        self.decline_s = float(decline_s)
         self.obs = obs
         self.latency = check_latency(latency)
         self.env = None
@@ -170,7 +173,7 @@ class MPCTeacher(Policy):
         env, mj = self.env, self._mj
         out = np.tile(env.default, (env.N, 1))
         latency = env.latency if self.latency == ROBOT else np.full(env.N, self.latency, dtype=int)
-        if self.decline_s:
+        if self.screen != "off":
             self._screen(np.flatnonzero(env.phase == 0))
         for i in range(env.N):
             m = env.models[i]
@@ -209,19 +212,19 @@ class MPCTeacher(Policy):
 
     @property
     def abstaining(self) -> np.ndarray:
-        """(N,) bool: the robots whose current template the teacher fell on walked alone (``abstain``:
-        their labels are not to be kept; all False otherwise)."""
-        return self._declined & self.abstain
+        """(N,) bool: the robots whose current template the teacher fell on walked alone (screen
+        ``"drop"``: their labels are not to be kept; all False otherwise)."""
+        return self._declined & (self.screen == "drop")
 
     def _template(self, i: int) -> Template:
         """Robot i's template as the teacher walks it: a stand where it declined the given one
-        (``abstain``: the given one; its labels are dropped instead)."""
-        if self._declined[i] and not self.abstain:
+        (screen ``"drop"``: the given one; its labels are dropped instead)."""
+        if self._declined[i] and self.screen == "stand":
             return Template(np.ones((4, int(self.env.T[i])), dtype=np.uint8), 0.0)
         return env_template(self.env, i)
 
     def _screen(self, idx: np.ndarray) -> None:
-        """Walk the templates just assigned to robots ``idx`` alone (``decline_s``, nominal robot,
+        """Walk the templates just assigned to robots ``idx`` alone (``screen_s``, nominal robot,
         seed 0; each distinct template once) and mark the robots whose template the teacher fell on."""
         if not len(idx):
             return
@@ -230,7 +233,7 @@ class MPCTeacher(Policy):
         temps = {int(i): env_template(self.env, int(i)) for i in idx}
         new = list(dict.fromkeys(t for t in temps.values() if t not in self._verdicts))  # Template hashes by value
         if new:
-            raw = rollout(new, self.decline_s, 0, params=self.params)
+            raw = rollout(new, self.screen_s, 0, params=self.params)
             self._verdicts.update(zip(new, (raw["status"] != "ok").tolist()))
         for i, t in temps.items():
             self._declined[i] = self._verdicts[t]

@@ -140,11 +140,13 @@ def test_bad_settings_are_value_errors(tiny_distill):
         tiny_distill(teacher_screen="abstain")
 
 
-@pytest.mark.parametrize("screen, abstain", [("stand", False), ("drop", True)])
-def test_a_screening_teacher_walks_each_episode_first_and_reaches_the_workers(tiny_distill, screen, abstain):
+@pytest.mark.parametrize("screen", ["stand", "drop"])
+def test_a_screening_teacher_walks_each_episode_first_and_reaches_the_workers(tiny_distill, screen):
     t = tiny_distill(teacher_screen=screen).teacher
-    assert t.abstain is abstain and t.decline_s == tiny_distill().sim.episode_steps * 0.02
-    assert (tiny_distill().teacher.abstain, tiny_distill().teacher.decline_s) == (False, 0.0)
+    assert t.screen == screen and t.screen_s == tiny_distill().sim.episode_steps * 0.02
+    assert (tiny_distill().teacher.screen, tiny_distill().teacher.screen_s) == ("off", 0.0)
+    built = t.build(tiny_distill().sim.obs)
+    assert (built.screen, built.screen_s) == (t.screen, t.screen_s)
 
 
 @pytest.mark.parametrize("flags, screen", [({}, "off"), ({"teacher_decline": True}, "stand"),

@@ -46,7 +46,7 @@ def test_drop_before_fall_0_keeps_every_label(robot_0_falls_at_step_10, tiny_dis
 
 
 def test_the_labels_of_robots_the_teacher_abstains_on_are_dropped(monkeypatch, tiny_distill):
-    """``TeacherSettings.abstain``: every label of a robot marked by ``MPCTeacher.abstaining`` is dropped."""
+    """Screen ``"drop"``: every label of a robot marked by ``MPCTeacher.abstaining`` is dropped."""
     from saytap_eval.sim.train.teacher import MPCTeacher
 
     monkeypatch.setattr(MPCTeacher, "abstaining", property(lambda self: np.array([True, False])))

@@ -110,12 +110,12 @@ def test_a_fitted_target_is_the_mean_of_the_four_the_reference_sets_over_the_ste
 
 
 def test_a_declining_teacher_labels_what_it_cannot_walk_standing_still():
-    """``decline_s``: a pronk from rest at -1 m/s (3 stance, 7 flight columns: the reference falls on
+    """Screen ``"stand"``: a pronk from rest at -1 m/s (3 stance, 7 flight columns: the reference falls on
     it at its first landing) is labelled as a stand; a trot it walks is labelled as given."""
     pronk = Template.from_rows(["11100000001111111111"] * 4, velocity=-1.0)
     trot = build("TROT", 20, 0.5, velocity=0.3)
     env = A1Env(eval_config(num_envs=3), fixed_templates=[pronk, trot, pronk])
-    teacher = MPCTeacher(decline_s=1.0)
+    teacher = MPCTeacher(screen="stand", screen_s=1.0)
     teacher.bind(env)
     obs, _ = env.observe()
     env.step(teacher.act(obs))
@@ -128,25 +128,28 @@ def test_a_declining_teacher_labels_what_it_cannot_walk_standing_still():
     plain = MPCTeacher()
     plain.bind(env)
     assert plain.screened == 0 and not plain._declined.any()
-    with pytest.raises(ValueError, match="decline_s"):
-        MPCTeacher(decline_s=-1.0)
+    with pytest.raises(ValueError, match="screen_s must be 0..600 s"):
+        MPCTeacher(screen="stand", screen_s=-1.0)
+    with pytest.raises(ValueError, match="screen must be one of off, stand, drop"):
+        MPCTeacher(screen="abstain", screen_s=1.0)
 
 
 def test_an_abstaining_teacher_labels_as_given_and_marks_what_it_cannot_walk():
-    """``abstain``: the same screen; the pronk it falls on is walked as given (not a stand) and its
+    """Screen ``"drop"``: the same walk; the pronk it falls on is walked as given (not a stand) and its
     robots are marked, so that the collection drops their labels."""
     pronk = Template.from_rows(["11100000001111111111"] * 4, velocity=-1.0)
     trot = build("TROT", 20, 0.5, velocity=0.3)
     env = A1Env(eval_config(num_envs=2), fixed_templates=[pronk, trot])
-    teacher = MPCTeacher(decline_s=1.0, abstain=True)
+    teacher = MPCTeacher(screen="drop", screen_s=1.0)
     teacher.bind(env)
     obs, _ = env.observe()
     env.step(teacher.act(obs))
     assert teacher.abstaining.tolist() == [True, False] and teacher.declined == 1
     assert not teacher._ctrl[0].sched.pattern.all() and teacher._ctrl[0].sched.velocity == -1.0
-    declining = MPCTeacher(decline_s=1.0)
+    declining = MPCTeacher(screen="stand", screen_s=1.0)
     declining.bind(env)
     declining.act(env.observe()[0])
     assert not declining.abstaining.any()  # it stands instead; nothing is dropped
-    with pytest.raises(ValueError, match="abstain needs decline_s"):
-        MPCTeacher(abstain=True)
+    for screen, seconds in (("drop", 0.0), ("off", 1.0)):  # a screen needs its walk, and only a screen has one
+        with pytest.raises(ValueError, match="only a screen does"):
+            MPCTeacher(screen=screen, screen_s=seconds)
