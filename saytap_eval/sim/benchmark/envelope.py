@@ -59,12 +59,30 @@ def default_config() -> EnvelopeConfig:
     return EnvelopeConfig()
 
 
+def training_families(n: int) -> list[str]:
+    """The family of each of ``training_draws(n, seed)``, in order."""
+    from saytap_eval.sim import patterns
+
+    return [f for f in patterns.WIDE_FAMILIES if f not in patterns.STANDS for _ in range(n)]
+
+
 def training_draws(n: int, seed: int) -> list:
     """``n`` draws of every moving ``wide`` family, family by family, from ``default_rng(seed)``."""
     from saytap_eval.sim import patterns
 
     rng = np.random.default_rng(seed)
-    return [patterns.sample(f, rng) for f in patterns.WIDE_FAMILIES if f not in patterns.STANDS for _ in range(n)]
+    return [patterns.sample(f, rng) for f in training_families(n)]
+
+
+def fall_sources(templates: list, families: list[str], fell) -> dict[str, dict[str, int]]:
+    """Per cell name, the draws that fell there by family and signed velocity (``"WALK at -1 m/s": 4``,
+    most first): a cell is named by what a controller sees, a band of |v| and a shape, so that which
+    gaits and which direction fell in it is said apart (the card's reader, and the next fix, need it)."""
+    by: dict[str, Counter] = {}
+    for t, f, down in zip(templates, families, np.asarray(fell, dtype=bool)):
+        if down:
+            by.setdefault(E.cell(t.pattern, t.velocity).name, Counter())[f"{f} at {t.velocity:g} m/s"] += 1
+    return {c: dict(sorted(n.items(), key=lambda kv: (-kv[1], kv[0]))) for c, n in sorted(by.items())}
 
 
 def cell_falls(templates: list, fell) -> dict:
@@ -92,7 +110,8 @@ def measure(weights: Path, cfg: EnvelopeConfig | None = None, say=print) -> E.En
     policy = MLPPolicy(weights, envelope=False)  # its own falls, not those of an envelope it may have
     t0 = time.time()
     fit = training_draws(cfg.draws, cfg.draw_seed)
-    counts = cell_falls(fit, rollout(fit, policy, cfg.seconds, 0)["status"] != "ok")
+    fell = rollout(fit, policy, cfg.seconds, 0)["status"] != "ok"
+    counts = cell_falls(fit, fell)
     lengths = [t.T for t in fit]
     env = E.Envelope(counts, cfg.fall_bound, cfg.z, E.sha256(weights), t_range=(min(lengths), max(lengths)))
     new = training_draws(cfg.draws, cfg.check_seed)
@@ -107,7 +126,8 @@ def measure(weights: Path, cfg: EnvelopeConfig | None = None, say=print) -> E.En
     got = check(plain, rollout(new, MLPPolicy(weights, envelope=env), cfg.seconds, 0))
     source = {"draws_per_family": cfg.draws, "draw_seed": cfg.draw_seed, "seconds": cfg.seconds, "dynamics": "nominal",
               "sim_seed": 0, "config": asdict(cfg),
-              "command": command(Path(weights).parent, cfg)}
+              "command": command(Path(weights).parent, cfg),
+              "falls_by_family": fall_sources(fit, training_families(cfg.draws), fell)}
     return replace(env, source=source, check={"draw_seed": cfg.check_seed, **got})
 
 
@@ -177,8 +197,10 @@ def main(argv: list[str] | None = None) -> int:
     path = env.write(a.folder)
     for c in sorted(env.counts):
         f, n = env.counts[c]
+        by = env.source["falls_by_family"].get(c.name, {})
         print(f"{c.name:<48} {f:>3} / {n:<3} lower {E.wilson_lower(f, n, env.z):.3f}"
-              + ("  declined" if c in env.declined else ""))
+              + ("  declined" if c in env.declined else "")
+              + (f"  ({', '.join(f'{k} {v}' for k, v in by.items())})" if by else ""))
     print(f"draws' T: {_t_range(env)}; check on new draws: {env.check}")
     print(f"wrote {path}")
     return 0

@@ -29,9 +29,22 @@ def test_cell_falls_and_the_check():
     assert got == {"draws": 4, "falls": 3, "declined": 2, "falls_with_envelope": 2, "declined_fell": 1}
 
 
+def test_fall_sources_say_which_gait_and_direction_fell_in_each_cell():
+    temps = _temps()  # a forward and a backward pronk (one cell), two trots in two cells
+    got = B.fall_sources(temps, ["PRONK", "PRONK", "TROT", "TROT"], [True, True, False, True])
+    assert got == {"0.5 m/s, no flight, other": {"TROT at 0.5 m/s": 1},
+                   "1 m/s, flight, pronk": {"PRONK at -1 m/s": 1, "PRONK at 1 m/s": 1}}
+    walk = Template.from_rows(["1110", "1101", "1011", "0111"], -1.0)
+    got = B.fall_sources([walk, walk, temps[2]], ["WALK", "WALK", "TROT"], [True, True, True])
+    assert got["1 m/s, no flight, other"] == {"WALK at -1 m/s": 2, "TROT at 1 m/s": 1}  # most first
+    assert B.fall_sources(temps, ["PRONK"] * 4, [False] * 4) == {}
+
+
 def test_training_draws_are_every_moving_family_from_one_seed():
     a, b = B.training_draws(3, 11), B.training_draws(3, 11)
     assert len(a) == 3 * 8 and [t.rows() for t in a] == [t.rows() for t in b]
+    families = B.training_families(3)
+    assert len(families) == len(a) and families[:3] == [families[0]] * 3 and "STAND_STILL" not in families
     assert [t.rows() for t in B.training_draws(3, 12)] != [t.rows() for t in a]
 
 
