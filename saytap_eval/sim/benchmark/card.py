@@ -100,6 +100,7 @@ def _training_section(folder: Path, meta: dict) -> str:
         lines += ["", "![learning curve](learning_curve.png)"]
     else:
         lines.append("- no `progress.csv` in this folder: no learning curve")
+    lines += distill_card.labels_section(meta, folder)
     return "\n".join(lines)
 
 

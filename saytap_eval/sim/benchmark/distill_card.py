@@ -100,3 +100,22 @@ def training_section(folder: Path, meta: dict) -> str:
                      f"{r['rollout_falls']} of {r['rollout_episodes']} episodes | {r['fit_loss']:.3f} | "
                      f"{r['eval_agreement']:.3f} | {r['eval_falls']:.0%} | {r['collect_s']:.0f} | {r['fit_s']:.0f} |")
     return "\n".join(lines + ["", "![learning curve](learning_curve.png)"])
+
+
+def labels_section(meta: dict, folder: Path) -> list[str]:
+    """A fine-tune's cloning labels (``finetune --labels-from``): the DAgger rounds that made them,
+    their student's agreement and falls per round and per family (issue 20, item 4), drawn into the
+    card's folder as ``labels_curve.png`` when the labels' run folder is at hand (a checkout's
+    ``bench/students/``; the path is the one the fine-tune recorded)."""
+    src = (meta.get("init_from") or {}).get("labels_from")
+    if not src:
+        return []
+    progress = progress_file(Path(src))
+    rows = pd.read_csv(progress) if progress is not None else None
+    if rows is None or "eval_agreement" not in rows or rows.empty:
+        return [f"- cloning labels: `{src}` (no DAgger rounds' `progress.csv` there: no per-round curve)"]
+    learning_curve(rows, folder / "labels_curve.png")
+    last = rows.iloc[-1]
+    return [f"- cloning labels: `{src}`, {len(rows)} DAgger rounds, {int(last['labels']):,} teacher labels; their "
+            f"student after the last round: agreement {last['eval_agreement']:.3f} on the quick draws, "
+            f"{last['eval_falls']:.1%} of them fallen", "", "![the cloning labels' DAgger rounds](labels_curve.png)"]

@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from saytap_eval.sim.benchmark.distill_card import training_section  # noqa: E402
+from saytap_eval.sim.benchmark.distill_card import labels_section, training_section  # noqa: E402
 
 
 def test_the_rounds_table_and_the_learning_curve(tmp_path):
@@ -46,3 +46,18 @@ def test_the_teachers_settings_are_on_the_card(tmp_path):
     assert "targets for the step's first substep" in text  # stored before teacher_fit: the held target
     text = training_section(tmp_path, {"rounds": 1, "labels": 10, "distill": {**d, "teacher_fit": True}})
     assert "targets fitted to the reference's four per step" in text
+
+
+def test_a_fine_tunes_card_draws_its_cloning_labels_rounds(tmp_path):
+    labels, card = tmp_path / "dr2" / "training", tmp_path / "card"
+    labels.mkdir(parents=True)
+    card.mkdir()
+    pd.DataFrame([dict(round=r, beta=0.0, labels=1000 * (r + 1), rollout_agreement=0.9, eval_agreement=0.9 + 0.01 * r,
+                       eval_falls=0.05 / (r + 1), eval_trot=0.95, eval_walk=0.9) for r in range(2)]).to_csv(
+        labels / "progress.csv", index=False)
+    got = labels_section({"init_from": {"labels_from": str(labels)}}, card)
+    assert got[0] == f"- cloning labels: `{labels}`, 2 DAgger rounds, 2,000 teacher labels; their student after the " \
+                     "last round: agreement 0.910 on the quick draws, 2.5% of them fallen"
+    assert (card / "labels_curve.png").stat().st_size > 1000
+    assert labels_section({"init_from": {"student": "s"}}, card) == []  # its own labels: nothing more to draw
+    assert "no per-round curve" in labels_section({"init_from": {"labels_from": str(tmp_path / "gone")}}, card)[0]
