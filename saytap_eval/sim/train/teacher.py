@@ -45,9 +45,9 @@ from saytap_eval.sim.obs import PAPER, ObsOptions
 
 TO_SAYTAP = list(MENAGERIE_TO_SAYTAP)
 ROBOT = "robot"
+"""``latency`` value: the teacher predicts each robot's own actuation latency ahead."""
 SCREENS = ("off", "stand", "drop")
 """A teacher's screen (``MPCTeacher``'s ``screen``): none, label a stand, drop the labels."""
-"""``latency`` value: the teacher predicts each robot's own actuation latency ahead."""
 
 
 def check_latency(latency) -> int | str:
