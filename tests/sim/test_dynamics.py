@@ -16,6 +16,7 @@ from saytap_eval.sim.env import A1Env  # noqa: E402
 from saytap_eval.sim.mjcf import TORQUE_LIMIT  # noqa: E402
 from saytap_eval.sim.model import load_model  # noqa: E402
 from saytap_eval.sim.patterns import build  # noqa: E402
+from saytap_eval.sim.rollout import policy_eval_config  # noqa: E402
 
 
 def applied(name_or_dyn):
@@ -62,8 +63,10 @@ def test_pushes_are_seeded_and_within_range():
 
 def test_push_preset_kicks_the_base_and_changes_the_rollout():
     t = build("STAND_STILL", 20, 1.0, 0.0)
-    pushed = A1Env(eval_config(1), fixed_templates=[t], dynamics=dyn.get_preset("push"))
-    calm = A1Env(eval_config(1), fixed_templates=[t])
+    policy = MLPPolicy()  # zero actions would let the robot sink (kp 20) and reset before any push
+    cfg = policy_eval_config(policy, 1)  # the default controller's own observation (look-ahead, history)
+    pushed = A1Env(cfg, fixed_templates=[t], dynamics=dyn.get_preset("push"))
+    calm = A1Env(cfg, fixed_templates=[t])
     seen, kicks = [], pushed.pushes.kicks
 
     def spy(enabled):
@@ -72,7 +75,6 @@ def test_push_preset_kicks_the_base_and_changes_the_rollout():
         return k
 
     pushed.pushes.kicks = spy
-    policy = MLPPolicy()  # zero actions would let the robot sink (kp 20) and reset before any push
     obs_p, obs_c = pushed.observe()[0], calm.observe()[0]
     for _ in range(150):
         obs_p = pushed.step(policy.act(obs_p))[0]

@@ -21,8 +21,8 @@ class Payload:
 
 
 def test_the_shipped_controller_loads_safely():
-    p = MLPPolicy()
-    assert p.act(torch.zeros(2, 65).numpy()).shape == (2, 12)
+    p = MLPPolicy()  # the default's weights, whatever observation they were trained on
+    assert p.act(torch.zeros(2, p.obs.dim).numpy()).shape == (2, 12)
 
 
 def test_a_crafted_pickle_is_refused_without_running(tmp_path):
