@@ -22,16 +22,6 @@ from saytap_eval.sim.controllers.policy import MLPPolicy
 from saytap_eval.sim.rollout import simulate
 
 
-def not_realized(sim: dict, cell: str) -> None:
-    """A declined trial is not realized (``sim/controllers/envelope.py``: neither realized nor a fall):
-    its stand is not judged as the answer's motion, even where the command asks to stand, so an
-    envelope cannot turn a wrong answer into a realized one. The reason says why the robot stood and
-    what the checker saw, wherever the realized reason is shown (report, scores)."""
-    why = sim.get("realized_reason") or ""
-    sim["realized_verdict"] = "incorrect"
-    sim["realized_reason"] = f"declined ({cell}): the controller stood instead, not counted as realized; the stand: {why}"
-
-
 @contextmanager
 def _progress_bar():
     """A bar over simulated control steps on an interactive stderr (the batch runs all templates at once)."""
@@ -78,9 +68,7 @@ def simulate_records(records: list[dict], out: Path, seconds: float, say=print, 
         out_records[i]["sim"]["best_constant_agreement"] = round(float(best), 4)
         # what the robot did, judged by the command's own checker (saytap_eval/language/realized.py)
         out_records[i]["sim"].update(realized_fields(records[i]["command"], res.realized, res.vx, templates[j].T,
-                                                     res.fell, res.steps))
-        if res.declined:
-            not_realized(out_records[i]["sim"], res.declined)
+                                                     res.fell, res.steps, declined=res.declined))
         vx[j, : res.steps] = res.vx
         desired[j, :, : res.steps] = res.desired
         realized[j, :, : res.steps] = res.realized

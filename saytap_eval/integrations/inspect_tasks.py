@@ -97,10 +97,10 @@ def walk(command_id: int, template, seconds: float, dynamics: str, controller: s
     with _SIM_LOCK:
         policy = _controller(controller)
         res = simulate([template], policy, seconds=seconds, seed=seed, dynamics=dynamics)[0]
-    real = realized_fields(command_id, res.realized, res.vx, template.T, res.fell, res.steps)
+    real = realized_fields(command_id, res.realized, res.vx, template.T, res.fell, res.steps, declined=res.declined)
     return {**real, "status": res.status, "fell": bool(res.fell), "contact_agreement": res.contact_agreement,
             "contact_kappa": res.contact_kappa, "mean_vx": res.mean_vx, "vx_error": res.vx_error,
-            "controller": policy.describe().get("policy"), "dynamics": dynamics}
+            "controller": policy.describe().get("policy"), "dynamics": dynamics, "declined": res.declined}
 
 
 @scorer(metrics=[accuracy(), _stderr()], name="saytap_closed_loop")

@@ -245,9 +245,20 @@ def describe(realized: Realized) -> str:
 
 
 def realized_fields(command_id: int, contacts: np.ndarray, vx: np.ndarray, T: int, fell: bool,
-                    fall_step: int | None = None) -> dict:
-    """The stored realized fields of one rollout of command ``command_id`` (the closed loop's hook)."""
-    return realized_record(get_command(command_id), realize(contacts, vx, T, fell, fall_step))
+                    fall_step: int | None = None, declined: str | None = None) -> dict:
+    """The stored realized fields of one rollout of command ``command_id`` (the closed loop's hook).
+
+    ``declined`` (the cell a controller's envelope stood on instead of walking the template; None:
+    it walked it): such a trial is never realized, neither correct nor a fall. Its stand is still
+    judged, and shown in the reason, but not counted: a stand would pass a command to stand still,
+    and a controller's refusal must not turn a wrong answer into a realized one.
+    """
+    rec = realized_record(get_command(command_id), realize(contacts, vx, T, fell, fall_step))
+    if declined:
+        rec["realized_verdict"] = INCORRECT
+        rec["realized_reason"] = (f"declined ({declined}): the controller stood instead, not counted as realized; "
+                                  f"the stand: {rec['realized_reason']}")
+    return rec
 
 
 def describe_fields(sim: dict | None) -> str:

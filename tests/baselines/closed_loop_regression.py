@@ -76,7 +76,8 @@ def run_cases(lines: list[dict], seconds: float = SECONDS) -> list[dict]:
     results = simulate([e.template for e in evs], resolve_controller(), seconds=seconds, seed=0)
     out = []
     for line, ev, res in zip(lines, evs, results):
-        real = realized_fields(line["command"], res.realized, res.vx, ev.template.T, res.fell, res.steps)
+        real = realized_fields(line["command"], res.realized, res.vx, ev.template.T, res.fell, res.steps,
+                               declined=res.declined)
         out.append({"key": line["key"], "interface": line["interface"], "command": line["command"],
                     "trial": line["trial"], "verdict": ev.verdict, "template": ev.template.rows(),
                     "velocity": ev.template.velocity, "fell": bool(res.fell),

@@ -66,15 +66,3 @@ def test_no_envelope_does_not_read_the_file(tmp_path):
     with pytest.raises(UsageError, match="cannot be read as JSON"):
         resolve_controller(path=weights)
     assert resolve_controller(path=weights, envelope=False).envelope is None
-
-
-def test_a_declined_stand_is_not_realized_even_where_the_command_asks_to_stand():
-    """A wrong answer to "stand still" that the envelope declines is walked as a stand, which the
-    stand checker would accept: the envelope must not turn it into a realized trial."""
-    from saytap_eval.experiment.batch import not_realized
-
-    sim = {"realized_verdict": "correct", "realized_reason": "velocity 0 and all four feet on the ground"}
-    not_realized(sim, "1 m/s, flight, pronk")
-    assert sim["realized_verdict"] == "incorrect"
-    assert sim["realized_reason"] == ("declined (1 m/s, flight, pronk): the controller stood instead, not counted as "
-                                      "realized; the stand: velocity 0 and all four feet on the ground")

@@ -66,6 +66,21 @@ def test_every_correct_answer_realized_perfectly_is_correct(cid):
     assert v.verdict == "correct", (cid, v.reason)
 
 
+def test_a_declined_stand_is_never_realized_even_where_the_command_asks_to_stand():
+    """A controller that stood by its envelope instead of walking an answer to "stand still" did what
+    the command asks, but not what the answer said: not realized, its stand still in the reason."""
+    from saytap_eval.language.realized import realized_fields
+
+    stand = templates()[1]  # command 1's correct answer stands in place
+    args = (1, follow(stand.pattern), np.zeros(STEPS), stand.T, False)
+    assert realized_fields(*args)["realized_verdict"] == "correct"
+    got = realized_fields(*args, declined="1 m/s, flight, pronk")
+    assert got["realized_verdict"] == "incorrect"
+    assert got["realized_reason"].startswith("declined (1 m/s, flight, pronk): the controller stood instead, not "
+                                             "counted as realized; the stand: ")
+    assert got["realized_reason"].endswith(realized_fields(*args)["realized_reason"])
+
+
 def test_a_realized_trot_with_a_foot_that_never_lifts_fails_trot_forward_slowly():
     t = Template.from_rows(TROT, 0.5)
     for foot in range(4):
